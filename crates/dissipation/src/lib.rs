@@ -1,0 +1,19 @@
+//! Dissipation laws for the silo energy balance (model notes §4, the paper's Eq. 5).
+//!
+//! A [`DissipationLaw`] resolves to a [`Friction`]: the effective friction mu_eff and the weight
+//! alpha of the converging zone in
+//! `W_d = mu_eff [<sigma_rr> A_1 + alpha sigma_zz_bott A_2] v`.
+//!
+//! ```
+//! use siloflow_dissipation::{DissipationLaw, QuasiStatic};
+//! let friction = QuasiStatic { mu: 0.2, alpha: 2.5 }.friction().unwrap();
+//! assert_eq!((friction.mu, friction.alpha), (0.2, 2.5));
+//! ```
+
+pub mod inviscid;
+pub mod law;
+pub mod quasi_static;
+
+pub use inviscid::Inviscid;
+pub use law::{DissipationLaw, Friction};
+pub use quasi_static::QuasiStatic;

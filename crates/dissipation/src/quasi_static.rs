@@ -1,0 +1,55 @@
+//! The paper's quasi-static dissipation: a constant mu(I) = mu (Eq. 5, model notes §4).
+
+use serde::{Deserialize, Serialize};
+use siloflow_pressure::{FieldError, check};
+
+use crate::{DissipationLaw, Friction};
+
+/// Constant effective friction: the quasi-static limit I -> 0 of mu(I) rheology (Eq. 5).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QuasiStatic {
+    /// mu_eff (>= 0; default 0.2, the paper's fit).
+    #[serde(default = "default_mu")]
+    pub mu: f64,
+    /// alpha, the converging-zone weight (>= 0; default 2.5, the paper's fit).
+    #[serde(default = "default_alpha")]
+    pub alpha: f64,
+}
+
+fn default_mu() -> f64 {
+    0.2
+}
+
+fn default_alpha() -> f64 {
+    2.5
+}
+
+#[typetag::serde(name = "quasi_static")]
+impl DissipationLaw for QuasiStatic {
+    fn friction(&self) -> Result<Friction, FieldError> {
+        Ok(Friction {
+            mu: check::non_negative("mu", self.mu, "dimensionless")?,
+            alpha: check::non_negative("alpha", self.alpha, "dimensionless")?,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_papers_fit() {
+        let law: Box<dyn DissipationLaw> = toml::from_str("type = \"quasi_static\"").unwrap();
+        assert_eq!(law.friction().unwrap(), Friction { mu: 0.2, alpha: 2.5 });
+    }
+
+    #[test]
+    fn rejects_negative_friction() {
+        let err = QuasiStatic { mu: -0.1, alpha: 2.5 }.friction().unwrap_err();
+        assert_eq!(err.field, "mu");
+        let err = QuasiStatic { mu: 0.2, alpha: f64::INFINITY }.friction().unwrap_err();
+        assert_eq!(err.field, "alpha");
+    }
+}

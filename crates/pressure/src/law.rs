@@ -1,0 +1,22 @@
+//! The pressure-law trait: what a law supplies to the shared slice solution.
+
+use crate::FieldError;
+
+/// The three numbers a slice law supplies (model notes §3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SliceCoefficients {
+    /// B, the redirection factor: wall shear over vertical stress, times the wall friction.
+    pub redirection_factor: f64,
+    /// K_w = sigma_rr / sigma_zz at the wall.
+    pub wall_stress_ratio: f64,
+    /// tan(phi) of the wall yield locus by Jenike's rule (Eq. 13), reported by every law.
+    pub tan_phi: f64,
+}
+
+/// A pressure law for a vertical-walled silo, selected in a scene by `[pressure] type = "..."`.
+#[typetag::serde(tag = "type")]
+pub trait PressureLaw: std::fmt::Debug + Send + Sync {
+    /// The slice coefficients of this law, or the first parameter out of its range (field paths
+    /// relative to the `[pressure]` table).
+    fn coefficients(&self) -> Result<SliceCoefficients, FieldError>;
+}

@@ -1,0 +1,25 @@
+//! Slice (Janssen-type) stress solutions for a vertical-walled silo.
+//!
+//! A [`PressureLaw`] supplies the redirection factor `B`, the wall stress ratio `K_w` and the wall
+//! yield locus `tan(phi)` (model notes §3); [`SliceSolution`] turns them into the stresses at any
+//! depth and the two column averages the energy balance needs (Eqs. 14, 15).
+//!
+//! ```
+//! use siloflow_pressure::{PressureLaw, Walters};
+//! let law = Walters { tan_delta: 0.204, wall_friction: 0.5 };
+//! let c = law.coefficients().unwrap();
+//! assert!((c.redirection_factor - 0.25099).abs() < 5e-6); // model notes §9
+//! ```
+
+pub mod check;
+pub mod error;
+pub mod jenike;
+pub mod law;
+pub mod slice;
+pub mod walters;
+
+pub use error::FieldError;
+pub use jenike::InternalFriction;
+pub use law::{PressureLaw, SliceCoefficients};
+pub use slice::{SliceSolution, phi1, phi2};
+pub use walters::Walters;

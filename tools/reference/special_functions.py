@@ -1,0 +1,63 @@
+"""High-precision reference values for siloflow's special functions (mpmath, 50 digits).
+
+Prints Rust array literals pasted into the unit tests of
+crates/pressure/src/slice.rs (phi1, phi2) and crates/pressure/src/walters.rs (Walters' y, B).
+Run: python3 tools/reference/special_functions.py
+"""
+from mpmath import mp, mpf, expm1, exp, sqrt
+
+mp.dps = 50
+
+
+# The closed forms cancel catastrophically for tiny arguments: evaluate them with 700 extra digits,
+# enough for arguments down to 1e-300.
+EXTRA = 700
+
+
+def phi1(x):
+    with mp.extradps(EXTRA):
+        return -expm1(-x) / x
+
+
+def phi2(x):
+    with mp.extradps(EXTRA):
+        return (x - 1 + exp(-x)) / x**2
+
+
+def walters_y(c):
+    with mp.extradps(EXTRA):
+        return 2 / (3 * c) * (1 - (1 - c) ** mpf(1.5))
+
+
+def walters_b(tan_delta, wall_friction):
+    s = tan_delta / sqrt(1 + tan_delta**2)
+    tan_phi = wall_friction if s >= wall_friction else s
+    c = (tan_phi / tan_delta) ** 2
+    y = walters_y(c) if c > 0 else mpf(1)
+    den = (1 + s**2) - 2 * y * s
+    cos2 = 1 / (1 + tan_delta**2)
+    return tan_phi * cos2 / den, cos2 / den
+
+
+def f(v):
+    return mp.nstr(v, 17, min_fixed=-3, max_fixed=3)
+
+
+print("phi:")
+for x in ["1e-300", "1e-12", "1e-8", "1e-3", "0.1", "0.5", "0.999", "1.0", "2.5", "30.0", "1e3", "1e6"]:
+    # the f64 nearest to the decimal literal, as the test sees it
+    xv = mpf(float(x))
+    print(f"    ({x}, {f(phi1(xv))}, {f(phi2(xv))}),")
+
+print("walters y, 1 - y:")
+for c in ["1e-300", "1e-16", "1e-8", "1e-3", "0.1", "0.5", "0.9", "0.999999", "1.0"]:
+    cv = mpf(float(c))
+    y = walters_y(cv)
+    with mp.extradps(EXTRA):
+        print(f"    ({c}, {f(y)}, {f(1 - walters_y(cv))}),")
+
+print("walters B, K_w (wall_friction 0.5 and 1e-3):")
+for t in ["0.01", "0.204", "1.0", "10.0", "100.0"]:
+    for mw in ["0.5", "1e-3"]:
+        b, k = walters_b(mpf(float(t)), mpf(float(mw)))
+        print(f"    ({t}, {mw}, {f(b)}, {f(k)}),")
