@@ -1,1 +1,22 @@
-fn main() {}
+//! `siloflow`: silo discharge predictions from TOML scenes (SI units throughout).
+
+mod args;
+mod commands;
+mod failure;
+mod input;
+mod output;
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+fn main() -> ExitCode {
+    let cli = args::Cli::parse();
+    match commands::run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(failure) => {
+            eprintln!("siloflow: {failure}");
+            ExitCode::from(failure.exit_code())
+        }
+    }
+}

@@ -1,1 +1,40 @@
-//! placeholder
+//! The core of siloflow: scenes, the energy balance of Eq. (8), the end point of a discharge and
+//! the discharge solver.
+//!
+//! Data flow: [`Scene`] (TOML or code) -> [`Model`] (laws resolved once) -> [`Balance`] (the
+//! driving head and Q(M)) -> [`EndPoint`] -> [`Discharge`] (duration and M(t)) -> [`Summary`].
+//!
+//! ```
+//! use siloflow_core::{Discharge, Scene, DEFAULT_TOLERANCE};
+//! let model = Scene::paper().resolve()?;
+//! let q0 = model.flow_rate(model.initial_mass());
+//! assert!((q0 - 0.003011).abs() < 5e-7); // model notes §9
+//! let discharge = Discharge::solve(&model, DEFAULT_TOLERANCE)?;
+//! assert!((discharge.discharge_time() - 116.9).abs() < 0.1);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+pub mod balance;
+pub mod bracket;
+pub mod chebyshev;
+pub mod curve;
+pub mod discharge;
+pub mod endpoint;
+pub mod error;
+mod locate;
+pub mod model;
+pub mod orifice;
+mod reference;
+pub mod scene;
+pub mod summary;
+
+pub use balance::{Balance, HeadExpansion};
+pub use curve::{CurvePoint, evenly_spaced};
+pub use discharge::{DEFAULT_TOLERANCE, Discharge};
+pub use endpoint::{ASYMPTOTIC_RESIDUAL_FRACTION, EndPoint, Outcome};
+pub use error::{Location, SceneError, SolveError};
+pub use locate::locate;
+pub use model::Model;
+pub use orifice::{Circle, EffectiveOrifice, Orifice, Square};
+pub use scene::{DEFAULT_SCENE, Material, Scene, Silo};
+pub use summary::Summary;

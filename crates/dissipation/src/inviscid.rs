@@ -14,7 +14,10 @@ pub struct Inviscid {}
 #[typetag::serde(name = "none")]
 impl DissipationLaw for Inviscid {
     fn friction(&self) -> Result<Friction, FieldError> {
-        Ok(Friction { mu: 0.0, alpha: 0.0 })
+        Ok(Friction {
+            mu: 0.0,
+            alpha: 0.0,
+        })
     }
 }
 
@@ -25,7 +28,13 @@ mod tests {
     #[test]
     fn parses_and_has_no_friction() {
         let law: Box<dyn DissipationLaw> = toml::from_str("type = \"none\"").unwrap();
-        assert_eq!(law.friction().unwrap(), Friction { mu: 0.0, alpha: 0.0 });
+        assert_eq!(
+            law.friction().unwrap(),
+            Friction {
+                mu: 0.0,
+                alpha: 0.0
+            }
+        );
         assert!(toml::from_str::<Box<dyn DissipationLaw>>("type = \"none\"\nmu = 1.0").is_err());
     }
 }

@@ -42,14 +42,30 @@ mod tests {
     #[test]
     fn defaults_are_the_papers_fit() {
         let law: Box<dyn DissipationLaw> = toml::from_str("type = \"quasi_static\"").unwrap();
-        assert_eq!(law.friction().unwrap(), Friction { mu: 0.2, alpha: 2.5 });
+        assert_eq!(
+            law.friction().unwrap(),
+            Friction {
+                mu: 0.2,
+                alpha: 2.5
+            }
+        );
     }
 
     #[test]
     fn rejects_negative_friction() {
-        let err = QuasiStatic { mu: -0.1, alpha: 2.5 }.friction().unwrap_err();
+        let err = QuasiStatic {
+            mu: -0.1,
+            alpha: 2.5,
+        }
+        .friction()
+        .unwrap_err();
         assert_eq!(err.field, "mu");
-        let err = QuasiStatic { mu: 0.2, alpha: f64::INFINITY }.friction().unwrap_err();
+        let err = QuasiStatic {
+            mu: 0.2,
+            alpha: f64::INFINITY,
+        }
+        .friction()
+        .unwrap_err();
         assert_eq!(err.field, "alpha");
     }
 }

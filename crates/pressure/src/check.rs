@@ -7,7 +7,11 @@ pub fn positive(field: &str, value: f64, unit: &str) -> Result<f64, FieldError> 
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(FieldError::new(field, value, &format!("finite and > 0 ({unit})")))
+        Err(FieldError::new(
+            field,
+            value,
+            &format!("finite and > 0 ({unit})"),
+        ))
     }
 }
 
@@ -16,7 +20,11 @@ pub fn non_negative(field: &str, value: f64, unit: &str) -> Result<f64, FieldErr
     if value.is_finite() && value >= 0.0 {
         Ok(value)
     } else {
-        Err(FieldError::new(field, value, &format!("finite and >= 0 ({unit})")))
+        Err(FieldError::new(
+            field,
+            value,
+            &format!("finite and >= 0 ({unit})"),
+        ))
     }
 }
 

@@ -106,7 +106,6 @@ mod tests {
         (1e6, 1.0e-6, 9.99999e-7),
     ];
 
-
     #[test]
     fn phi_functions_match_high_precision_values() {
         for (x, p1, p2) in PHI_REFERENCE {
@@ -153,7 +152,13 @@ mod tests {
         let h = z / n as f64;
         let simpson: f64 = (0..=n)
             .map(|i| {
-                let w = if i == 0 || i == n { 1.0 } else if i % 2 == 1 { 4.0 } else { 2.0 };
+                let w = if i == 0 || i == n {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
                 w * solution.sigma_rr(i as f64 * h)
             })
             .sum::<f64>()

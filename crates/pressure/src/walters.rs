@@ -80,7 +80,10 @@ mod tests {
             let (yc, omy) = walters_y(c, 1.0 - c);
             assert!(rel(yc, y) <= 4.0 * f64::EPSILON, "y({c})");
             // 1 - c itself is rounded for c < 1/2; that costs at most one more ulp.
-            assert!(rel(omy, one_minus_y) <= 6.0 * f64::EPSILON, "1 - y({c}): {omy}");
+            assert!(
+                rel(omy, one_minus_y) <= 6.0 * f64::EPSILON,
+                "1 - y({c}): {omy}"
+            );
         }
         assert_eq!(walters_y(0.0, 1.0), (1.0, 0.0));
     }
@@ -102,9 +105,20 @@ mod tests {
     #[test]
     fn walters_b_matches_high_precision_values_up_to_tan_delta_100() {
         for (tan_delta, wall_friction, b, k) in B_REFERENCE {
-            let c = Walters { tan_delta, wall_friction }.coefficients().unwrap();
-            assert!(rel(c.redirection_factor, b) <= 16.0 * f64::EPSILON, "B({tan_delta}, {wall_friction})");
-            assert!(rel(c.wall_stress_ratio, k) <= 16.0 * f64::EPSILON, "K_w({tan_delta}, {wall_friction})");
+            let c = Walters {
+                tan_delta,
+                wall_friction,
+            }
+            .coefficients()
+            .unwrap();
+            assert!(
+                rel(c.redirection_factor, b) <= 16.0 * f64::EPSILON,
+                "B({tan_delta}, {wall_friction})"
+            );
+            assert!(
+                rel(c.wall_stress_ratio, k) <= 16.0 * f64::EPSILON,
+                "K_w({tan_delta}, {wall_friction})"
+            );
         }
     }
 
@@ -112,7 +126,12 @@ mod tests {
     fn paper_anchor() {
         // Model notes §9: tan(delta) = 0.204, mu_wall = 0.5 give tan(phi) = sin(delta) = 0.19988
         // and B = 0.25099.
-        let c = Walters { tan_delta: 0.204, wall_friction: 0.5 }.coefficients().unwrap();
+        let c = Walters {
+            tan_delta: 0.204,
+            wall_friction: 0.5,
+        }
+        .coefficients()
+        .unwrap();
         assert!((c.tan_phi - 0.19988).abs() < 5e-6);
         assert!((c.redirection_factor - 0.25099).abs() < 5e-6);
     }
@@ -120,17 +139,39 @@ mod tests {
     #[test]
     fn frictionless_wall_gives_passive_rankine_ratio() {
         // mu_wall = 0: B = 0 and K_w = K_p = (1 + s)/(1 - s) (model notes §3).
-        let c = Walters { tan_delta: 0.75, wall_friction: 0.0 }.coefficients().unwrap();
+        let c = Walters {
+            tan_delta: 0.75,
+            wall_friction: 0.0,
+        }
+        .coefficients()
+        .unwrap();
         assert_eq!(c.redirection_factor, 0.0);
         assert!(rel(c.wall_stress_ratio, 1.6 / 0.4) < 4.0 * f64::EPSILON);
     }
 
     #[test]
     fn rejects_out_of_range_parameters() {
-        let err = Walters { tan_delta: 0.0, wall_friction: 0.5 }.coefficients().unwrap_err();
+        let err = Walters {
+            tan_delta: 0.0,
+            wall_friction: 0.5,
+        }
+        .coefficients()
+        .unwrap_err();
         assert_eq!(err.field, "tan_delta");
-        let err = Walters { tan_delta: 0.2, wall_friction: -0.1 }.coefficients().unwrap_err();
+        let err = Walters {
+            tan_delta: 0.2,
+            wall_friction: -0.1,
+        }
+        .coefficients()
+        .unwrap_err();
         assert_eq!(err.field, "wall_friction");
-        assert!(Walters { tan_delta: f64::NAN, wall_friction: 0.5 }.coefficients().is_err());
+        assert!(
+            Walters {
+                tan_delta: f64::NAN,
+                wall_friction: 0.5
+            }
+            .coefficients()
+            .is_err()
+        );
     }
 }

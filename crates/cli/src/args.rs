@@ -1,0 +1,120 @@
+//! Command-line arguments.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// Predict the discharge of a granular material from a silo with the energy balance of Darias,
+/// Madrid & Pugnaloni (Eq. 8). All inputs and outputs are SI: m, kg, s, Pa; flow rates in kg/s.
+#[derive(Debug, Parser)]
+#[command(
+    name = "siloflow",
+    version,
+    after_help = "Examples:\n  siloflow run\n  siloflow example > my_silo.toml\n  siloflow run my_silo.toml --format json\n  siloflow curve --points 50\n  siloflow discharge my_silo.toml --times 0,10,60"
+)]
+pub struct Cli {
+    /// What to compute.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Summarise a scene: flow rates (kg/s), time to empty (s), residual mass (kg), outcome.
+    #[command(after_help = "Examples:\n  siloflow run\n  siloflow run my_silo.toml --format json")]
+    Run {
+        #[command(flatten)]
+        scene: SceneArg,
+        #[command(flatten)]
+        solver: SolverArgs,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
+        format: SummaryFormat,
+    },
+    /// Q(M) (kg/s) and the base and mean wall stresses (Pa) at given masses (kg), without time
+    /// integration: columns mass [kg], height [m], flow_rate [kg/s], sigma_zz_bottom [Pa],
+    /// sigma_rr_mean [Pa].
+    #[command(
+        after_help = "Examples:\n  siloflow curve --points 50\n  siloflow curve my_silo.toml --masses 0.3,0.1,0.01 --format json"
+    )]
+    Curve {
+        #[command(flatten)]
+        scene: SceneArg,
+        #[command(flatten)]
+        solver: SolverArgs,
+        /// Masses to evaluate at (kg, comma-separated, each >= 0).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            conflicts_with = "points",
+            required_unless_present = "points"
+        )]
+        masses: Vec<f64>,
+        /// Number of masses evenly spaced from M0 down to the end mass (kg), both included.
+        #[arg(long)]
+        points: Option<usize>,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
+        format: TableFormat,
+    },
+    /// M(t) (kg) and Q (kg/s) at given times (s): columns time [s], mass [kg], flow_rate [kg/s].
+    #[command(
+        after_help = "Examples:\n  siloflow discharge --points 11\n  siloflow discharge my_silo.toml --times 0,30,60,120 --format json"
+    )]
+    Discharge {
+        #[command(flatten)]
+        scene: SceneArg,
+        #[command(flatten)]
+        solver: SolverArgs,
+        /// Times (s, comma-separated, each >= 0); a time past the end gives the end mass.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            conflicts_with = "points",
+            required_unless_present = "points"
+        )]
+        times: Vec<f64>,
+        /// Number of times evenly spaced on [0, discharge_time] (s), both included.
+        #[arg(long)]
+        points: Option<usize>,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
+        format: TableFormat,
+    },
+    /// Print the default scene (the paper's silo) as commented TOML: a template to edit.
+    Example,
+}
+
+/// The scene to use.
+#[derive(Debug, Args)]
+pub struct SceneArg {
+    /// Scene file (TOML, SI units); without it, the embedded default scene (the paper's silo).
+    pub scene: Option<PathBuf>,
+}
+
+/// Options of the discharge solver.
+#[derive(Debug, Args)]
+pub struct SolverArgs {
+    /// Relative tolerance of the discharge time (s) and of M(t) (relative to M0), in [1e-15, 1e-2].
+    #[arg(long, default_value_t = siloflow::core::DEFAULT_TOLERANCE)]
+    pub tolerance: f64,
+}
+
+/// Formats of the summary.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum SummaryFormat {
+    /// A readable summary with units.
+    Text,
+    /// One JSON object (SI units; see the README for the fields).
+    Json,
+}
+
+/// Formats of tables.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum TableFormat {
+    /// Comma-separated values with a header row of column names (SI units).
+    Csv,
+    /// A JSON array of objects keyed by column name (SI units).
+    Json,
+}

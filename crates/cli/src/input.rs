@@ -1,0 +1,65 @@
+//! Reading scenes and checking numeric flags.
+
+use std::path::Path;
+
+use siloflow::core::{DEFAULT_SCENE, Model, Scene, SceneError};
+
+use crate::failure::Failure;
+
+/// The scene at `path`, or the embedded default scene, resolved.
+pub fn load_scene(path: Option<&Path>) -> Result<Model, Failure> {
+    let (name, text) = match path {
+        None => ("<default scene>".to_owned(), DEFAULT_SCENE.to_owned()),
+        Some(path) => {
+            let text = std::fs::read_to_string(path).map_err(|e| {
+                Failure::BadInput(format!("{}: cannot read the scene: {e}", path.display()))
+            })?;
+            (path.display().to_string(), text)
+        }
+    };
+    Scene::load(&text)
+        .map(|(_, model)| model)
+        .map_err(|error| scene_failure(&name, &error))
+}
+
+fn scene_failure(name: &str, error: &SceneError) -> Failure {
+    match error.location() {
+        Some(at) => Failure::BadInput(format!("{name}:{at}: {error}")),
+        None => Failure::BadInput(format!("{name}: {error}")),
+    }
+}
+
+/// Every value of `flag` finite and >= 0 (in `unit`), and at least one.
+pub fn non_negative_list(flag: &str, values: &[f64], unit: &str) -> Result<(), Failure> {
+    match values.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+        Some(v) => Err(Failure::BadInput(format!(
+            "--{flag}: {v} is out of range: each value must be finite and >= 0 ({unit})"
+        ))),
+        None if values.is_empty() => Err(Failure::BadInput(format!(
+            "--{flag}: give at least one value ({unit})"
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// A point count >= 1.
+pub fn point_count(count: usize) -> Result<usize, Failure> {
+    if count >= 1 {
+        Ok(count)
+    } else {
+        Err(Failure::BadInput(
+            "--points: 0 is out of range: it must be >= 1".to_owned(),
+        ))
+    }
+}
+
+/// A solver tolerance in [1e-15, 1e-2].
+pub fn tolerance(value: f64) -> Result<f64, Failure> {
+    if (1e-15..=1e-2).contains(&value) {
+        Ok(value)
+    } else {
+        Err(Failure::BadInput(format!(
+            "--tolerance: {value} is out of range: it must be in [1e-15, 1e-2] (relative)"
+        )))
+    }
+}

@@ -1,0 +1,121 @@
+//! The quasi-static energy balance: the driving head beta(z) and the flow rate Q (model notes §6).
+//!
+//! Eq. (8), generalised by model notes §6, is `Q = sqrt(2) rho_o A_o sqrt(g beta)` with
+//! `beta = z + P_t/(rho_b g) - F_d/(g rho_b A_s)`. With the slice stresses of §3 and a constant
+//! mu_eff, and writing `x = b z`, `b = 4B/D_s`, `q = 2 mu alpha (1 - h/D_s)`,
+//! `kappa = (4/D_s)(mu K_w - q B)` and `p = P_t/(rho_b g)`, it takes the form
+//!
+//! ```text
+//! beta(z) = (1 - q) z - kappa z^2 phi2(x) + p [(1 - q) - kappa z phi1(x)]
+//! ```
+//!
+//! which needs no division by B (B = 0 is the frictionless wall) and whose second derivative
+//! `beta'' = kappa e^{-x} (p b - 1)` is a pure exponential, so that exactly
+//! `beta(z0 + w) = beta(z0) + beta'(z0) w + beta''(z0) w^2 phi2(b w)` ([`Balance::expand`]).
+
+use siloflow_pressure::{phi1, phi2};
+
+/// The energy balance of one scene, reduced to plain numbers once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Balance {
+    /// 1 - q, with q = 2 mu alpha (1 - h/D_s) = mu alpha A_2/A_s (model notes §6).
+    pub one_minus_q: f64,
+    /// kappa = (4/D_s)(mu K_w - q B) (1/m).
+    pub kappa: f64,
+    /// b = 4 B / D_s (1/m).
+    pub decay_rate: f64,
+    /// p = P_t/(rho_b g), the surcharge as a head of bulk material (m).
+    pub load_head: f64,
+    /// sqrt(2 g) rho_o A_o (kg/(s m^{1/2})): Q = flow_scale sqrt(beta).
+    pub flow_scale: f64,
+}
+
+/// beta near a point z0: `beta(z0 + w) = value + slope w + curvature w^2 phi2(decay_rate w)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeadExpansion {
+    /// beta(z0) (m).
+    pub value: f64,
+    /// beta'(z0) (dimensionless).
+    pub slope: f64,
+    /// beta''(z0) (1/m).
+    pub curvature: f64,
+    /// b = 4B/D_s (1/m).
+    pub decay_rate: f64,
+}
+
+impl HeadExpansion {
+    /// (beta(z0 + w) - value)/w, exact for w >= 0: `slope + curvature w phi2(b w)`.
+    pub fn secant_slope(&self, w: f64) -> f64 {
+        self.curvature
+            .mul_add(w * phi2(self.decay_rate * w), self.slope)
+    }
+}
+
+impl Balance {
+    /// beta(z), the driving head at column height `z` (m), model notes §6.
+    pub fn head(&self, z: f64) -> f64 {
+        let x = self.decay_rate * z;
+        let column = self.one_minus_q * z - self.kappa * z * z * phi2(x);
+        let load = self.one_minus_q - self.kappa * z * phi1(x);
+        self.load_head.mul_add(load, column)
+    }
+
+    /// beta'(z) = (1 - q) - kappa z phi1(x) - p kappa e^{-x}.
+    pub fn head_slope(&self, z: f64) -> f64 {
+        let x = self.decay_rate * z;
+        self.one_minus_q - self.kappa * (z * phi1(x) + self.load_head * (-x).exp())
+    }
+
+    /// beta''(z) = kappa e^{-x} (p b - 1).
+    pub fn head_curvature(&self, z: f64) -> f64 {
+        let x = self.decay_rate * z;
+        self.kappa * (-x).exp() * self.load_head.mul_add(self.decay_rate, -1.0)
+    }
+
+    /// The exact expansion of beta about height `z0`.
+    pub fn expand(&self, z0: f64) -> HeadExpansion {
+        HeadExpansion {
+            value: if z0 == 0.0 {
+                self.head_at_base()
+            } else {
+                self.head(z0)
+            },
+            slope: self.head_slope(z0),
+            curvature: self.head_curvature(z0),
+            decay_rate: self.decay_rate,
+        }
+    }
+
+    /// beta(0) = p (1 - q): the head of an empty silo, non-zero only under a load.
+    pub fn head_at_base(&self) -> f64 {
+        self.load_head * self.one_minus_q
+    }
+
+    /// beta(z)/z where beta(0) = 0: `(1 - q) - kappa z phi2(x) - p kappa phi1(x)`, which tends to
+    /// beta'(0) as z -> 0.
+    pub fn reduced_head(&self, z: f64) -> f64 {
+        let x = self.decay_rate * z;
+        self.one_minus_q - self.kappa * (z * phi2(x) + self.load_head * phi1(x))
+    }
+
+    /// d/dz of [`Balance::reduced_head`]: `-kappa (phi1(x) - phi2(x)) (1 - p b)`, from
+    /// d[z phi2(bz)]/dz = phi1 - phi2 and d[phi1(bz)]/dz = b (phi2 - phi1).
+    pub fn reduced_head_slope(&self, z: f64) -> f64 {
+        let x = self.decay_rate * z;
+        -self.kappa * (phi1(x) - phi2(x)) * self.load_head.mul_add(-self.decay_rate, 1.0)
+    }
+
+    /// Q = sqrt(2) rho_o A_o sqrt(g beta) for a given head (kg/s); 0 where beta <= 0 (Eq. 8).
+    pub fn flow_rate_for_head(&self, head: f64) -> f64 {
+        if head > 0.0 {
+            self.flow_scale * head.sqrt()
+        } else {
+            0.0
+        }
+    }
+
+    /// Q(z), the quasi-static flow rate at column height `z` (kg/s), Eq. (8).
+    pub fn flow_rate(&self, z: f64) -> f64 {
+        self.flow_rate_for_head(self.head(z))
+    }
+}

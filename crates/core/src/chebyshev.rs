@@ -1,0 +1,273 @@
+//! Adaptive piecewise Chebyshev representation of a smooth, positive integrand and of its
+//! running integral, with inversion.
+//!
+//! Each piece interpolates the integrand at [`NODES`] Chebyshev points of the first kind (interior
+//! points only, so an integrand that is 0/0 at an end of the interval is never evaluated there),
+//! integrates the interpolant exactly, and is bisected until its trailing coefficients fall below
+//! the tolerance relative to its largest one. The running integral and its inverse then cost no
+//! further integrand evaluations.
+
+use std::sync::LazyLock;
+
+use crate::{SolveError, bracket};
+
+/// Chebyshev points per piece.
+pub const NODES: usize = 16;
+
+/// Cosine table `T_k(x_j) = cos(pi k (j + 1/2) / N)`.
+static CHEBYSHEV_TABLE: LazyLock<[[f64; NODES]; NODES]> = LazyLock::new(|| {
+    let mut table = [[0.0; NODES]; NODES];
+    for (k, row) in table.iter_mut().enumerate() {
+        for (j, entry) in row.iter_mut().enumerate() {
+            *entry = (std::f64::consts::PI * k as f64 * (j as f64 + 0.5) / NODES as f64).cos();
+        }
+    }
+    table
+});
+
+/// Clenshaw's sum of `sum_k c_k T_k(x)`.
+fn clenshaw(coefficients: &[f64], x: f64) -> f64 {
+    let (mut b1, mut b2) = (0.0, 0.0);
+    for &c in coefficients.iter().skip(1).rev() {
+        let b0 = (2.0 * x).mul_add(b1, c - b2);
+        b2 = b1;
+        b1 = b0;
+    }
+    x.mul_add(b1, coefficients[0] - b2)
+}
+
+/// One accepted piece on `[lo, hi]`.
+#[derive(Debug, Clone, PartialEq)]
+struct Piece {
+    lo: f64,
+    hi: f64,
+    /// Integrand in x in [-1, 1]: f = sum a_k T_k.
+    integrand: [f64; NODES],
+    /// Running integral from lo, in x: F = (hi - lo)/2 sum A_k T_k, F(-1) = 0.
+    antiderivative: [f64; NODES + 1],
+    /// Integral over the piece.
+    integral: f64,
+}
+
+impl Piece {
+    fn half_width(&self) -> f64 {
+        0.5 * (self.hi - self.lo)
+    }
+
+    fn to_unit(&self, t: f64) -> f64 {
+        ((t - self.lo) / self.half_width() - 1.0).clamp(-1.0, 1.0)
+    }
+
+    fn at_unit(&self, x: f64) -> f64 {
+        self.lo + self.half_width() * (x + 1.0)
+    }
+}
+
+/// The integral of a positive integrand over `[lo, hi]`, piecewise, with its running integral.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PiecewiseIntegral {
+    pieces: Vec<Piece>,
+    /// Integral from the left end up to the start of each piece.
+    cumulative: Vec<f64>,
+    total: f64,
+    evaluations: usize,
+    estimated_error: f64,
+}
+
+/// Pieces one solve may create before it gives up.
+pub const MAX_PIECES: usize = 4096;
+
+impl PiecewiseIntegral {
+    /// Build the representation of `integrand` on `[lo, hi]` to relative `tolerance`.
+    pub fn build<F: FnMut(f64) -> f64>(
+        mut integrand: F,
+        lo: f64,
+        hi: f64,
+        tolerance: f64,
+    ) -> Result<Self, SolveError> {
+        let table = &*CHEBYSHEV_TABLE;
+        let min_width = 64.0 * f64::EPSILON * (hi - lo).abs().max(hi.abs());
+        let mut pending = vec![(lo, hi)];
+        let mut pieces = Vec::new();
+        let mut evaluations = 0;
+        let mut error_sum = 0.0;
+        while let Some((a, b)) = pending.pop() {
+            if pieces.len() + pending.len() >= MAX_PIECES {
+                let total: f64 = pieces.iter().map(|p: &Piece| p.integral).sum();
+                return Err(SolveError::NotConverged {
+                    tolerance,
+                    max_pieces: MAX_PIECES,
+                    estimate: error_sum / total.max(f64::MIN_POSITIVE),
+                });
+            }
+            let half = 0.5 * (b - a);
+            let mut values = [0.0; NODES];
+            for (j, value) in values.iter_mut().enumerate() {
+                *value = integrand(a + half * (table[1][j] + 1.0));
+            }
+            evaluations += NODES;
+            let mut coefficients = [0.0; NODES];
+            for (k, c) in coefficients.iter_mut().enumerate() {
+                let sum: f64 = table[k].iter().zip(&values).map(|(t, v)| t * v).sum();
+                *c = 2.0 * sum / NODES as f64;
+            }
+            coefficients[0] *= 0.5;
+            let scale = coefficients.iter().fold(0.0_f64, |m, c| m.max(c.abs()));
+            let tail = coefficients[NODES - 1].abs() + coefficients[NODES - 2].abs();
+            let finite = values.iter().all(|v| v.is_finite());
+            let converged = finite && tail <= tolerance * scale;
+            if !converged && (b - a) > min_width {
+                let mid = a + half;
+                pending.push((mid, b));
+                pending.push((a, mid));
+                continue;
+            }
+            if !finite {
+                return Err(SolveError::NotConverged {
+                    tolerance,
+                    max_pieces: MAX_PIECES,
+                    estimate: f64::MAX,
+                });
+            }
+            error_sum += half * tail;
+            pieces.push(Self::piece(a, b, coefficients));
+        }
+        let mut cumulative = Vec::with_capacity(pieces.len());
+        let mut total = 0.0;
+        for piece in &pieces {
+            cumulative.push(total);
+            total += piece.integral;
+        }
+        let estimated_error = error_sum / total.max(f64::MIN_POSITIVE);
+        // Pieces accepted at the minimum width without converging show up here.
+        if estimated_error.is_nan() || estimated_error > 10.0 * tolerance {
+            return Err(SolveError::NotConverged {
+                tolerance,
+                max_pieces: MAX_PIECES,
+                estimate: estimated_error,
+            });
+        }
+        Ok(Self {
+            pieces,
+            cumulative,
+            total,
+            evaluations,
+            estimated_error,
+        })
+    }
+
+    fn piece(lo: f64, hi: f64, integrand: [f64; NODES]) -> Piece {
+        // F = sum A_k T_k with A_1 = a_0 - a_2/2, A_k = (a_{k-1} - a_{k+1})/(2k), F(-1) = 0.
+        let a = |k: usize| if k < NODES { integrand[k] } else { 0.0 };
+        let mut antiderivative = [0.0; NODES + 1];
+        antiderivative[1] = a(0) - 0.5 * a(2);
+        for (k, entry) in antiderivative.iter_mut().enumerate().skip(2) {
+            *entry = (a(k - 1) - a(k + 1)) / (2.0 * k as f64);
+        }
+        antiderivative[0] = -(1..=NODES)
+            .map(|k| {
+                if k % 2 == 0 {
+                    antiderivative[k]
+                } else {
+                    -antiderivative[k]
+                }
+            })
+            .sum::<f64>();
+        let half = 0.5 * (hi - lo);
+        let integral = half * antiderivative.iter().sum::<f64>();
+        Piece {
+            lo,
+            hi,
+            integrand,
+            antiderivative,
+            integral,
+        }
+    }
+
+    /// The integral over the whole interval.
+    pub fn total(&self) -> f64 {
+        self.total
+    }
+
+    /// Integrand evaluations made while building.
+    pub fn evaluations(&self) -> usize {
+        self.evaluations
+    }
+
+    /// The estimated relative error of [`Self::total`].
+    pub fn estimated_error(&self) -> f64 {
+        self.estimated_error
+    }
+
+    /// The running integral from the left end to `t` (clamped to the interval).
+    pub fn running(&self, t: f64) -> f64 {
+        let i = self
+            .pieces
+            .partition_point(|p| p.hi < t)
+            .min(self.pieces.len() - 1);
+        let piece = &self.pieces[i];
+        self.cumulative[i] + piece.half_width() * clenshaw(&piece.antiderivative, piece.to_unit(t))
+    }
+
+    /// The point `t` where the running integral equals `target`, for `0 <= target <= total`.
+    pub fn invert(&self, target: f64) -> f64 {
+        let target = target.clamp(0.0, self.total);
+        let i = self
+            .cumulative
+            .partition_point(|&c| c <= target)
+            .saturating_sub(1);
+        let piece = &self.pieces[i];
+        let local = (target - self.cumulative[i]) / piece.half_width();
+        let x = bracket::solve(
+            |x| {
+                (
+                    clenshaw(&piece.antiderivative, x) - local,
+                    clenshaw(&piece.integrand, x),
+                )
+            },
+            -1.0,
+            1.0,
+        );
+        piece.at_unit(x)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn integrates_and_inverts_a_smooth_function() {
+        // int_0^2 e^t dt = e^2 - 1; its running integral e^t - 1 inverts to ln(1 + c).
+        let integral = PiecewiseIntegral::build(f64::exp, 0.0, 2.0, 1e-14).unwrap();
+        let exact = 2f64.exp() - 1.0;
+        assert!((integral.total() / exact - 1.0).abs() < 1e-14);
+        assert!((integral.running(1.0) - (1f64.exp() - 1.0)).abs() < 1e-14);
+        assert!((integral.invert(1.0) - 2f64.ln()).abs() < 1e-14);
+        assert!(integral.invert(0.0).abs() < 1e-15);
+        assert!((integral.invert(exact) - 2.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn refines_towards_a_sharp_peak() {
+        // 1/sqrt(eps + t^2) on [0, 1]: asinh(1/sqrt(eps)), a near-singular peak at t = 0.
+        let eps: f64 = 1e-9;
+        let integral =
+            PiecewiseIntegral::build(|t| 1.0 / (eps + t * t).sqrt(), 0.0, 1.0, 1e-13).unwrap();
+        let exact = (1.0 / eps.sqrt()).asinh();
+        assert!(
+            (integral.total() / exact - 1.0).abs() < 1e-12,
+            "{}",
+            integral.total() / exact - 1.0
+        );
+        assert!(integral.evaluations() < 2000);
+    }
+
+    #[test]
+    fn gives_up_on_a_non_integrable_function_with_an_error() {
+        let result = PiecewiseIntegral::build(|t| 1.0 / t, 0.0, 1.0, 1e-12);
+        assert!(matches!(result, Err(SolveError::NotConverged { .. })));
+        let result = PiecewiseIntegral::build(|_| f64::NAN, 0.0, 1.0, 1e-12);
+        assert!(matches!(result, Err(SolveError::NotConverged { .. })));
+    }
+}

@@ -1,0 +1,93 @@
+//! Where a discharge ends, found without a scan (model notes §6).
+//!
+//! beta(z) is a line plus one exponential, hence convex or concave, so its sign at the base and
+//! its slope there decide the outcome, and an arrest is the unique simple root of beta in
+//! (0, z0), bracketed by construction.
+
+use serde::{Deserialize, Serialize};
+
+use crate::{Model, bracket};
+
+/// The fraction of M0 at which an asymptotic discharge (q = 1, no load) is reported as ended.
+pub const ASYMPTOTIC_RESIDUAL_FRACTION: f64 = 1e-9;
+
+/// How a discharge ends (model notes §2 and §6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// The silo empties in finite time.
+    Emptied,
+    /// The flow stops at a residual mass M* in (0, M0).
+    Arrested,
+    /// Nothing flows: beta(M0) <= 0.
+    NoFlow,
+    /// The boundary layer closes the orifice: h <= 0.
+    Blocked,
+    /// The mass decays exponentially and never reaches 0 (q = 1 exactly, no load).
+    Asymptotic,
+}
+
+impl Outcome {
+    /// True for the outcomes in which grains stay at rest in the silo for good.
+    pub fn is_arrested(self) -> bool {
+        matches!(self, Self::Arrested | Self::NoFlow | Self::Blocked)
+    }
+
+    /// The snake_case name used in outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Emptied => "emptied",
+            Self::Arrested => "arrested",
+            Self::NoFlow => "no_flow",
+            Self::Blocked => "blocked",
+            Self::Asymptotic => "asymptotic",
+        }
+    }
+}
+
+/// The end of a discharge: its outcome and the column height where it ends.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EndPoint {
+    /// How it ends.
+    pub outcome: Outcome,
+    /// z_end (m): 0 if emptied, z* if arrested, z0 if nothing flows, 1e-9 z0 if asymptotic.
+    pub height: f64,
+}
+
+impl EndPoint {
+    /// Classify the discharge of `model` from its initial height (model notes §6).
+    pub fn of(model: &Model) -> Self {
+        let z0 = model.initial_height;
+        let balance = &model.balance;
+        let end = |outcome, height| Self { outcome, height };
+        if model.orifice.is_blocked() {
+            return end(Outcome::Blocked, z0);
+        }
+        if balance.head(z0) <= 0.0 {
+            return end(Outcome::NoFlow, z0);
+        }
+        let base = balance.head_at_base();
+        if base > 0.0 {
+            return end(Outcome::Emptied, 0.0);
+        }
+        if base < 0.0 {
+            // Under a load with q > 1: beta(0) < 0 < beta(z0).
+            let root = bracket::solve(|z| (balance.head(z), balance.head_slope(z)), 0.0, z0);
+            return end(Outcome::Arrested, root);
+        }
+        // beta(0) = 0: the sign of beta'(0) = beta(z)/z at z -> 0 decides.
+        let slope = balance.reduced_head(0.0);
+        if slope > 0.0 {
+            end(Outcome::Emptied, 0.0)
+        } else if slope < 0.0 {
+            let root = bracket::solve(
+                |z| (balance.reduced_head(z), balance.reduced_head_slope(z)),
+                0.0,
+                z0,
+            );
+            end(Outcome::Arrested, root)
+        } else {
+            end(Outcome::Asymptotic, ASYMPTOTIC_RESIDUAL_FRACTION * z0)
+        }
+    }
+}

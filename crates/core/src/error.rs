@@ -1,0 +1,117 @@
+//! Typed errors of the core crate.
+
+use siloflow_pressure::FieldError;
+
+/// A 1-based line and column in a scene file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Location {
+    /// Line, from 1.
+    pub line: usize,
+    /// Column in characters, from 1.
+    pub column: usize,
+}
+
+impl Location {
+    /// The location of byte `offset` in `text`.
+    pub fn of_offset(text: &str, offset: usize) -> Self {
+        let mut end = offset.min(text.len());
+        while !text.is_char_boundary(end) {
+            end -= 1;
+        }
+        let before = &text[..end];
+        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+        Self {
+            line: before.matches('\n').count() + 1,
+            column: before[line_start..].chars().count() + 1,
+        }
+    }
+}
+
+impl std::fmt::Display for Location {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}:{}", self.line, self.column)
+    }
+}
+
+/// A scene that cannot be used: bad TOML, an unknown or missing field, or a value out of range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SceneError {
+    /// The text is not valid TOML or does not have the scene's shape.
+    #[error("{message}")]
+    Syntax {
+        /// What the parser found.
+        message: String,
+        /// Where, when known.
+        location: Option<Location>,
+    },
+    /// A field is out of its physical range.
+    #[error("{error}")]
+    Field {
+        /// The field, its value and the allowed range.
+        error: FieldError,
+        /// Where the field (or its table) is written, when the scene came from text.
+        location: Option<Location>,
+    },
+}
+
+impl SceneError {
+    /// Where in the scene text the error is, when known.
+    pub fn location(&self) -> Option<Location> {
+        match self {
+            Self::Syntax { location, .. } | Self::Field { location, .. } => *location,
+        }
+    }
+}
+
+impl From<FieldError> for SceneError {
+    fn from(error: FieldError) -> Self {
+        Self::Field {
+            error,
+            location: None,
+        }
+    }
+}
+
+/// A numerical method that did not reach its tolerance within its work limit.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// The adaptive representation of t(M) needed more pieces than allowed.
+    #[error(
+        "the discharge-time integral did not reach the relative tolerance {tolerance:e} within \
+         {max_pieces} pieces (estimated error {estimate:e})"
+    )]
+    NotConverged {
+        /// Requested relative tolerance.
+        tolerance: f64,
+        /// Work limit.
+        max_pieces: usize,
+        /// Best error estimate reached.
+        estimate: f64,
+    },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn locations_count_lines_and_characters() {
+        let text = "a = 1\n[silo]\ndiameter = -1\n";
+        let offset = text.find("-1").unwrap();
+        assert_eq!(
+            Location::of_offset(text, offset),
+            Location {
+                line: 3,
+                column: 12
+            }
+        );
+        assert_eq!(
+            Location::of_offset(text, 0),
+            Location { line: 1, column: 1 }
+        );
+        assert_eq!(
+            Location::of_offset(text, 10_000),
+            Location { line: 4, column: 1 }
+        );
+    }
+}

@@ -1,0 +1,159 @@
+//! A resolved scene: every law evaluated once, every field checked, plain numbers only.
+
+use std::f64::consts::PI;
+
+use siloflow_dissipation::Friction;
+use siloflow_pressure::{FieldError, SliceSolution, check};
+
+use crate::orifice::EffectiveOrifice;
+use crate::{Balance, Scene};
+
+/// The numbers the balance and the solvers need, in SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Model {
+    /// D_s (m).
+    pub silo_diameter: f64,
+    /// A_s = pi D_s^2/4 (m^2).
+    pub silo_area: f64,
+    /// d (m).
+    pub grain_diameter: f64,
+    /// rho_b (kg/m^3).
+    pub bulk_density: f64,
+    /// rho_p (kg/m^3), when given.
+    pub particle_density: Option<f64>,
+    /// g (m/s^2).
+    pub gravity: f64,
+    /// The effective orifice (model notes §2).
+    pub orifice: EffectiveOrifice,
+    /// The stresses of the pressure law (model notes §3).
+    pub stresses: SliceSolution,
+    /// The effective friction of the dissipation law (model notes §4).
+    pub friction: Friction,
+    /// z(0) (m).
+    pub initial_height: f64,
+    /// The energy balance in plain coefficients (model notes §6).
+    pub balance: Balance,
+}
+
+impl Model {
+    /// Check `scene` and resolve its laws.
+    pub fn new(scene: &Scene) -> Result<Self, FieldError> {
+        let silo_diameter = check::positive("silo.diameter", scene.silo.diameter, "m")?;
+        let material = &scene.material;
+        let grain_diameter =
+            check::positive("material.grain_diameter", material.grain_diameter, "m")?;
+        let bulk_density =
+            check::positive("material.bulk_density", material.bulk_density, "kg/m^3")?;
+        let gravity = check::positive("material.gravity", material.gravity, "m/s^2")?;
+        let particle_density = match material.particle_density {
+            None => None,
+            Some(rho) => {
+                let rho = check::positive("material.particle_density", rho, "kg/m^3")?;
+                if rho < bulk_density {
+                    return Err(FieldError::new(
+                        "material.particle_density",
+                        rho,
+                        &format!(">= material.bulk_density = {bulk_density} (kg/m^3)"),
+                    ));
+                }
+                Some(rho)
+            }
+        };
+        let initial_height = scene.silo.initial_height(bulk_density)?;
+        let orifice = scene
+            .orifice
+            .effective(grain_diameter, silo_diameter)
+            .map_err(|e| e.within("orifice"))?;
+        let coefficients = scene
+            .pressure
+            .coefficients()
+            .map_err(|e| e.within("pressure"))?;
+        let friction = scene
+            .dissipation
+            .friction()
+            .map_err(|e| e.within("dissipation"))?;
+        let stresses = SliceSolution {
+            coefficients,
+            silo_diameter,
+            unit_weight: bulk_density * gravity,
+            top_pressure: 0.0,
+        };
+        let silo_area = PI * silo_diameter * silo_diameter / 4.0;
+        let balance = Self::balance(
+            silo_diameter,
+            gravity,
+            bulk_density,
+            &orifice,
+            &stresses,
+            &friction,
+        );
+        Ok(Self {
+            silo_diameter,
+            silo_area,
+            grain_diameter,
+            bulk_density,
+            particle_density,
+            gravity,
+            orifice,
+            stresses,
+            friction,
+            initial_height,
+            balance,
+        })
+    }
+
+    /// The coefficients of beta (model notes §6; see [`Balance`]).
+    fn balance(
+        silo_diameter: f64,
+        gravity: f64,
+        bulk_density: f64,
+        orifice: &EffectiveOrifice,
+        stresses: &SliceSolution,
+        friction: &Friction,
+    ) -> Balance {
+        let Friction { mu, alpha } = *friction;
+        let b = stresses.coefficients.redirection_factor;
+        let k_w = stresses.coefficients.wall_stress_ratio;
+        // 1 - q = (1 - 2 mu alpha) + 2 mu alpha h/D_s: one rounding when q is close to 1.
+        let two_mu_alpha = 2.0 * mu * alpha;
+        let one_minus_q =
+            two_mu_alpha.mul_add(orifice.effective_size / silo_diameter, 1.0 - two_mu_alpha);
+        // mu K_w - q B = (mu K_w - B) + B (1 - q).
+        let kappa = 4.0 / silo_diameter * (mu.mul_add(k_w, -b) + b * one_minus_q);
+        Balance {
+            one_minus_q,
+            kappa,
+            decay_rate: stresses.decay_rate(),
+            load_head: stresses.top_pressure / (bulk_density * gravity),
+            flow_scale: (2.0 * gravity).sqrt()
+                * orifice.density_ratio
+                * bulk_density
+                * orifice.area,
+        }
+    }
+
+    /// M(0) = rho_b A_s z(0) (kg).
+    pub fn initial_mass(&self) -> f64 {
+        self.mass_at_height(self.initial_height)
+    }
+
+    /// M = rho_b A_s z (kg), Eq. (2).
+    pub fn mass_at_height(&self, height: f64) -> f64 {
+        self.bulk_density * self.silo_area * height
+    }
+
+    /// z = M/(rho_b A_s) (m), Eq. (2).
+    pub fn height_of_mass(&self, mass: f64) -> f64 {
+        mass / (self.bulk_density * self.silo_area)
+    }
+
+    /// Q(M), the quasi-static flow rate with mass `mass` in the silo (kg/s), Eq. (8).
+    pub fn flow_rate(&self, mass: f64) -> f64 {
+        self.balance.flow_rate(self.height_of_mass(mass))
+    }
+
+    /// q = 2 mu alpha (1 - h/D_s) (model notes §6): the silo empties if q < 1.
+    pub fn converging_friction_number(&self) -> f64 {
+        1.0 - self.balance.one_minus_q
+    }
+}

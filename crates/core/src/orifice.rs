@@ -1,0 +1,233 @@
+//! Orifice shapes and their Beverloo boundary correction (model notes §2).
+
+use std::f64::consts::PI;
+
+use serde::{Deserialize, Serialize};
+use siloflow_pressure::{FieldError, check};
+
+/// Default Beverloo k, the paper's fit for C = pi sqrt(2)/8 (model notes §2).
+pub const DEFAULT_K: f64 = 1.72;
+/// Default rho_o/rho_b, the paper's choice (Appendix C, model notes §2).
+pub const DEFAULT_DENSITY_RATIO: f64 = 0.5;
+
+fn default_k() -> f64 {
+    DEFAULT_K
+}
+
+fn default_density_ratio() -> f64 {
+    DEFAULT_DENSITY_RATIO
+}
+
+/// The orifice as the balance sees it: effective size, effective area and density ratio.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EffectiveOrifice {
+    /// h = nominal size - k d (m); h <= 0 means a blocked orifice (model notes §2).
+    pub effective_size: f64,
+    /// A_o, the effective area (m^2); 0 when blocked.
+    pub area: f64,
+    /// r = rho_o/rho_b.
+    pub density_ratio: f64,
+}
+
+impl EffectiveOrifice {
+    /// Whether the boundary layer closes the orifice (h <= 0, model notes §2).
+    pub fn is_blocked(&self) -> bool {
+        self.effective_size <= 0.0
+    }
+}
+
+/// An orifice shape, selected in a scene by `[orifice] type = "..."`.
+#[typetag::serde(tag = "type")]
+pub trait Orifice: std::fmt::Debug + Send + Sync {
+    /// The effective orifice for grains of `grain_diameter` (m) in a silo of `silo_diameter` (m),
+    /// or the first parameter out of range (field paths relative to `[orifice]`).
+    fn effective(
+        &self,
+        grain_diameter: f64,
+        silo_diameter: f64,
+    ) -> Result<EffectiveOrifice, FieldError>;
+}
+
+/// Shape-independent checks of k and density_ratio, and the effective size h = size - k d.
+fn corrected_size(
+    size: f64,
+    k: f64,
+    density_ratio: f64,
+    grain_diameter: f64,
+) -> Result<(f64, f64), FieldError> {
+    check::non_negative("k", k, "dimensionless")?;
+    check::unit_fraction("density_ratio", density_ratio)?;
+    Ok((k.mul_add(-grain_diameter, size), density_ratio))
+}
+
+/// A circular orifice of diameter D_o: h = D_o - k d, A_o = pi h^2/4 (model notes §2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Circle {
+    /// D_o, the nominal diameter (m).
+    pub diameter: f64,
+    /// Beverloo's k (>= 0, default 1.72).
+    #[serde(default = "default_k")]
+    pub k: f64,
+    /// rho_o/rho_b in (0, 1] (default 0.5).
+    #[serde(default = "default_density_ratio")]
+    pub density_ratio: f64,
+}
+
+impl Circle {
+    /// A circle of `diameter` (m) with the default k and density ratio.
+    pub fn new(diameter: f64) -> Self {
+        Self {
+            diameter,
+            k: DEFAULT_K,
+            density_ratio: DEFAULT_DENSITY_RATIO,
+        }
+    }
+}
+
+#[typetag::serde(name = "circle")]
+impl Orifice for Circle {
+    fn effective(
+        &self,
+        grain_diameter: f64,
+        silo_diameter: f64,
+    ) -> Result<EffectiveOrifice, FieldError> {
+        check::positive("diameter", self.diameter, "m")?;
+        if self.diameter >= silo_diameter {
+            return Err(FieldError::new(
+                "diameter",
+                self.diameter,
+                &format!("< silo.diameter = {silo_diameter} (m), to fit in the base"),
+            ));
+        }
+        let (h, density_ratio) =
+            corrected_size(self.diameter, self.k, self.density_ratio, grain_diameter)?;
+        Ok(EffectiveOrifice {
+            effective_size: h,
+            area: if h > 0.0 { PI * h * h / 4.0 } else { 0.0 },
+            density_ratio,
+        })
+    }
+}
+
+/// A square orifice of side L: h = L - k d, A_o = h^2 (model notes §2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Square {
+    /// L, the nominal side (m).
+    pub side: f64,
+    /// Beverloo's k (>= 0, default 1.72).
+    #[serde(default = "default_k")]
+    pub k: f64,
+    /// rho_o/rho_b in (0, 1] (default 0.5).
+    #[serde(default = "default_density_ratio")]
+    pub density_ratio: f64,
+}
+
+impl Square {
+    /// A square of `side` (m) with the default k and density ratio.
+    pub fn new(side: f64) -> Self {
+        Self {
+            side,
+            k: DEFAULT_K,
+            density_ratio: DEFAULT_DENSITY_RATIO,
+        }
+    }
+}
+
+#[typetag::serde(name = "square")]
+impl Orifice for Square {
+    fn effective(
+        &self,
+        grain_diameter: f64,
+        silo_diameter: f64,
+    ) -> Result<EffectiveOrifice, FieldError> {
+        check::positive("side", self.side, "m")?;
+        if self.side * std::f64::consts::SQRT_2 >= silo_diameter {
+            return Err(FieldError::new(
+                "side",
+                self.side,
+                &format!(
+                    "< silo.diameter/sqrt(2) = {} (m), to fit in the base",
+                    silo_diameter / std::f64::consts::SQRT_2
+                ),
+            ));
+        }
+        let (h, density_ratio) =
+            corrected_size(self.side, self.k, self.density_ratio, grain_diameter)?;
+        Ok(EffectiveOrifice {
+            effective_size: h,
+            area: if h > 0.0 { h * h } else { 0.0 },
+            density_ratio,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn effective_sizes_and_areas() {
+        let c = Circle::new(0.006).effective(0.001, 0.03).unwrap();
+        assert!((c.effective_size - 0.00428).abs() < 1e-17);
+        assert!((c.area - PI * 0.00428f64.powi(2) / 4.0).abs() < 1e-20);
+        let s = Square {
+            side: 0.01,
+            k: 0.0,
+            density_ratio: 1.0,
+        }
+        .effective(0.001, 0.03)
+        .unwrap();
+        assert_eq!(
+            (s.effective_size, s.area, s.density_ratio),
+            (0.01, 1e-4, 1.0)
+        );
+    }
+
+    #[test]
+    fn blocked_orifice_is_an_outcome_not_an_error() {
+        let c = Circle::new(0.0015).effective(0.001, 0.03).unwrap();
+        assert!(c.is_blocked());
+        assert!(c.effective_size < 0.0);
+        assert_eq!(c.area, 0.0);
+    }
+
+    #[test]
+    fn orifice_must_fit_in_the_base() {
+        assert_eq!(
+            Circle::new(0.03).effective(0.001, 0.03).unwrap_err().field,
+            "diameter"
+        );
+        assert_eq!(
+            Square::new(0.0213)
+                .effective(0.001, 0.03)
+                .unwrap_err()
+                .field,
+            "side"
+        );
+        assert!(Square::new(0.0212).effective(0.001, 0.03).is_ok());
+        assert_eq!(
+            Circle {
+                diameter: 0.006,
+                k: 1.0,
+                density_ratio: 0.0
+            }
+            .effective(0.001, 0.03)
+            .unwrap_err()
+            .field,
+            "density_ratio"
+        );
+        assert_eq!(
+            Circle {
+                diameter: 0.006,
+                k: -1.0,
+                density_ratio: 0.5
+            }
+            .effective(0.001, 0.03)
+            .unwrap_err()
+            .field,
+            "k"
+        );
+    }
+}

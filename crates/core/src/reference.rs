@@ -1,0 +1,56 @@
+//! Reference flow rates to compare Eq. (8) with (model notes §8 and Eq. 17).
+
+use std::f64::consts::SQRT_2;
+
+use crate::Model;
+
+impl Model {
+    /// C of Beverloo's rule as the theory sets it (model notes §8): sqrt(2) r A_o/h^2, i.e.
+    /// sqrt(2) r pi/4 (= pi sqrt(2)/8 for r = 0.5) for a circle and sqrt(2) r for a square.
+    pub fn beverloo_prefactor(&self) -> f64 {
+        let h = self.orifice.effective_size;
+        if self.orifice.is_blocked() {
+            0.0
+        } else {
+            SQRT_2 * self.orifice.density_ratio * self.orifice.area / (h * h)
+        }
+    }
+
+    /// Beverloo's rule, Eq. (1): Q = C rho_b sqrt(g) h^{5/2} (kg/s), 0 when blocked.
+    pub fn beverloo_flow_rate(&self) -> f64 {
+        SQRT_2 * self.hagen_flow_rate()
+    }
+
+    /// Hagen's rate: Q = rho_o A_o sqrt(g h) (kg/s), model notes §8; 0 when blocked.
+    pub fn hagen_flow_rate(&self) -> f64 {
+        let h = self.orifice.effective_size.max(0.0);
+        self.orifice.density_ratio
+            * self.bulk_density
+            * self.orifice.area
+            * (self.gravity * h).sqrt()
+    }
+
+    /// The inviscid rate at column height `height`, Eq. (9): Q = rho_o A_o sqrt(2 g z) (kg/s).
+    pub fn inviscid_flow_rate(&self, height: f64) -> f64 {
+        self.orifice.density_ratio
+            * self.bulk_density
+            * self.orifice.area
+            * (2.0 * self.gravity * height).sqrt()
+    }
+
+    /// The tall-column limit of Eq. (8) at height `height`, Eq. (17) (kg/s):
+    /// beta -> (1 - mu K_w/B) z + (mu K_w/B - q)/b + p (1 - mu K_w/B) (model notes §6).
+    /// `None` for a frictionless wall (B = 0), where the stresses never saturate.
+    pub fn tall_column_flow_rate(&self, height: f64) -> Option<f64> {
+        let balance = &self.balance;
+        let b = balance.decay_rate;
+        if b <= 0.0 {
+            return None;
+        }
+        // mu K_w/B - q = kappa/b.
+        let excess = balance.kappa / b;
+        let slope = balance.one_minus_q - excess;
+        let head = slope.mul_add(height, excess / b) + balance.load_head * slope;
+        Some(balance.flow_rate_for_head(head))
+    }
+}

@@ -1,0 +1,218 @@
+//! Scenes: the silo, the grains, the orifice and the models, as written in TOML or built in code.
+
+use serde::{Deserialize, Serialize};
+use siloflow_dissipation::{DissipationLaw, QuasiStatic};
+use siloflow_pressure::{FieldError, PressureLaw, Walters, check};
+
+use crate::orifice::{Circle, Orifice};
+use crate::{Location, Model, SceneError, locate};
+
+/// The embedded default scene: the paper's silo (Sections III and VII), as commented TOML.
+pub const DEFAULT_SCENE: &str = include_str!("../scenes/default.toml");
+
+/// Default gravity (m/s^2).
+pub const DEFAULT_GRAVITY: f64 = 9.81;
+
+fn default_gravity() -> f64 {
+    DEFAULT_GRAVITY
+}
+
+/// A complete scene. Each model is a trait object chosen by its table's `type`.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// The silo and its fill.
+    pub silo: Silo,
+    /// The granular material.
+    pub material: Material,
+    /// The orifice shape (`[orifice] type = "circle" | "square"`).
+    pub orifice: Box<dyn Orifice>,
+    /// The pressure law (`[pressure] type = "walters"`).
+    pub pressure: Box<dyn PressureLaw>,
+    /// The dissipation law (`[dissipation] type = "quasi_static" | "none"`).
+    pub dissipation: Box<dyn DissipationLaw>,
+}
+
+/// A cylindrical, flat-bottomed silo and its initial fill (model notes §1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Silo {
+    /// D_s, the inner diameter (m).
+    pub diameter: f64,
+    /// z(0), the initial column height (m); exactly one of this and `initial_mass`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fill_height: Option<f64>,
+    /// M(0), the initial mass (kg); exactly one of this and `fill_height`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_mass: Option<f64>,
+}
+
+/// The granular material.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    /// d, the grain diameter (m).
+    pub grain_diameter: f64,
+    /// rho_b, the bulk density of the packed column (kg/m^3).
+    pub bulk_density: f64,
+    /// rho_p, the density of the grain material (kg/m^3), >= rho_b; optional.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub particle_density: Option<f64>,
+    /// g (m/s^2), default 9.81.
+    #[serde(default = "default_gravity")]
+    pub gravity: f64,
+}
+
+impl Silo {
+    /// The initial column height (m) for bulk density `bulk_density`, after checking that exactly
+    /// one of `fill_height` and `initial_mass` is given and positive.
+    pub fn initial_height(&self, bulk_density: f64) -> Result<f64, FieldError> {
+        let area = std::f64::consts::PI * self.diameter * self.diameter / 4.0;
+        match (self.fill_height, self.initial_mass) {
+            (Some(height), None) => check::positive("silo.fill_height", height, "m"),
+            (None, Some(mass)) => {
+                let mass = check::positive("silo.initial_mass", mass, "kg")?;
+                let height = mass / (bulk_density * area);
+                if height.is_finite() && height > 0.0 {
+                    Ok(height)
+                } else {
+                    Err(FieldError::new(
+                        "silo.initial_mass",
+                        mass,
+                        "a mass whose column height M/(rho_b A_s) is finite and > 0 (kg)",
+                    ))
+                }
+            }
+            (Some(_), Some(mass)) => Err(FieldError::new(
+                "silo.initial_mass",
+                mass,
+                "absent when silo.fill_height is given: give exactly one of the two",
+            )),
+            (None, None) => Err(FieldError::new(
+                "silo.fill_height",
+                "missing",
+                "given (m), or silo.initial_mass (kg): exactly one of the two",
+            )),
+        }
+    }
+}
+
+impl Scene {
+    /// The paper's silo: the embedded default scene.
+    pub fn paper() -> Self {
+        Self {
+            silo: Silo {
+                diameter: 0.030,
+                fill_height: Some(0.30),
+                initial_mass: None,
+            },
+            material: Material {
+                grain_diameter: 0.001,
+                bulk_density: 1475.0,
+                particle_density: Some(2500.0),
+                gravity: DEFAULT_GRAVITY,
+            },
+            orifice: Box::new(Circle::new(0.006)),
+            pressure: Box::new(Walters {
+                tan_delta: 0.204,
+                wall_friction: 0.5,
+            }),
+            dissipation: Box::new(QuasiStatic {
+                mu: 0.2,
+                alpha: 2.5,
+            }),
+        }
+    }
+
+    /// Parse a scene from TOML text (shape only: ranges are checked by [`Scene::resolve`]).
+    pub fn from_toml(text: &str) -> Result<Self, SceneError> {
+        toml::from_str(text).map_err(|error| SceneError::Syntax {
+            message: error.message().to_owned(),
+            location: error
+                .span()
+                .map(|span| Location::of_offset(text, span.start)),
+        })
+    }
+
+    /// Check every field against its physical range and reduce the scene to plain numbers.
+    pub fn resolve(&self) -> Result<Model, FieldError> {
+        Model::new(self)
+    }
+
+    /// Parse and resolve TOML text; a range error carries the location of its field in `text`.
+    pub fn load(text: &str) -> Result<(Self, Model), SceneError> {
+        let scene = Self::from_toml(text)?;
+        match scene.resolve() {
+            Ok(model) => Ok((scene, model)),
+            Err(error) => {
+                let location = locate(text, &error.field);
+                Err(SceneError::Field { error, location })
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn embedded_default_scene_is_the_paper_scene() {
+        let (scene, model) = Scene::load(DEFAULT_SCENE).unwrap();
+        let paper = Scene::paper().resolve().unwrap();
+        assert_eq!(model, paper);
+        assert_eq!(scene.silo, Scene::paper().silo);
+        assert_eq!(scene.material, Scene::paper().material);
+    }
+
+    #[test]
+    fn unknown_fields_and_types_are_errors() {
+        let text = DEFAULT_SCENE.replace("grain_diameter", "grain_diamter");
+        let SceneError::Syntax { message, location } = Scene::from_toml(&text).unwrap_err() else {
+            panic!("expected a syntax error")
+        };
+        assert!(message.contains("grain_diamter"), "{message}");
+        assert!(location.is_some());
+
+        let text = DEFAULT_SCENE.replace("type = \"walters\"", "type = \"walter\"");
+        let message = Scene::from_toml(&text).unwrap_err().to_string();
+        assert!(message.contains("walters"), "{message}");
+    }
+
+    #[test]
+    fn fill_must_be_given_exactly_once() {
+        let both = DEFAULT_SCENE.replace(
+            "fill_height = 0.30",
+            "fill_height = 0.30\ninitial_mass = 0.3",
+        );
+        let error = Scene::load(&both).unwrap_err();
+        assert!(error.to_string().contains("exactly one"), "{error}");
+        let neither = DEFAULT_SCENE.replace("fill_height = 0.30", "");
+        let error = Scene::load(&neither).unwrap_err();
+        assert!(error.to_string().contains("exactly one"), "{error}");
+    }
+
+    #[test]
+    fn range_errors_point_at_the_field() {
+        let text = DEFAULT_SCENE.replace("diameter = 0.030", "diameter = -0.030");
+        let error = Scene::load(&text).unwrap_err();
+        let SceneError::Field {
+            error: field,
+            location,
+        } = &error
+        else {
+            panic!("{error}")
+        };
+        assert_eq!(field.field, "silo.diameter");
+        let line = text.lines().position(|l| l.contains("-0.030")).unwrap() + 1;
+        assert_eq!(location.map(|l| l.line), Some(line));
+    }
+
+    #[test]
+    fn initial_mass_gives_the_same_column() {
+        let mass = 1475.0 * std::f64::consts::PI * 0.03f64.powi(2) / 4.0 * 0.3;
+        let text = DEFAULT_SCENE.replace("fill_height = 0.30", &format!("initial_mass = {mass}"));
+        let (_, model) = Scene::load(&text).unwrap();
+        assert!((model.initial_height / 0.3 - 1.0).abs() < 4.0 * f64::EPSILON);
+    }
+}

@@ -1,0 +1,79 @@
+//! The result of `siloflow run`: one scene's predictions in one flat record (SI units).
+
+use serde::Serialize;
+
+use crate::{Discharge, Model};
+
+/// A scene's predictions, as `siloflow run --format json` prints them.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// M(0) (kg).
+    pub initial_mass: f64,
+    /// z(0) (m).
+    pub fill_height: f64,
+    /// h = D_o - k d or L - k d (m), signed: <= 0 means blocked.
+    pub effective_orifice_size: f64,
+    /// A_o, the effective orifice area (m^2).
+    pub orifice_area: f64,
+    /// tan(phi) of the wall yield locus, Eq. (13).
+    pub tan_phi: f64,
+    /// B, Eq. (12).
+    pub redirection_factor: f64,
+    /// K_w = sigma_rr/sigma_zz at the wall.
+    pub wall_stress_ratio: f64,
+    /// q = 2 mu alpha (1 - h/D_s): the silo empties if q < 1 (model notes §6).
+    pub converging_friction_number: f64,
+    /// Q(M0), Eq. (8) (kg/s).
+    pub initial_flow_rate: f64,
+    /// Beverloo's rule with the theory's C, model notes §8 (kg/s).
+    pub beverloo_flow_rate: f64,
+    /// Beverloo's C for this shape and density ratio.
+    pub beverloo_prefactor: f64,
+    /// Hagen's rate rho_o A_o sqrt(g h) (kg/s).
+    pub hagen_flow_rate: f64,
+    /// The inviscid rate at M0, Eq. (9) (kg/s).
+    pub inviscid_flow_rate: f64,
+    /// The tall-column limit of Eq. (8) at M0, Eq. (17) (kg/s); absent for a frictionless wall.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tall_column_flow_rate: Option<f64>,
+    /// Time to empty, to the arrest, or (asymptotic) to 1e-9 M0 (s); 0 if nothing flows.
+    pub discharge_time: f64,
+    /// Mass left at the end (kg).
+    pub residual_mass: f64,
+    /// True when grains stay at rest for good (arrested, no_flow, blocked).
+    pub arrested: bool,
+    /// `emptied`, `arrested`, `no_flow`, `blocked` or `asymptotic`.
+    pub outcome: &'static str,
+    /// Flow-rate evaluations the discharge solve made.
+    pub evaluations: usize,
+}
+
+impl Summary {
+    /// The summary of a solved discharge.
+    pub fn new(discharge: &Discharge) -> Self {
+        let model: &Model = discharge.model();
+        let coefficients = model.stresses.coefficients;
+        let outcome = discharge.end().outcome;
+        Self {
+            initial_mass: model.initial_mass(),
+            fill_height: model.initial_height,
+            effective_orifice_size: model.orifice.effective_size,
+            orifice_area: model.orifice.area,
+            tan_phi: coefficients.tan_phi,
+            redirection_factor: coefficients.redirection_factor,
+            wall_stress_ratio: coefficients.wall_stress_ratio,
+            converging_friction_number: model.converging_friction_number(),
+            initial_flow_rate: model.flow_rate(model.initial_mass()),
+            beverloo_flow_rate: model.beverloo_flow_rate(),
+            beverloo_prefactor: model.beverloo_prefactor(),
+            hagen_flow_rate: model.hagen_flow_rate(),
+            inviscid_flow_rate: model.inviscid_flow_rate(model.initial_height),
+            tall_column_flow_rate: model.tall_column_flow_rate(model.initial_height),
+            discharge_time: discharge.discharge_time(),
+            residual_mass: discharge.residual_mass(),
+            arrested: outcome.is_arrested(),
+            outcome: outcome.name(),
+            evaluations: discharge.evaluations(),
+        }
+    }
+}
