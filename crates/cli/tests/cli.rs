@@ -1,0 +1,150 @@
+//! The `siloflow` command end to end: names scripts rely on, and exit codes.
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+fn siloflow() -> Command {
+    Command::cargo_bin("siloflow").unwrap()
+}
+
+fn run_json(args: &[&str]) -> Value {
+    let output = siloflow().args(args).output().unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    serde_json::from_slice(&output.stdout).unwrap()
+}
+
+#[test]
+fn run_json_has_the_documented_fields() {
+    let v = run_json(&["run", "--format", "json"]);
+    for key in [
+        "initial_mass",
+        "fill_height",
+        "effective_orifice_size",
+        "orifice_area",
+        "tan_phi",
+        "redirection_factor",
+        "initial_flow_rate",
+        "beverloo_flow_rate",
+        "discharge_time",
+        "residual_mass",
+        "arrested",
+        "outcome",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    // Model notes §9: B = 0.25099.
+    assert!((v["redirection_factor"].as_f64().unwrap() - 0.25099).abs() < 5e-6);
+    assert_eq!(v["outcome"], "emptied");
+    assert_eq!(v["arrested"], false);
+}
+
+#[test]
+fn example_scene_runs_like_the_default() {
+    let example = siloflow().arg("example").output().unwrap();
+    let dir = std::env::temp_dir().join(format!("siloflow-cli-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("paper.toml");
+    std::fs::write(&path, &example.stdout).unwrap();
+    let from_file = run_json(&["run", path.to_str().unwrap(), "--format", "json"]);
+    assert_eq!(from_file, run_json(&["run", "--format", "json"]));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn curve_and_discharge_tables() {
+    let out = siloflow()
+        .args(["curve", "--points", "3"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(
+        lines[0],
+        "mass,height,flow_rate,sigma_zz_bottom,sigma_rr_mean"
+    );
+    assert_eq!(lines.len(), 4);
+    assert!(
+        lines[3].starts_with("0.0,0.0,0.0,"),
+        "the last row is the end mass: {}",
+        lines[3]
+    );
+
+    let rows = run_json(&["discharge", "--times", "0,1e9", "--format", "json"]);
+    assert_eq!(
+        rows[1]["mass"], 0.0,
+        "a time past the end gives the end mass"
+    );
+    let m0 = run_json(&["run", "--format", "json"])["initial_mass"].clone();
+    assert_eq!(rows[0]["mass"], m0);
+
+    let out = siloflow()
+        .args(["discharge", "--points", "4"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(text.lines().next(), Some("time,mass,flow_rate"));
+    assert_eq!(text.lines().count(), 5);
+}
+
+#[test]
+fn no_flow_gives_one_row_and_finite_outputs() {
+    let dir = std::env::temp_dir().join(format!("siloflow-cli-noflow-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("noflow.toml");
+    let example = String::from_utf8(siloflow().arg("example").output().unwrap().stdout).unwrap();
+    std::fs::write(&path, example.replace("mu = 0.2 ", "mu = 0.23")).unwrap();
+    let path = path.to_str().unwrap();
+    let v = run_json(&["run", path, "--format", "json"]);
+    assert_eq!(v["outcome"], "no_flow");
+    assert_eq!(v["discharge_time"], 0.0);
+    assert_eq!(v["residual_mass"], v["initial_mass"]);
+    let rows = run_json(&["discharge", path, "--points", "10", "--format", "json"]);
+    assert_eq!(rows.as_array().unwrap().len(), 1);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_input_exits_with_2_and_names_the_field() {
+    let dir = std::env::temp_dir().join(format!("siloflow-cli-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bad.toml");
+    let example = String::from_utf8(siloflow().arg("example").output().unwrap().stdout).unwrap();
+    std::fs::write(
+        &path,
+        example.replace("tan_delta = 0.204", "tan_delta = -0.204"),
+    )
+    .unwrap();
+    let out = siloflow()
+        .args(["run", path.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let message = String::from_utf8(out.stderr).unwrap();
+    assert!(message.contains("bad.toml:"), "{message}");
+    assert!(message.contains("pressure.tan_delta"), "{message}");
+    assert!(message.contains("-0.204"), "{message}");
+    assert!(message.contains("> 0"), "{message}");
+
+    let out = siloflow()
+        .args(["run", "/nonexistent/scene.toml"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let out = siloflow()
+        .args(["curve", "--masses", "-1"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let out = siloflow()
+        .args(["run", "--tolerance", "0"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let out = siloflow().args(["run", "--no-such-flag"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
