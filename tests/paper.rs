@@ -120,3 +120,61 @@ fn default_scene_meets_the_evaluation_budget() {
         discharge.evaluations()
     );
 }
+
+#[test]
+fn tall_column_limit_is_equation_17() {
+    // Eq. (17) as printed, with the effective orifice size h in place of D_o:
+    // Q = (pi sqrt(2)/4) rho_o sqrt(g) h^2 [z (1 - mu/tan(phi)) + (mu R_s/(2B))(1/tan(phi) - 2 alpha)
+    //     + alpha mu h/(2B)]^{1/2}.
+    let model = Scene::paper().resolve().unwrap();
+    let c = model.stresses.coefficients;
+    let (mu, alpha, b, tan_phi) = (0.2, 2.5, c.redirection_factor, c.tan_phi);
+    let h = model.orifice.effective_size;
+    let eq17 = |z: f64| {
+        let inner = z * (1.0 - mu / tan_phi)
+            + mu * 0.015 / (2.0 * b) * (1.0 / tan_phi - 2.0 * alpha)
+            + alpha * mu * h / (2.0 * b);
+        PI * 2f64.sqrt() / 4.0 * 0.5 * 1475.0 * 9.81f64.sqrt() * h * h * inner.sqrt()
+    };
+    for z in [0.3, 2.0, 5.0] {
+        assert!(rel(model.tall_column_flow_rate(z).unwrap(), eq17(z)) < 1e-12);
+    }
+    // Deep in the column (x = 4 B z/D_s = 67 at z = 2 m) Eq. (8) has reached its limit.
+    assert!(rel(model.balance.flow_rate(2.0), eq17(2.0)) < 1e-12);
+    // Model notes §6: with mu = 0.2 nothing flows above a fill of 7.33 m.
+    let stop = 7.33;
+    assert!(model.tall_column_flow_rate(stop - 0.01).unwrap() > 0.0);
+    assert_eq!(model.tall_column_flow_rate(stop + 0.01), Some(0.0));
+}
+
+#[test]
+fn frictionless_wall_has_no_tall_column_limit() {
+    let mut scene = Scene::paper();
+    scene.pressure = Box::new(siloflow::pressure::Walters {
+        tan_delta: 0.204,
+        wall_friction: 0.0,
+    });
+    assert_eq!(scene.resolve().unwrap().tall_column_flow_rate(0.3), None);
+}
+
+#[test]
+fn blocked_orifice_reports_the_documented_values() {
+    let mut scene = Scene::paper();
+    scene.orifice = Box::new(siloflow::core::Circle::new(0.0015)); // h = 1.5 - 1.72 mm < 0
+    let model = scene.resolve().unwrap();
+    let summary =
+        siloflow::core::Summary::new(&Discharge::solve(&model, DEFAULT_TOLERANCE).unwrap());
+    assert_eq!(summary.outcome, "blocked");
+    assert!(summary.arrested);
+    assert_eq!(
+        (
+            summary.orifice_area,
+            summary.beverloo_flow_rate,
+            summary.discharge_time
+        ),
+        (0.0, 0.0, 0.0)
+    );
+    assert_eq!(summary.residual_mass, summary.initial_mass);
+    assert!((summary.effective_orifice_size - (0.0015 - 0.00172)).abs() < 1e-18);
+    assert_eq!(summary.initial_flow_rate, 0.0);
+}
