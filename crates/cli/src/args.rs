@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use siloflow::core::Method;
 
 /// Predict the discharge of a granular material from a silo with the energy balance of Darias,
 /// Madrid & Pugnaloni (Eq. 8). All inputs and outputs are SI: m, kg, s, Pa; flow rates in kg/s.
@@ -41,8 +42,6 @@ pub enum Command {
     Curve {
         #[command(flatten)]
         scene: SceneArg,
-        #[command(flatten)]
-        solver: SolverArgs,
         /// Masses to evaluate at (kg, comma-separated, each >= 0).
         #[arg(
             long,
@@ -93,12 +92,20 @@ pub struct SceneArg {
     pub scene: Option<PathBuf>,
 }
 
-/// Options of the discharge solver.
+/// Options of the discharge solver; each overrides the scene's `[solver]` table.
 #[derive(Debug, Args)]
 pub struct SolverArgs {
-    /// Relative tolerance of the discharge time (s) and of M(t) (relative to M0), in [1e-15, 1e-2].
-    #[arg(long, default_value_t = siloflow::core::DEFAULT_TOLERANCE)]
-    pub tolerance: f64,
+    /// Discharge method: auto, fixed_step, dormand_prince, regularised, quadrature, closed_form.
+    #[arg(long, value_parser = parse_method)]
+    pub method: Option<Method>,
+    /// Relative tolerance of the discharge time (s) and of M(t) (relative to M0), in
+    /// [1e-15, 1e-2]; default 1e-12.
+    #[arg(long)]
+    pub tolerance: Option<f64>,
+}
+
+fn parse_method(name: &str) -> Result<Method, String> {
+    name.parse()
 }
 
 /// Formats of the summary.

@@ -1,9 +1,11 @@
 //! The subcommands.
 
 use serde::Serialize;
-use siloflow::core::{CurvePoint, DEFAULT_SCENE, Discharge, Summary, evenly_spaced};
+use siloflow::core::{
+    CurvePoint, DEFAULT_SCENE, Discharge, EndPoint, Model, Summary, evenly_spaced,
+};
 
-use crate::args::{Cli, Command, SummaryFormat};
+use crate::args::{Cli, Command, SceneArg, SolverArgs, SummaryFormat};
 use crate::failure::Failure;
 use crate::{input, output};
 
@@ -13,6 +15,20 @@ struct DischargeRow {
     time: f64,
     mass: f64,
     flow_rate: f64,
+}
+
+/// Load the scene and solve its discharge with the scene's and the command line's options.
+fn solve(scene: &SceneArg, solver: &SolverArgs) -> Result<Discharge, Failure> {
+    let (scene, model) = input::load_scene(scene.scene.as_deref())?;
+    let options = input::solver_options(&scene, solver)?;
+    Ok(Discharge::solve_with(&model, options)?)
+}
+
+fn scene_name(scene: &SceneArg) -> String {
+    scene
+        .scene
+        .as_ref()
+        .map_or_else(|| "<default scene>".to_owned(), |p| p.display().to_string())
 }
 
 /// Run the command line.
@@ -27,35 +43,23 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
             solver,
             format,
         } => {
-            let model = input::load_scene(scene.scene.as_deref())?;
-            let discharge = Discharge::solve(&model, input::tolerance(solver.tolerance)?)?;
-            let summary = Summary::new(&discharge);
+            let summary = Summary::new(&solve(&scene, &solver)?);
             match format {
                 SummaryFormat::Json => output::json(&summary),
-                SummaryFormat::Text => {
-                    let name = scene
-                        .scene
-                        .map_or_else(|| "<default scene>".to_owned(), |p| p.display().to_string());
-                    output::summary_text(&name, &summary)
-                }
+                SummaryFormat::Text => output::summary_text(&scene_name(&scene), &summary),
             }
         }
         Command::Curve {
             scene,
-            solver,
             masses,
             points,
             format,
         } => {
-            let model = input::load_scene(scene.scene.as_deref())?;
+            let (_, model): (_, Model) = input::load_scene(scene.scene.as_deref())?;
             let masses = match points {
                 Some(count) => {
-                    let discharge = Discharge::solve(&model, input::tolerance(solver.tolerance)?)?;
-                    evenly_spaced(
-                        model.initial_mass(),
-                        discharge.residual_mass(),
-                        input::point_count(count)?,
-                    )
+                    let end = model.mass_at_height(EndPoint::of(&model).height);
+                    evenly_spaced(model.initial_mass(), end, input::point_count(count)?)
                 }
                 None => {
                     input::non_negative_list("masses", &masses, "kg")?;
@@ -72,8 +76,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
             points,
             format,
         } => {
-            let model = input::load_scene(scene.scene.as_deref())?;
-            let discharge = Discharge::solve(&model, input::tolerance(solver.tolerance)?)?;
+            let discharge = solve(&scene, &solver)?;
             let times = match points {
                 Some(count) => {
                     evenly_spaced(0.0, discharge.discharge_time(), input::point_count(count)?)

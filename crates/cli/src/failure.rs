@@ -32,6 +32,11 @@ impl fmt::Display for Failure {
 
 impl From<siloflow::core::SolveError> for Failure {
     fn from(error: siloflow::core::SolveError) -> Self {
-        Self::Internal(error.to_string())
+        match error {
+            siloflow::core::SolveError::MethodNotApplicable { .. } => {
+                Self::BadInput(error.to_string())
+            }
+            _ => Self::Internal(error.to_string()),
+        }
     }
 }

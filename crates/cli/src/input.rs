@@ -2,12 +2,13 @@
 
 use std::path::Path;
 
-use siloflow::core::{DEFAULT_SCENE, Model, Scene, SceneError};
+use siloflow::core::{DEFAULT_SCENE, Model, Scene, SceneError, SolverOptions, TOLERANCE_RANGE};
 
+use crate::args::SolverArgs;
 use crate::failure::Failure;
 
 /// The scene at `path`, or the embedded default scene, resolved.
-pub fn load_scene(path: Option<&Path>) -> Result<Model, Failure> {
+pub fn load_scene(path: Option<&Path>) -> Result<(Scene, Model), Failure> {
     let (name, text) = match path {
         None => ("<default scene>".to_owned(), DEFAULT_SCENE.to_owned()),
         Some(path) => {
@@ -17,9 +18,7 @@ pub fn load_scene(path: Option<&Path>) -> Result<Model, Failure> {
             (path.display().to_string(), text)
         }
     };
-    Scene::load(&text)
-        .map(|(_, model)| model)
-        .map_err(|error| scene_failure(&name, &error))
+    Scene::load(&text).map_err(|error| scene_failure(&name, &error))
 }
 
 fn scene_failure(name: &str, error: &SceneError) -> Failure {
@@ -53,13 +52,20 @@ pub fn point_count(count: usize) -> Result<usize, Failure> {
     }
 }
 
-/// A solver tolerance in [1e-15, 1e-2].
-pub fn tolerance(value: f64) -> Result<f64, Failure> {
-    if (1e-15..=1e-2).contains(&value) {
-        Ok(value)
-    } else {
-        Err(Failure::BadInput(format!(
-            "--tolerance: {value} is out of range: it must be in [1e-15, 1e-2] (relative)"
-        )))
+/// The scene's solver options with the command line's overrides, checked.
+pub fn solver_options(scene: &Scene, args: &SolverArgs) -> Result<SolverOptions, Failure> {
+    let mut options = scene.solver;
+    if let Some(method) = args.method {
+        options.method = method;
     }
+    if let Some(tolerance) = args.tolerance {
+        let (lo, hi) = TOLERANCE_RANGE;
+        if !(lo..=hi).contains(&tolerance) {
+            return Err(Failure::BadInput(format!(
+                "--tolerance: {tolerance} is out of range: it must be in [{lo:e}, {hi:e}] (relative)"
+            )));
+        }
+        options.tolerance = tolerance;
+    }
+    Ok(options)
 }

@@ -12,6 +12,11 @@
 //! which needs no division by B (B = 0 is the frictionless wall) and whose second derivative
 //! `beta'' = kappa e^{-x} (p b - 1)` is a pure exponential, so that exactly
 //! `beta(z0 + w) = beta(z0) + beta'(z0) w + beta''(z0) w^2 phi2(b w)` ([`Balance::expand`]).
+//!
+//! Deep in a tall column (x > 1) the two terms of that form cancel down to the slope of Eq. (17),
+//! so there the same function is evaluated as
+//! `beta = s z + (kappa/b^2)(1 - e^{-x}) + p [s + (kappa/b) e^{-x}]` with the tall-column slope
+//! `s = 1 - mu K_w/B = (B - mu K_w)/B` (Eq. 17) computed once from nearly equal terms.
 
 use siloflow_pressure::{phi1, phi2};
 
@@ -24,6 +29,9 @@ pub struct Balance {
     pub kappa: f64,
     /// b = 4 B / D_s (1/m).
     pub decay_rate: f64,
+    /// s = 1 - mu K_w/B, the slope of beta in a tall column (Eq. 17); 0 when B = 0, where
+    /// x = 0 and the tall form is never used.
+    pub tall_column_slope: f64,
     /// p = P_t/(rho_b g), the surcharge as a head of bulk material (m).
     pub load_head: f64,
     /// sqrt(2 g) rho_o A_o (kg/(s m^{1/2})): Q = flow_scale sqrt(beta).
@@ -46,8 +54,7 @@ pub struct HeadExpansion {
 impl HeadExpansion {
     /// (beta(z0 + w) - value)/w, exact for w >= 0: `slope + curvature w phi2(b w)`.
     pub fn secant_slope(&self, w: f64) -> f64 {
-        self.curvature
-            .mul_add(w * phi2(self.decay_rate * w), self.slope)
+        self.curvature * w * phi2(self.decay_rate * w) + self.slope
     }
 }
 
@@ -55,21 +62,41 @@ impl Balance {
     /// beta(z), the driving head at column height `z` (m), model notes §6.
     pub fn head(&self, z: f64) -> f64 {
         let x = self.decay_rate * z;
-        let column = self.one_minus_q * z - self.kappa * z * z * phi2(x);
-        let load = self.one_minus_q - self.kappa * z * phi1(x);
-        self.load_head.mul_add(load, column)
+        if x <= 1.0 {
+            let column = self.one_minus_q * z - self.kappa * z * z * phi2(x);
+            let load = self.one_minus_q - self.kappa * z * phi1(x);
+            self.load_head * load + column
+        } else {
+            let (s, b) = (self.tall_column_slope, self.decay_rate);
+            let excess = self.wall_excess();
+            let column = s * z - excess / b * (-x).exp_m1();
+            let load = excess * (-x).exp() + s;
+            self.load_head * load + column
+        }
     }
 
-    /// beta'(z) = (1 - q) - kappa z phi1(x) - p kappa e^{-x}.
+    /// kappa/b = mu K_w/B - q = (1 - q) - s: how far wall friction exceeds the converging-zone
+    /// share (only meaningful for B > 0).
+    fn wall_excess(&self) -> f64 {
+        self.one_minus_q - self.tall_column_slope
+    }
+
+    /// beta'(z) = (1 - q) - kappa z phi1(x) - p kappa e^{-x}, or for x > 1 the same as
+    /// s + (kappa/b) e^{-x} (1 - p b).
     pub fn head_slope(&self, z: f64) -> f64 {
         let x = self.decay_rate * z;
-        self.one_minus_q - self.kappa * (z * phi1(x) + self.load_head * (-x).exp())
+        if x <= 1.0 {
+            self.one_minus_q - self.kappa * (z * phi1(x) + self.load_head * (-x).exp())
+        } else {
+            let decay = (1.0 - self.load_head * self.decay_rate) * (-x).exp();
+            self.wall_excess() * decay + self.tall_column_slope
+        }
     }
 
     /// beta''(z) = kappa e^{-x} (p b - 1).
     pub fn head_curvature(&self, z: f64) -> f64 {
         let x = self.decay_rate * z;
-        self.kappa * (-x).exp() * self.load_head.mul_add(self.decay_rate, -1.0)
+        self.kappa * (-x).exp() * (self.load_head * self.decay_rate - 1.0)
     }
 
     /// The exact expansion of beta about height `z0`.
@@ -102,7 +129,7 @@ impl Balance {
     /// d[z phi2(bz)]/dz = phi1 - phi2 and d[phi1(bz)]/dz = b (phi2 - phi1).
     pub fn reduced_head_slope(&self, z: f64) -> f64 {
         let x = self.decay_rate * z;
-        -self.kappa * (phi1(x) - phi2(x)) * self.load_head.mul_add(-self.decay_rate, 1.0)
+        -self.kappa * (phi1(x) - phi2(x)) * (1.0 - self.load_head * self.decay_rate)
     }
 
     /// Q = sqrt(2) rho_o A_o sqrt(g beta) for a given head (kg/s); 0 where beta <= 0 (Eq. 8).

@@ -29,12 +29,42 @@ static CHEBYSHEV_TABLE: LazyLock<[[f64; NODES]; NODES]> = LazyLock::new(|| {
 fn clenshaw(coefficients: &[f64], x: f64) -> f64 {
     let (mut b1, mut b2) = (0.0, 0.0);
     for &c in coefficients.iter().skip(1).rev() {
-        let b0 = (2.0 * x).mul_add(b1, c - b2);
+        let b0 = 2.0 * x * b1 + (c - b2);
         b2 = b1;
         b1 = b0;
     }
-    x.mul_add(b1, coefficients[0] - b2)
+    x * b1 + (coefficients[0] - b2)
 }
+
+/// Clenshaw's sums of the running integral (`NODES + 1` terms) and of the integrand (`NODES`
+/// terms) of one piece at the same `x`, in one pass.
+fn clenshaw_pair(
+    antiderivative: &[f64; NODES + 1],
+    integrand: &[f64; NODES],
+    x: f64,
+) -> (f64, f64) {
+    let two_x = 2.0 * x;
+    let (mut b1, mut b2) = (0.0, 0.0);
+    let (mut d1, mut d2) = (0.0, 0.0);
+    let mut next_b = two_x * b1 + (antiderivative[NODES] - b2);
+    b2 = b1;
+    b1 = next_b;
+    for k in (1..NODES).rev() {
+        next_b = two_x * b1 + (antiderivative[k] - b2);
+        let next_d = two_x * d1 + (integrand[k] - d2);
+        (b2, b1, d2, d1) = (b1, next_b, d1, next_d);
+    }
+    (
+        x * b1 + (antiderivative[0] - b2),
+        x * d1 + (integrand[0] - d2),
+    )
+}
+
+/// Newton steps in an inversion before falling back to the safeguarded iteration.
+const NEWTON_STEPS: usize = 8;
+
+/// A Newton correction below this (in x on [-1, 1]) leaves an error far below one ulp after it.
+const NEWTON_CONVERGED: f64 = 1e-10;
 
 /// One accepted piece on `[lo, hi]`.
 #[derive(Debug, Clone, PartialEq)]
@@ -47,6 +77,9 @@ struct Piece {
     antiderivative: [f64; NODES + 1],
     /// Integral over the piece.
     integral: f64,
+    /// dx/dF at the two ends, x in [-1, 1] against F in local units: the slopes of the cubic
+    /// Hermite guess of the inverse.
+    inverse_slopes: (f64, f64),
 }
 
 impl Piece {
@@ -56,6 +89,19 @@ impl Piece {
 
     fn to_unit(&self, t: f64) -> f64 {
         ((t - self.lo) / self.half_width() - 1.0).clamp(-1.0, 1.0)
+    }
+
+    /// A cubic Hermite interpolant of x(F) through (0, -1) and (F(1), 1) with the end slopes 1/f,
+    /// for `local` = F in units of the half-width.
+    fn inverse_guess(&self, local: f64) -> f64 {
+        let total = self.integral / self.half_width();
+        let u = local / total;
+        let (s0, s1) = (self.inverse_slopes.0 * total, self.inverse_slopes.1 * total);
+        let v = 1.0 - u;
+        // Hermite basis on [0, 1] for values -1, 1 and slopes s0, s1 (in x per unit u).
+        let x =
+            -(v * v * (1.0 + 2.0 * u)) + u * u * (3.0 - 2.0 * u) + s0 * u * v * v - s1 * u * u * v;
+        x.clamp(-1.0, 1.0)
     }
 
     fn at_unit(&self, x: f64) -> f64 {
@@ -74,6 +120,9 @@ pub struct PiecewiseIntegral {
     estimated_error: f64,
 }
 
+/// Relative Chebyshev tails below this are treated as rounding noise when they stop shrinking.
+const NOISE_CEILING: f64 = 1e-8;
+
 /// Pieces one solve may create before it gives up.
 pub const MAX_PIECES: usize = 4096;
 
@@ -87,11 +136,13 @@ impl PiecewiseIntegral {
     ) -> Result<Self, SolveError> {
         let table = &*CHEBYSHEV_TABLE;
         let min_width = 64.0 * f64::EPSILON * (hi - lo).abs().max(hi.abs());
-        let mut pending = vec![(lo, hi)];
+        // Each pending interval carries its parent's relative tail, to detect a noise floor.
+        let mut pending = vec![(lo, hi, f64::INFINITY)];
         let mut pieces = Vec::new();
         let mut evaluations = 0;
         let mut error_sum = 0.0;
-        while let Some((a, b)) = pending.pop() {
+        let mut noise_sum = 0.0;
+        while let Some((a, b, parent_tail)) = pending.pop() {
             if pieces.len() + pending.len() >= MAX_PIECES {
                 let total: f64 = pieces.iter().map(|p: &Piece| p.integral).sum();
                 return Err(SolveError::NotConverged {
@@ -115,11 +166,21 @@ impl PiecewiseIntegral {
             let scale = coefficients.iter().fold(0.0_f64, |m, c| m.max(c.abs()));
             let tail = coefficients[NODES - 1].abs() + coefficients[NODES - 2].abs();
             let finite = values.iter().all(|v| v.is_finite());
+            let relative_tail = tail / scale;
             let converged = finite && tail <= tolerance * scale;
+            // Halving a smooth piece shrinks its tail by orders of magnitude; a small tail that
+            // does not shrink is the rounding noise of the integrand, which no refinement removes.
+            let noise_limited =
+                finite && relative_tail <= NOISE_CEILING && relative_tail >= 0.25 * parent_tail;
+            if noise_limited {
+                noise_sum += half * tail;
+                pieces.push(Self::piece(a, b, coefficients));
+                continue;
+            }
             if !converged && (b - a) > min_width {
                 let mid = a + half;
-                pending.push((mid, b));
-                pending.push((a, mid));
+                pending.push((mid, b, relative_tail));
+                pending.push((a, mid, relative_tail));
                 continue;
             }
             if !finite {
@@ -138,15 +199,16 @@ impl PiecewiseIntegral {
             cumulative.push(total);
             total += piece.integral;
         }
-        let estimated_error = error_sum / total.max(f64::MIN_POSITIVE);
+        let truncation = error_sum / total.max(f64::MIN_POSITIVE);
         // Pieces accepted at the minimum width without converging show up here.
-        if estimated_error.is_nan() || estimated_error > 10.0 * tolerance {
+        if truncation.is_nan() || truncation > 10.0 * tolerance {
             return Err(SolveError::NotConverged {
                 tolerance,
                 max_pieces: MAX_PIECES,
-                estimate: estimated_error,
+                estimate: truncation,
             });
         }
+        let estimated_error = (error_sum + noise_sum) / total.max(f64::MIN_POSITIVE);
         Ok(Self {
             pieces,
             cumulative,
@@ -175,12 +237,19 @@ impl PiecewiseIntegral {
             .sum::<f64>();
         let half = 0.5 * (hi - lo);
         let integral = half * antiderivative.iter().sum::<f64>();
+        let at_left: f64 = integrand
+            .iter()
+            .enumerate()
+            .map(|(k, a)| if k % 2 == 0 { *a } else { -a })
+            .sum();
+        let at_right: f64 = integrand.iter().sum();
         Piece {
             lo,
             hi,
             integrand,
             antiderivative,
             integral,
+            inverse_slopes: (1.0 / at_left, 1.0 / at_right),
         }
     }
 
@@ -194,7 +263,8 @@ impl PiecewiseIntegral {
         self.evaluations
     }
 
-    /// The estimated relative error of [`Self::total`].
+    /// The estimated relative error of [`Self::total`], the integrand's rounding noise included
+    /// (it may exceed the tolerance when the integrand is noisier than the tolerance).
     pub fn estimated_error(&self) -> f64 {
         self.estimated_error
     }
@@ -218,12 +288,24 @@ impl PiecewiseIntegral {
             .saturating_sub(1);
         let piece = &self.pieces[i];
         let local = (target - self.cumulative[i]) / piece.half_width();
+        // Newton from a cubic Hermite guess of the inverse x(F); F is monotone with F' = f > 0.
+        let mut x = piece.inverse_guess(local);
+        for _ in 0..NEWTON_STEPS {
+            let (value, slope) = clenshaw_pair(&piece.antiderivative, &piece.integrand, x);
+            let step = (value - local) / slope;
+            let next = x - step;
+            if !(-1.0..=1.0).contains(&next) {
+                break;
+            }
+            x = next;
+            if step.abs() <= NEWTON_CONVERGED {
+                return piece.at_unit(x);
+            }
+        }
         let x = bracket::solve(
             |x| {
-                (
-                    clenshaw(&piece.antiderivative, x) - local,
-                    clenshaw(&piece.integrand, x),
-                )
+                let (value, slope) = clenshaw_pair(&piece.antiderivative, &piece.integrand, x);
+                (value - local, slope)
             },
             -1.0,
             1.0,

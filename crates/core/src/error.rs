@@ -88,6 +88,26 @@ pub enum SolveError {
         /// Best error estimate reached.
         estimate: f64,
     },
+    /// A time-stepping method ran out of steps or of step size before the end of the discharge.
+    #[error(
+        "{method} stopped at t = {time} s after {steps} steps without reaching the end of the discharge"
+    )]
+    StepLimit {
+        /// The method.
+        method: &'static str,
+        /// Steps taken.
+        steps: usize,
+        /// Where it stopped (s).
+        time: f64,
+    },
+    /// The requested method does not apply to this scene (a bad input, not a failure).
+    #[error("solver.method = {method} does not apply to this scene: {reason}")]
+    MethodNotApplicable {
+        /// The method.
+        method: &'static str,
+        /// Why.
+        reason: &'static str,
+    },
 }
 
 #[cfg(test)]

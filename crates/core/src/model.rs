@@ -31,6 +31,8 @@ pub struct Model {
     pub friction: Friction,
     /// z(0) (m).
     pub initial_height: f64,
+    /// m_w, the mass of a free overweight moving with the column (kg); 0 without one.
+    pub overweight_mass: f64,
     /// The energy balance in plain coefficients (model notes §6).
     pub balance: Balance,
 }
@@ -72,13 +74,22 @@ impl Model {
             .dissipation
             .friction()
             .map_err(|e| e.within("dissipation"))?;
+        scene.solver.checked().map_err(|e| e.within("solver"))?;
+        let silo_area = PI * silo_diameter * silo_diameter / 4.0;
+        let (top_pressure, overweight_mass) = match &scene.load {
+            None => (0.0, 0.0),
+            Some(load) => (
+                load.top_pressure(silo_area, gravity)
+                    .map_err(|e| e.within("load"))?,
+                load.moving_mass(),
+            ),
+        };
         let stresses = SliceSolution {
             coefficients,
             silo_diameter,
             unit_weight: bulk_density * gravity,
-            top_pressure: 0.0,
+            top_pressure,
         };
-        let silo_area = PI * silo_diameter * silo_diameter / 4.0;
         let balance = Self::balance(
             silo_diameter,
             gravity,
@@ -98,6 +109,7 @@ impl Model {
             stresses,
             friction,
             initial_height,
+            overweight_mass,
             balance,
         })
     }
@@ -120,9 +132,16 @@ impl Model {
             two_mu_alpha.mul_add(orifice.effective_size / silo_diameter, 1.0 - two_mu_alpha);
         // mu K_w - q B = (mu K_w - B) + B (1 - q).
         let kappa = 4.0 / silo_diameter * (mu.mul_add(k_w, -b) + b * one_minus_q);
+        // s = 1 - mu K_w/B = (B - mu K_w)/B, the tall-column slope of Eq. (17).
+        let tall_column_slope = if b > 0.0 {
+            (-mu).mul_add(k_w, b) / b
+        } else {
+            0.0
+        };
         Balance {
             one_minus_q,
             kappa,
+            tall_column_slope,
             decay_rate: stresses.decay_rate(),
             load_head: stresses.top_pressure / (bulk_density * gravity),
             flow_scale: (2.0 * gravity).sqrt()

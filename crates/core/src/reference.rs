@@ -47,9 +47,9 @@ impl Model {
         if b <= 0.0 {
             return None;
         }
-        // mu K_w/B - q = kappa/b.
-        let excess = balance.kappa / b;
-        let slope = balance.one_minus_q - excess;
+        let slope = balance.tall_column_slope;
+        // mu K_w/B - q = kappa/b = (1 - q) - s.
+        let excess = balance.one_minus_q - slope;
         let head = slope.mul_add(height, excess / b) + balance.load_head * slope;
         Some(balance.flow_rate_for_head(head))
     }

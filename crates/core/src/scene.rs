@@ -4,8 +4,9 @@ use serde::{Deserialize, Serialize};
 use siloflow_dissipation::{DissipationLaw, QuasiStatic};
 use siloflow_pressure::{FieldError, PressureLaw, Walters, check};
 
+use crate::load::Load;
 use crate::orifice::{Circle, Orifice};
-use crate::{Location, Model, SceneError, locate};
+use crate::{Location, Model, SceneError, SolverOptions, locate};
 
 /// The embedded default scene: the paper's silo (Sections III and VII), as commented TOML.
 pub const DEFAULT_SCENE: &str = include_str!("../scenes/default.toml");
@@ -31,6 +32,12 @@ pub struct Scene {
     pub pressure: Box<dyn PressureLaw>,
     /// The dissipation law (`[dissipation] type = "quasi_static" | "none"`).
     pub dissipation: Box<dyn DissipationLaw>,
+    /// An optional top load (`[load] type = "overweight" | "pressure"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub load: Option<Box<dyn Load>>,
+    /// Solver choice and tolerance (`[solver]`, optional).
+    #[serde(default)]
+    pub solver: SolverOptions,
 }
 
 /// A cylindrical, flat-bottomed silo and its initial fill (model notes §1).
@@ -121,6 +128,8 @@ impl Scene {
                 mu: 0.2,
                 alpha: 2.5,
             }),
+            load: None,
+            solver: SolverOptions::default(),
         }
     }
 

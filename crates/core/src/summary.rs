@@ -44,6 +44,8 @@ pub struct Summary {
     pub arrested: bool,
     /// `emptied`, `arrested`, `no_flow`, `blocked` or `asymptotic`.
     pub outcome: &'static str,
+    /// The discharge method used (`auto` resolved).
+    pub method: &'static str,
     /// Flow-rate evaluations the discharge solve made.
     pub evaluations: usize,
 }
@@ -73,6 +75,7 @@ impl Summary {
             residual_mass: discharge.residual_mass(),
             arrested: outcome.is_arrested(),
             outcome: outcome.name(),
+            method: discharge.method().name(),
             evaluations: discharge.evaluations(),
         }
     }

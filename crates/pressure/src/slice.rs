@@ -35,7 +35,7 @@ pub fn phi2(x: f64) -> f64 {
         PHI2_SERIES
             .iter()
             .rev()
-            .fold(0.0, |sum, &coefficient| (-x).mul_add(sum, coefficient))
+            .fold(0.0, |sum, &coefficient| coefficient - x * sum)
     } else {
         (1.0 + (-x).exp_m1() / x) / x
     }

@@ -1,0 +1,69 @@
+//! Benchmarks of record for siloflow's speed claims (`cargo bench -p siloflow-core`).
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use siloflow_core::{DEFAULT_TOLERANCE, Discharge, Method, Scene, SolverOptions};
+
+/// One Q(M) evaluation on the default scene.
+fn flow_rate(c: &mut Criterion) {
+    let model = Scene::paper().resolve().unwrap();
+    let m0 = model.initial_mass();
+    c.bench_function("flow_rate/default", |b| {
+        let mut mass = 0.5 * m0;
+        b.iter(|| {
+            mass = if mass > 0.1 * m0 {
+                mass * 0.999
+            } else {
+                0.9 * m0
+            };
+            black_box(model.flow_rate(black_box(mass)))
+        })
+    });
+}
+
+/// End point, discharge time and M(t) at 100 times, default scene, default method.
+fn full_solve(c: &mut Criterion) {
+    let model = Scene::paper().resolve().unwrap();
+    c.bench_function("full_solve/default", |b| {
+        b.iter(|| {
+            let discharge = Discharge::solve(black_box(&model), DEFAULT_TOLERANCE).unwrap();
+            let t = discharge.discharge_time();
+            let mut sum = 0.0;
+            for i in 0..100 {
+                sum += discharge.mass_at(t * i as f64 / 99.0);
+            }
+            black_box(sum)
+        })
+    });
+}
+
+/// The discharge time alone, per method, at tolerance 1e-10.
+fn methods(c: &mut Criterion) {
+    let model = Scene::paper().resolve().unwrap();
+    let mut group = c.benchmark_group("discharge_time");
+    for method in [
+        Method::Quadrature,
+        Method::Regularised,
+        Method::DormandPrince,
+        Method::FixedStep,
+    ] {
+        let options = SolverOptions {
+            method,
+            tolerance: 1e-10,
+        };
+        group.bench_function(method.name(), |b| {
+            b.iter(|| {
+                black_box(
+                    Discharge::solve_with(black_box(&model), options)
+                        .unwrap()
+                        .discharge_time(),
+                )
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, flow_rate, full_solve, methods);
+criterion_main!(benches);

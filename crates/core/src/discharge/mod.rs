@@ -1,0 +1,293 @@
+//! The discharge M(t): its duration, the mass at any time, by the method a question needs.
+//!
+//! The end point comes first, with no scan ([`EndPoint`]). Then t(M) is singular at a
+//! square-root end point (Q ~ sqrt(M - M_end)); the default methods work in the variable that
+//! removes the singularity ([`Regularisation`]): the closed form when beta is affine, otherwise
+//! adaptive Chebyshev quadrature of dt/dv, inverted for M(t). The classic explicit methods on
+//! dM/dt = -Q(M) are offered for comparison.
+
+mod affine;
+mod options;
+mod quadrature;
+pub mod regularisation;
+pub mod stepping;
+
+pub use options::{DEFAULT_TOLERANCE, Method, SolverOptions, TOLERANCE_RANGE};
+use regularisation::{Regularisation, Variable};
+use stepping::{Event, Integration};
+
+use crate::{EndPoint, Model, Outcome, SolveError};
+
+/// The mass above the end mass, relative to M0, at which the classic methods stop: a square-root
+/// end point is approached, never crossed, so their event sits just above it.
+pub const CLASSIC_EVENT_FRACTION: f64 = 1e-12;
+
+/// How M(t) is represented.
+#[derive(Debug, Clone, PartialEq)]
+enum Solution {
+    /// Nothing flows.
+    Still,
+    /// Closed form (affine head).
+    Affine(affine::Affine),
+    /// Chebyshev quadrature in the regularised variable.
+    Quadrature(quadrature::Quadrature),
+    /// Time stepping of y(t) with dense output; z = height(y).
+    Stepped {
+        integration: Integration,
+        variable: SteppedVariable,
+    },
+}
+
+/// What a stepping method integrates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum SteppedVariable {
+    /// The mass M itself (kg).
+    Mass,
+    /// The regularised variable.
+    Regularised(Regularisation),
+}
+
+/// A solved discharge: end point, duration, and M(t) at any time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Discharge {
+    model: Model,
+    end: EndPoint,
+    map: Regularisation,
+    method: Method,
+    solution: Solution,
+}
+
+impl Discharge {
+    /// Solve the discharge of `model` to relative `tolerance` with the default method.
+    pub fn solve(model: &Model, tolerance: f64) -> Result<Self, SolveError> {
+        Self::solve_with(
+            model,
+            SolverOptions {
+                method: Method::Auto,
+                tolerance,
+            },
+        )
+    }
+
+    /// Solve the discharge of `model` with the given method and tolerance.
+    pub fn solve_with(model: &Model, options: SolverOptions) -> Result<Self, SolveError> {
+        let end = EndPoint::of(model);
+        let map = Self::regularisation(model, &end);
+        let balance = &model.balance;
+        let affine = balance.kappa == 0.0;
+        let method = match options.method {
+            Method::Auto if affine => Method::ClosedForm,
+            Method::Auto => Method::Quadrature,
+            Method::ClosedForm if !affine => {
+                return Err(SolveError::MethodNotApplicable {
+                    method: "closed_form",
+                    reason: "the head is not affine in the height (it is only when mu = 0 or mu K_w = q B)",
+                });
+            }
+            other => other,
+        };
+        let tolerance = options.tolerance;
+        let solution = match (end.outcome, method) {
+            (Outcome::NoFlow | Outcome::Blocked, _) => Solution::Still,
+            (_, Method::ClosedForm) => Solution::Affine(affine::Affine::new(
+                balance.one_minus_q,
+                balance.load_head,
+                model.initial_height,
+                map.time_scale,
+            )),
+            (_, Method::Quadrature | Method::Auto) => {
+                Solution::Quadrature(quadrature::Quadrature::solve(map, tolerance)?)
+            }
+            (_, Method::Regularised) => {
+                let event = Event {
+                    target: map.end(),
+                    down: !map.increases(),
+                };
+                let span = (map.end() - map.start()).abs();
+                let h0 = 1e-2 * span * map.time_density(map.start());
+                let integration = stepping::dormand_prince(
+                    |v| map.rate(v),
+                    map.start(),
+                    tolerance,
+                    span,
+                    h0,
+                    event,
+                )?;
+                Solution::Stepped {
+                    integration,
+                    variable: SteppedVariable::Regularised(map),
+                }
+            }
+            (_, Method::FixedStep | Method::DormandPrince) => {
+                let m0 = model.initial_mass();
+                let m_end = model.mass_at_height(end.height);
+                let above = if map.variable == Variable::SquareRoot {
+                    CLASSIC_EVENT_FRACTION * m0
+                } else {
+                    0.0
+                };
+                let event = Event {
+                    target: m_end + above,
+                    down: true,
+                };
+                let rate = |m: f64| -model.flow_rate(m);
+                let drain_time = (m0 - m_end) / model.flow_rate(m0);
+                let integration = if method == Method::FixedStep {
+                    let steps = 4.0 * tolerance.powf(-0.25).ceil();
+                    stepping::fixed_rk4(rate, m0, drain_time / steps, event)?
+                } else {
+                    stepping::dormand_prince(rate, m0, tolerance, m0, 1e-3 * drain_time, event)?
+                };
+                Solution::Stepped {
+                    integration,
+                    variable: SteppedVariable::Mass,
+                }
+            }
+        };
+        Ok(Self {
+            model: *model,
+            end,
+            map,
+            method,
+            solution,
+        })
+    }
+
+    /// The regularising variable for this end point (model notes §6).
+    fn regularisation(model: &Model, end: &EndPoint) -> Regularisation {
+        let balance = &model.balance;
+        let (variable, origin) = match end.outcome {
+            Outcome::Asymptotic => (Variable::Logarithm, 0.0),
+            _ if balance.head_at_base() > 0.0 && end.height == 0.0 => (Variable::Height, 0.0),
+            _ => (Variable::SquareRoot, end.height),
+        };
+        let mut expansion = balance.expand(origin);
+        if variable != Variable::Height {
+            // A root of beta by construction; its few-ulp residual would otherwise dominate the
+            // head next to the end point.
+            expansion.value = 0.0;
+        }
+        Regularisation {
+            variable,
+            balance: *balance,
+            expansion,
+            offset: balance.head(origin) - expansion.value,
+            origin,
+            initial_height: model.initial_height,
+            end_height: end.height,
+            time_scale: model.bulk_density * model.silo_area / balance.flow_scale,
+        }
+    }
+
+    /// The end point of this discharge.
+    pub fn end(&self) -> EndPoint {
+        self.end
+    }
+
+    /// The model this discharge was solved for.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The method used (`auto` resolved).
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// Time to empty, to the arrest, or (asymptotic) to 1e-9 M0 (s); 0 if nothing flows. For the
+    /// classic methods, the time of their event just above the end mass.
+    pub fn discharge_time(&self) -> f64 {
+        match &self.solution {
+            Solution::Still => 0.0,
+            Solution::Affine(a) => a.discharge_time(),
+            Solution::Quadrature(q) => q.discharge_time(),
+            Solution::Stepped { integration, .. } => integration.end_time(),
+        }
+    }
+
+    /// The mass left when the discharge ends (kg).
+    pub fn residual_mass(&self) -> f64 {
+        self.model.mass_at_height(self.end.height)
+    }
+
+    /// Evaluations of the flow rate made by the solve.
+    pub fn evaluations(&self) -> usize {
+        match &self.solution {
+            Solution::Still | Solution::Affine(_) => 0,
+            Solution::Quadrature(q) => q.evaluations(),
+            Solution::Stepped { integration, .. } => integration.evaluations(),
+        }
+    }
+
+    /// The column height at time `time` (m): z0 before the start, z_end after the end.
+    pub fn height_at(&self, time: f64) -> f64 {
+        if time <= 0.0 {
+            return self.model.initial_height;
+        }
+        if time >= self.discharge_time() {
+            return if self.solution == Solution::Still {
+                self.model.initial_height
+            } else {
+                self.end.height
+            };
+        }
+        match &self.solution {
+            Solution::Still => self.model.initial_height,
+            Solution::Affine(a) => a.height_at(time),
+            Solution::Quadrature(q) => q.height_at(time),
+            Solution::Stepped {
+                integration,
+                variable,
+            } => {
+                let y = integration.value_at(time);
+                match variable {
+                    SteppedVariable::Mass => self.model.height_of_mass(y).max(self.end.height),
+                    SteppedVariable::Regularised(map) => map.height(y),
+                }
+            }
+        }
+    }
+
+    /// M(t), the mass in the silo at time `time` (kg).
+    pub fn mass_at(&self, time: f64) -> f64 {
+        self.model.mass_at_height(self.height_at(time))
+    }
+
+    /// Q at time `time` (kg/s): the quasi-static flow rate at M(t), and 0 once the discharge has
+    /// ended (the asymptotic decay excepted, which never ends).
+    pub fn flow_rate_at(&self, time: f64) -> f64 {
+        let ended = time >= self.discharge_time() && self.end.outcome != Outcome::Asymptotic;
+        if self.solution == Solution::Still || ended {
+            return 0.0;
+        }
+        self.model
+            .balance
+            .flow_rate_for_head(self.map.head(self.height_at(time)))
+    }
+
+    /// The time at which the mass has fallen to `mass` (s): 0 at or above M0, the discharge time
+    /// at or below the residual mass.
+    pub fn time_to_reach(&self, mass: f64) -> f64 {
+        let z = self.model.height_of_mass(mass);
+        if z >= self.model.initial_height {
+            return 0.0;
+        }
+        if z <= self.end.height {
+            return self.discharge_time();
+        }
+        match &self.solution {
+            Solution::Still => 0.0,
+            Solution::Affine(a) => a.time_at(z),
+            Solution::Quadrature(q) => q.time_at(z),
+            Solution::Stepped {
+                integration,
+                variable,
+            } => match variable {
+                SteppedVariable::Mass => integration.time_of(mass, true),
+                SteppedVariable::Regularised(map) => {
+                    integration.time_of(map.variable_at(z), !map.increases())
+                }
+            },
+        }
+    }
+}

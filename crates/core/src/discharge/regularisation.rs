@@ -1,0 +1,132 @@
+//! The change of variable that makes t(M) and M(t) smooth near the end point (model notes §6).
+//!
+//! With `beta(z_e + w) = value + w S(w)` ([`HeadExpansion`]), dz/dt = -sqrt(beta)/tau where
+//! `tau = rho_b A_s/(sqrt(2 g) rho_o A_o)` (s/m^{1/2}). Three variables cover every end point:
+//!
+//! - square root, `z = z_e + s^2` (a simple root, `value = 0`): `dt/ds = 2 tau / sqrt(S(s^2))`;
+//! - height, `z = z_e + w` (`value > 0`, the silo empties under a load): `dt/dw = tau/sqrt(beta)`;
+//! - logarithm, `z = z0 e^{-u}` (asymptotic, beta ~ z^2): `dt/du = tau sqrt(z/S(z))`.
+//!
+//! Each time density is smooth and finite on the whole interval, the end point included. Near the
+//! end (b w <= 1) S comes from the exact expansion; farther away, from beta itself, in the form
+//! that does not cancel in a tall column ([`Balance::head`]), shifted by the same `offset` so that
+//! both describe one function.
+
+use crate::{Balance, HeadExpansion};
+
+/// The variable v in which the discharge is smooth.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Variable {
+    /// z = z_e + s^2; s runs from s0 down to 0 at the end.
+    SquareRoot,
+    /// z = z_e + w; w runs from w0 down to 0 at the end.
+    Height,
+    /// z = z0 e^{-u}; u runs from 0 up to ln(z0/z_e) at the end.
+    Logarithm,
+}
+
+/// A discharge written in its smooth variable.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Regularisation {
+    /// The variable.
+    pub variable: Variable,
+    /// The balance, for beta away from the end point.
+    pub balance: Balance,
+    /// beta about `origin`, with `value` set to 0 at a root of beta.
+    pub expansion: HeadExpansion,
+    /// `balance.head(origin) - expansion.value`: the few-ulp residual of beta at a computed root
+    /// (0 otherwise), removed from beta far from the end as the expansion removes it near it.
+    pub offset: f64,
+    /// The height about which beta is expanded (m): z_e, or 0 for the logarithm.
+    pub origin: f64,
+    /// z0 (m).
+    pub initial_height: f64,
+    /// z_e, where the discharge ends (m).
+    pub end_height: f64,
+    /// tau = rho_b A_s/(sqrt(2 g) rho_o A_o) (s/m^{1/2}).
+    pub time_scale: f64,
+}
+
+impl Regularisation {
+    /// The variable at the start of the discharge.
+    pub fn start(&self) -> f64 {
+        match self.variable {
+            Variable::SquareRoot => (self.initial_height - self.end_height).sqrt(),
+            Variable::Height => self.initial_height - self.end_height,
+            Variable::Logarithm => 0.0,
+        }
+    }
+
+    /// The variable at the end of the discharge.
+    pub fn end(&self) -> f64 {
+        match self.variable {
+            Variable::SquareRoot | Variable::Height => 0.0,
+            Variable::Logarithm => (self.initial_height / self.end_height).ln(),
+        }
+    }
+
+    /// True when the variable grows during the discharge.
+    pub fn increases(&self) -> bool {
+        self.variable == Variable::Logarithm
+    }
+
+    /// The column height at variable `v` (m).
+    pub fn height(&self, v: f64) -> f64 {
+        match self.variable {
+            Variable::SquareRoot => v * v + self.origin,
+            Variable::Height => self.origin + v,
+            Variable::Logarithm => self.initial_height * (-v).exp(),
+        }
+    }
+
+    /// The variable at height `z` (m), for z between z_e and z0.
+    pub fn variable_at(&self, z: f64) -> f64 {
+        match self.variable {
+            Variable::SquareRoot => (z - self.origin).max(0.0).sqrt(),
+            Variable::Height => z - self.origin,
+            Variable::Logarithm => (self.initial_height / z).ln(),
+        }
+    }
+
+    /// (beta(origin + w) - value)/w, the secant slope S(w) of beta from the origin, for w > 0.
+    pub fn secant_slope(&self, w: f64) -> f64 {
+        if self.expansion.decay_rate * w <= 1.0 {
+            self.expansion.secant_slope(w)
+        } else {
+            (self.balance.head(self.origin + w) - self.offset - self.expansion.value) / w
+        }
+    }
+
+    /// beta at height z (m), accurate next to the end point.
+    pub fn head(&self, z: f64) -> f64 {
+        let w = z - self.origin;
+        if w <= 0.0 {
+            return self.expansion.value;
+        }
+        w * self.secant_slope(w) + self.expansion.value
+    }
+
+    /// |dt/dv| (s per unit of v): finite and positive on the whole interval.
+    pub fn time_density(&self, v: f64) -> f64 {
+        let value = self.expansion.value;
+        match self.variable {
+            Variable::SquareRoot => 2.0 * self.time_scale / self.secant_slope(v * v).sqrt(),
+            Variable::Height => self.time_scale / (v * self.secant_slope(v) + value).sqrt(),
+            Variable::Logarithm => {
+                let z = self.height(v);
+                self.time_scale * (z / self.secant_slope(z)).sqrt()
+            }
+        }
+    }
+
+    /// dv/dt along the discharge (its sign is the direction of v); 0 where the head vanishes.
+    pub fn rate(&self, v: f64) -> f64 {
+        let density = self.time_density(v);
+        let speed = if density.is_finite() && density > 0.0 {
+            1.0 / density
+        } else {
+            0.0
+        };
+        if self.increases() { speed } else { -speed }
+    }
+}

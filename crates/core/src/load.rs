@@ -1,0 +1,81 @@
+//! Top loads: a free overweight or an applied pressure on the free surface (model notes §5).
+
+use serde::{Deserialize, Serialize};
+use siloflow_pressure::{FieldError, check};
+
+/// A load on the free surface, selected in a scene by `[load] type = "..."`.
+#[typetag::serde(tag = "type")]
+pub trait Load: std::fmt::Debug + Send + Sync {
+    /// P_t, the surcharge the load puts on the free surface (Pa), for a silo of cross-section
+    /// `silo_area` (m^2) under gravity `gravity` (m/s^2); field paths relative to `[load]`.
+    fn top_pressure(&self, silo_area: f64, gravity: f64) -> Result<f64, FieldError>;
+
+    /// m_w, the mass that moves with the column (kg): the overweight's, 0 for a pressure.
+    fn moving_mass(&self) -> f64;
+}
+
+/// A free overweight of mass m_w resting on the column: P_t = m_w g / A_s (model notes §5).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Overweight {
+    /// m_w (kg), >= 0.
+    pub mass: f64,
+}
+
+#[typetag::serde(name = "overweight")]
+impl Load for Overweight {
+    fn top_pressure(&self, silo_area: f64, gravity: f64) -> Result<f64, FieldError> {
+        Ok(check::non_negative("mass", self.mass, "kg")? * gravity / silo_area)
+    }
+
+    fn moving_mass(&self) -> f64 {
+        self.mass
+    }
+}
+
+/// A constant pressure P_a applied to the free surface: P_t = P_a (model notes §5).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AppliedPressure {
+    /// P_a (Pa), >= 0.
+    pub pressure: f64,
+}
+
+#[typetag::serde(name = "pressure")]
+impl Load for AppliedPressure {
+    fn top_pressure(&self, _silo_area: f64, _gravity: f64) -> Result<f64, FieldError> {
+        check::non_negative("pressure", self.pressure, "Pa")
+    }
+
+    fn moving_mass(&self) -> f64 {
+        0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn surcharges() {
+        assert_eq!(Overweight { mass: 2.0 }.top_pressure(0.5, 10.0), Ok(40.0));
+        assert_eq!(
+            AppliedPressure { pressure: 300.0 }.top_pressure(0.5, 10.0),
+            Ok(300.0)
+        );
+        assert_eq!(
+            Overweight { mass: -1.0 }
+                .top_pressure(0.5, 10.0)
+                .unwrap_err()
+                .field,
+            "mass"
+        );
+        assert_eq!(
+            AppliedPressure { pressure: f64::NAN }
+                .top_pressure(0.5, 10.0)
+                .unwrap_err()
+                .field,
+            "pressure"
+        );
+    }
+}
