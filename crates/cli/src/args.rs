@@ -83,6 +83,32 @@ pub enum Command {
     },
     /// Print the default scene (the paper's silo) as commented TOML: a template to edit.
     Example,
+    /// Speed against error of every discharge method on the reference scenes (the hard cases),
+    /// against 40-digit mpmath references: a markdown table (times in us, errors relative), and
+    /// optionally the work-precision plot as SVG.
+    #[command(
+        after_help = "Examples:\n  siloflow accuracy\n  siloflow accuracy --cases default,arrest_midway --plot docs/work_precision.svg"
+    )]
+    Accuracy {
+        /// Reference cases to include (comma-separated names; default: all that flow).
+        #[arg(long, value_delimiter = ',')]
+        cases: Vec<String>,
+        /// Tolerances to run each method at (relative, comma-separated).
+        #[arg(long, value_delimiter = ',', default_values_t = [1e-4, 1e-6, 1e-8, 1e-10, 1e-12, 1e-14])]
+        tolerances: Vec<f64>,
+        /// Write the work-precision plot (error against time per solve, log-log) to this SVG file.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// The case the plot shows.
+        #[arg(long, default_value = "default")]
+        plot_case: String,
+        /// Minimum timing loop per row (ms).
+        #[arg(long, default_value_t = 5)]
+        min_time_ms: u64,
+        /// Print JSON rows instead of markdown.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 /// The scene to use.

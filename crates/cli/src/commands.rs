@@ -7,7 +7,7 @@ use siloflow::core::{
 
 use crate::args::{Cli, Command, SceneArg, SolverArgs, SummaryFormat};
 use crate::failure::Failure;
-use crate::{input, output};
+use crate::{accuracy, input, output};
 
 /// One row of `siloflow discharge`.
 #[derive(Debug, Serialize)]
@@ -37,6 +37,26 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Example => {
             print!("{DEFAULT_SCENE}");
             Ok(())
+        }
+        Command::Accuracy {
+            cases,
+            tolerances,
+            plot,
+            plot_case,
+            min_time_ms,
+            json,
+        } => {
+            for &tolerance in &tolerances {
+                input::check_tolerance(tolerance)?;
+            }
+            accuracy::run(&accuracy::Options {
+                cases,
+                tolerances,
+                plot,
+                plot_case,
+                json,
+                min_time: std::time::Duration::from_millis(min_time_ms),
+            })
         }
         Command::Run {
             scene,

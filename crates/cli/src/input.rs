@@ -59,13 +59,19 @@ pub fn solver_options(scene: &Scene, args: &SolverArgs) -> Result<SolverOptions,
         options.method = method;
     }
     if let Some(tolerance) = args.tolerance {
-        let (lo, hi) = TOLERANCE_RANGE;
-        if !(lo..=hi).contains(&tolerance) {
-            return Err(Failure::BadInput(format!(
-                "--tolerance: {tolerance} is out of range: it must be in [{lo:e}, {hi:e}] (relative)"
-            )));
-        }
-        options.tolerance = tolerance;
+        options.tolerance = check_tolerance(tolerance)?;
     }
     Ok(options)
+}
+
+/// A `--tolerance` (or `--tolerances`) value in the solver's range.
+pub fn check_tolerance(tolerance: f64) -> Result<f64, Failure> {
+    let (lo, hi) = TOLERANCE_RANGE;
+    if (lo..=hi).contains(&tolerance) {
+        Ok(tolerance)
+    } else {
+        Err(Failure::BadInput(format!(
+            "--tolerance: {tolerance} is out of range: it must be in [{lo:e}, {hi:e}] (relative)"
+        )))
+    }
 }

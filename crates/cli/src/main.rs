@@ -1,10 +1,13 @@
 //! `siloflow`: silo discharge predictions from TOML scenes (SI units throughout).
 
+mod accuracy;
 mod args;
 mod commands;
 mod failure;
+mod files;
 mod input;
 mod output;
+mod plot;
 
 use std::process::ExitCode;
 

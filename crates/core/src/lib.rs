@@ -16,6 +16,7 @@
 
 pub mod balance;
 pub mod bracket;
+pub mod builder;
 pub mod chebyshev;
 pub mod curve;
 pub mod discharge;
@@ -30,6 +31,7 @@ pub mod scene;
 pub mod summary;
 
 pub use balance::{Balance, HeadExpansion};
+pub use builder::SceneBuilder;
 pub use curve::{CurvePoint, evenly_spaced};
 pub use discharge::{DEFAULT_TOLERANCE, Discharge, Method, SolverOptions, TOLERANCE_RANGE};
 pub use endpoint::{ASYMPTOTIC_RESIDUAL_FRACTION, EndPoint, Outcome};

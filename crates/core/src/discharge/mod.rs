@@ -22,6 +22,11 @@ use crate::{EndPoint, Model, Outcome, SolveError};
 /// end point is approached, never crossed, so their event sits just above it.
 pub const CLASSIC_EVENT_FRACTION: f64 = 1e-12;
 
+/// The regularised method's local error bound per step, as a fraction of the tolerance: local
+/// errors accumulate over the steps, and this keeps the global errors of T and M(t) below the
+/// tolerance on the reference cases (`siloflow accuracy`).
+pub const REGULARISED_LOCAL_FRACTION: f64 = 1e-1;
+
 /// How M(t) is represented.
 #[derive(Debug, Clone, PartialEq)]
 enum Solution {
@@ -108,8 +113,8 @@ impl Discharge {
                 let integration = stepping::dormand_prince(
                     |v| map.rate(v),
                     map.start(),
-                    tolerance,
-                    span,
+                    REGULARISED_LOCAL_FRACTION * tolerance,
+                    stepping::ErrorNorm::PerStep,
                     h0,
                     event,
                 )?;
@@ -121,13 +126,8 @@ impl Discharge {
             (_, Method::FixedStep | Method::DormandPrince) => {
                 let m0 = model.initial_mass();
                 let m_end = model.mass_at_height(end.height);
-                let above = if map.variable == Variable::SquareRoot {
-                    CLASSIC_EVENT_FRACTION * m0
-                } else {
-                    0.0
-                };
                 let event = Event {
-                    target: m_end + above,
+                    target: Self::classic_event_mass(model, &end, &map),
                     down: true,
                 };
                 let rate = |m: f64| -model.flow_rate(m);
@@ -136,7 +136,14 @@ impl Discharge {
                     let steps = 4.0 * tolerance.powf(-0.25).ceil();
                     stepping::fixed_rk4(rate, m0, drain_time / steps, event)?
                 } else {
-                    stepping::dormand_prince(rate, m0, tolerance, m0, 1e-3 * drain_time, event)?
+                    stepping::dormand_prince(
+                        rate,
+                        m0,
+                        tolerance,
+                        stepping::ErrorNorm::Mixed { scale: m0 },
+                        1e-3 * drain_time,
+                        event,
+                    )?
                 };
                 Solution::Stepped {
                     integration,
@@ -151,6 +158,23 @@ impl Discharge {
             method,
             solution,
         })
+    }
+
+    /// Where the classic methods on dM/dt = -Q(M) stop (kg): at a square-root end point, which
+    /// they approach but never cross, 1e-12 M0 above the end mass; elsewhere the end mass.
+    fn classic_event_mass(model: &Model, end: &EndPoint, map: &Regularisation) -> f64 {
+        let above = if map.variable == Variable::SquareRoot {
+            CLASSIC_EVENT_FRACTION * model.initial_mass()
+        } else {
+            0.0
+        };
+        model.mass_at_height(end.height) + above
+    }
+
+    /// The mass at which the classic methods (`fixed_step`, `dormand_prince`) stop (kg); the time
+    /// from there to the end is the error floor they cannot go below.
+    pub fn classic_stop_mass(&self) -> f64 {
+        Self::classic_event_mass(&self.model, &self.end, &self.map)
     }
 
     /// The regularising variable for this end point (model notes §6).

@@ -220,13 +220,26 @@ fn dot<const N: usize>(a: &[f64; N], k: &[f64]) -> f64 {
     a.iter().zip(k).map(|(a, k)| a * k).sum()
 }
 
+/// How a step's local error is measured against the tolerance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ErrorNorm {
+    /// The classic mixed test: error <= tol (scale + |y|).
+    Mixed {
+        /// The absolute scale of y.
+        scale: f64,
+    },
+    /// Error per unit step: error <= tol |y1 - y0|. For a monotone solution the local errors
+    /// then add up to at most tol times the total change, in y and in time alike.
+    PerStep,
+}
+
 /// Adaptive Dormand-Prince 5(4) from y(0) = `y0` until `event`, with the local error per step
-/// bounded by `tolerance` (relative) plus `tolerance * scale` (absolute), initial step `h0`.
+/// bounded by `tolerance` in the `norm`, initial step `h0`.
 pub fn dormand_prince<F: FnMut(f64) -> f64>(
     mut f: F,
     y0: f64,
     tolerance: f64,
-    scale: f64,
+    norm: ErrorNorm,
     h0: f64,
     event: Event,
 ) -> Result<Integration, SolveError> {
@@ -244,8 +257,21 @@ pub fn dormand_prince<F: FnMut(f64) -> f64>(
         let y1 = y + h * dot(&B, &k);
         k[6] = f(y1);
         evaluations += 6;
-        let error = (h * dot(&E, &k)).abs() / (tolerance * (scale + y.abs().max(y1.abs())));
+        let allowed = match norm {
+            ErrorNorm::Mixed { scale } => tolerance * (scale + y.abs().max(y1.abs())),
+            ErrorNorm::PerStep => tolerance * (y1 - y).abs(),
+        };
+        let error = (h * dot(&E, &k)).abs() / allowed;
         if error <= 1.0 {
+            if y1 == y && k[0] != 0.0 {
+                // A spurious fixed point of the discrete map: the stages straddle a kink of the
+                // right-hand side (Q = 0 past the end) and their weighted sum cancels.
+                return Err(SolveError::StepLimit {
+                    method: "dormand_prince",
+                    steps: steps.len(),
+                    time: t,
+                });
+            }
             let ydiff = y1 - y;
             let bspl = h * k[0] - ydiff;
             let step = DenseStep {
@@ -292,7 +318,7 @@ mod tests {
             |y| -y,
             1.0,
             1e-10,
-            0.0,
+            ErrorNorm::Mixed { scale: 0.0 },
             0.01,
             Event {
                 target: (-1f64).exp(),
@@ -303,6 +329,25 @@ mod tests {
         assert!((run.end_time() - 1.0).abs() < 1e-8);
         assert!((run.value_at(0.5) - (-0.5f64).exp()).abs() < 1e-9);
         assert!((run.time_of((-0.25f64).exp(), true) - 0.25).abs() < 1e-8);
+    }
+
+    #[test]
+    fn per_step_norm_bounds_the_global_error() {
+        // y' = -1 - y^2 from y(0) = 1: y = tan(pi/4 - t), which reaches 0 at t = pi/4.
+        let run = dormand_prince(
+            |y| -1.0 - y * y,
+            1.0,
+            1e-10,
+            ErrorNorm::PerStep,
+            0.01,
+            Event {
+                target: 0.0,
+                down: true,
+            },
+        )
+        .unwrap();
+        assert!((run.end_time() - std::f64::consts::FRAC_PI_4).abs() < 1e-10);
+        assert!((run.value_at(0.3) - (std::f64::consts::FRAC_PI_4 - 0.3).tan()).abs() < 1e-10);
     }
 
     #[test]

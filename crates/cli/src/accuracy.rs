@@ -1,0 +1,264 @@
+//! `siloflow accuracy`: speed against error for every method on the reference scenes.
+//!
+//! References: `tests/data/hard_cases.json`, made by `tools/reference/hard_cases.py` with mpmath
+//! (40 digits plus 60 guard digits, tanh-sinh quadrature), independent of the Rust code. Times
+//! come from this command's own loop of repeated solves; `cargo bench -p siloflow-core` is the
+//! benchmark of record.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use serde::{Deserialize, Serialize};
+use siloflow::core::{Discharge, Method, Scene, SolveError, SolverOptions};
+
+use crate::failure::Failure;
+use crate::plot::{self, Axes, Series};
+
+/// The reference file, embedded.
+const REFERENCES: &str = include_str!("../../../tests/data/hard_cases.json");
+
+/// Methods compared (`auto` is one of these).
+const METHODS: [Method; 5] = [
+    Method::FixedStep,
+    Method::DormandPrince,
+    Method::Regularised,
+    Method::Quadrature,
+    Method::ClosedForm,
+];
+
+/// Errors below this are drawn at this value on the log-log plot.
+const PLOT_FLOOR: f64 = 1e-17;
+
+#[derive(Debug, Deserialize)]
+struct Sample {
+    time: f64,
+    mass: f64,
+}
+
+#[derive(Debug, Deserialize)]
+struct Case {
+    name: String,
+    scene: String,
+    initial_mass: f64,
+    discharge_time: f64,
+    samples: Vec<Sample>,
+}
+
+#[derive(Debug, Deserialize)]
+struct References {
+    generator: String,
+    cases: Vec<Case>,
+}
+
+/// One method at one tolerance on one case.
+#[derive(Debug, Clone, Serialize)]
+pub struct Row {
+    case: String,
+    method: &'static str,
+    tolerance: f64,
+    /// |T/T_ref - 1|.
+    time_error: f64,
+    /// max |M(t_i) - M_i| / M0 over the reference times.
+    mass_error: f64,
+    evaluations: usize,
+    /// Mean wall time of one solve plus M at the reference times (us).
+    microseconds: f64,
+    /// For the classic methods: the relative time from their stop mass to the end, the error
+    /// they cannot go below.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    event_floor: Option<f64>,
+    /// Why the method failed, if it did (its errors are then NaN-free placeholders of 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    failure: Option<String>,
+}
+
+/// Options of the report.
+pub struct Options {
+    pub cases: Vec<String>,
+    pub tolerances: Vec<f64>,
+    pub plot: Option<PathBuf>,
+    pub plot_case: String,
+    pub json: bool,
+    pub min_time: Duration,
+}
+
+fn solve_and_sample(
+    model: &siloflow::core::Model,
+    options: SolverOptions,
+    case: &Case,
+) -> Result<(Discharge, f64), SolveError> {
+    let discharge = Discharge::solve_with(model, options)?;
+    let mut worst: f64 = 0.0;
+    for sample in &case.samples {
+        worst = worst.max((discharge.mass_at(sample.time) - sample.mass).abs() / case.initial_mass);
+    }
+    Ok((discharge, worst))
+}
+
+fn measure(
+    case: &Case,
+    method: Method,
+    tolerance: f64,
+    min_time: Duration,
+) -> Result<Option<Row>, Failure> {
+    let (_, model) = Scene::load(&case.scene)
+        .map_err(|e| Failure::Internal(format!("reference scene {}: {e}", case.name)))?;
+    let options = SolverOptions { method, tolerance };
+    let (discharge, mass_error) = match solve_and_sample(&model, options, case) {
+        Ok(result) => result,
+        Err(SolveError::MethodNotApplicable { .. }) => return Ok(None),
+        Err(error) => {
+            return Ok(Some(Row {
+                case: case.name.clone(),
+                method: method.name(),
+                tolerance,
+                time_error: 1.0,
+                mass_error: 1.0,
+                evaluations: 0,
+                microseconds: 0.0,
+                event_floor: None,
+                failure: Some(error.to_string()),
+            }));
+        }
+    };
+    let start = Instant::now();
+    let mut repeats = 0u32;
+    while repeats < 3 || start.elapsed() < min_time {
+        let _ = std::hint::black_box(solve_and_sample(&model, options, case));
+        repeats += 1;
+    }
+    let microseconds = start.elapsed().as_secs_f64() * 1e6 / f64::from(repeats);
+    let event_floor = if matches!(method, Method::FixedStep | Method::DormandPrince) {
+        let exact = Discharge::solve(&model, 1e-14)
+            .map_err(|e| Failure::Internal(format!("{}: {e}", case.name)))?;
+        let stop = exact.time_to_reach(discharge.classic_stop_mass());
+        Some(((case.discharge_time - stop) / case.discharge_time).abs())
+    } else {
+        None
+    };
+    Ok(Some(Row {
+        case: case.name.clone(),
+        method: method.name(),
+        tolerance,
+        time_error: (discharge.discharge_time() / case.discharge_time - 1.0).abs(),
+        mass_error,
+        evaluations: discharge.evaluations(),
+        microseconds,
+        event_floor,
+        failure: None,
+    }))
+}
+
+fn markdown(rows: &[Row]) -> String {
+    let mut out = String::from(
+        "| case | method | tolerance | error of T | error of M(t) / M0 | evaluations | time per solve (us) | event floor |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        if let Some(failure) = &r.failure {
+            out.push_str(&format!(
+                "| {} | {} | {:.0e} | failed: {failure} | | | | |\n",
+                r.case, r.method, r.tolerance
+            ));
+            continue;
+        }
+        let floor = r
+            .event_floor
+            .map_or_else(String::new, |f| format!("{f:.1e}"));
+        out.push_str(&format!(
+            "| {} | {} | {:.0e} | {:.1e} | {:.1e} | {} | {:.1} | {} |\n",
+            r.case,
+            r.method,
+            r.tolerance,
+            r.time_error,
+            r.mass_error,
+            r.evaluations,
+            r.microseconds,
+            floor
+        ));
+    }
+    out
+}
+
+/// Run the report.
+pub fn run(options: &Options) -> Result<(), Failure> {
+    let references: References = serde_json::from_str(REFERENCES)
+        .map_err(|e| Failure::Internal(format!("embedded references: {e}")))?;
+    let known: Vec<&str> = references.cases.iter().map(|c| c.name.as_str()).collect();
+    for name in options
+        .cases
+        .iter()
+        .chain(std::iter::once(&options.plot_case))
+    {
+        if !known.contains(&name.as_str()) {
+            return Err(Failure::BadInput(format!(
+                "--cases: unknown case `{name}`: known cases are {}",
+                known.join(", ")
+            )));
+        }
+    }
+    let selected: Vec<&Case> = references
+        .cases
+        .iter()
+        .filter(|c| c.discharge_time > 0.0)
+        .filter(|c| {
+            options.cases.is_empty()
+                || options.cases.contains(&c.name)
+                || c.name == options.plot_case
+        })
+        .collect();
+    let mut rows = Vec::new();
+    for case in &selected {
+        for method in METHODS {
+            for &tolerance in &options.tolerances {
+                if let Some(row) = measure(case, method, tolerance, options.min_time)? {
+                    rows.push(row);
+                }
+            }
+        }
+    }
+    if let Some(path) = &options.plot {
+        let series: Vec<Series> = METHODS
+            .iter()
+            .map(|m| Series {
+                label: m.name().to_owned(),
+                points: rows
+                    .iter()
+                    .filter(|r| {
+                        r.case == options.plot_case && r.method == m.name() && r.failure.is_none()
+                    })
+                    .map(|r| (r.microseconds, r.time_error.max(PLOT_FLOOR)))
+                    .collect(),
+            })
+            .filter(|s| !s.points.is_empty())
+            .collect();
+        let title = format!(
+            "work-precision, scene `{}` (errors below 1e-17 drawn at 1e-17)",
+            options.plot_case
+        );
+        let axes = Axes {
+            title: &title,
+            x_label: "time per solve (us)",
+            y_label: "relative error of the discharge time",
+            log_x: true,
+            log_y: true,
+        };
+        plot::write(path, &axes, &series)?;
+    }
+    if options.json {
+        return crate::output::json(&rows);
+    }
+    let at_default: Vec<Row> = rows
+        .iter()
+        .filter(|r| r.tolerance == siloflow::core::DEFAULT_TOLERANCE)
+        .cloned()
+        .collect();
+    print!(
+        "# Speed against error\n\nReferences: {}.\nTimes: this command's own loop of repeated solves (mean over at least {} ms and 3 solves, each solve plus M at the reference times); `cargo bench -p siloflow-core` is the benchmark of record.\nEvent floor: for the classic methods, the relative time from their stop mass (1e-12 M0 above a square-root end) to the end.\n\n## Every case at tolerance {:e}\n\n{}\n## Every case and tolerance\n\n{}",
+        references.generator,
+        options.min_time.as_millis(),
+        siloflow::core::DEFAULT_TOLERANCE,
+        markdown(&at_default),
+        markdown(&rows)
+    );
+    Ok(())
+}

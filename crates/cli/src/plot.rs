@@ -1,0 +1,156 @@
+//! Line charts as SVG (plotters), written atomically.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use crate::failure::Failure;
+use crate::files;
+
+/// One named series of (x, y) points.
+pub struct Series {
+    /// Legend label.
+    pub label: String,
+    /// The points.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// A chart's axes: labels with units, and whether each is logarithmic.
+pub struct Axes<'a> {
+    /// Chart title.
+    pub title: &'a str,
+    /// x-axis label, with its unit.
+    pub x_label: &'a str,
+    /// y-axis label, with its unit.
+    pub y_label: &'a str,
+    /// Logarithmic x axis.
+    pub log_x: bool,
+    /// Logarithmic y axis.
+    pub log_y: bool,
+}
+
+const COLOURS: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+];
+
+fn range(values: impl Iterator<Item = f64> + Clone, log: bool) -> (f64, f64) {
+    let usable = values.filter(|v| v.is_finite() && (!log || *v > 0.0));
+    let lo = usable.clone().fold(f64::INFINITY, f64::min);
+    let hi = usable.fold(f64::NEG_INFINITY, f64::max);
+    if !lo.is_finite() {
+        return (if log { 1e-3 } else { 0.0 }, 1.0);
+    }
+    if log {
+        (lo / 2.0, hi * 2.0)
+    } else if hi > lo {
+        let pad = 0.05 * (hi - lo);
+        (lo - pad, hi + pad)
+    } else {
+        (lo - 1.0, hi + 1.0)
+    }
+}
+
+/// A tick label: powers of ten on a log axis, at most 4 significant digits on a linear one.
+fn tick(value: f64, log: bool) -> String {
+    if log {
+        format!("{value:.0e}")
+    } else {
+        let text = format!("{value:.4}");
+        text.trim_end_matches('0').trim_end_matches('.').to_owned()
+    }
+}
+
+fn plot_error(e: impl std::fmt::Display) -> Failure {
+    Failure::Internal(format!("cannot draw the plot: {e}"))
+}
+
+/// Render `series` on `axes` into an SVG string.
+pub fn render(axes: &Axes, series: &[Series]) -> Result<String, Failure> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 600)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        let xs = series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
+        let ys = series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
+        let (x0, x1) = range(xs.collect::<Vec<_>>().into_iter(), axes.log_x);
+        let (y0, y1) = range(ys.collect::<Vec<_>>().into_iter(), axes.log_y);
+        let mut builder = ChartBuilder::on(&root);
+        builder
+            .caption(axes.title, ("sans-serif", 22))
+            .margin(15)
+            .x_label_area_size(50)
+            .y_label_area_size(80);
+        macro_rules! draw {
+            ($chart:expr) => {{
+                let mut chart = $chart.map_err(plot_error)?;
+                let x_format = |v: &f64| tick(*v, axes.log_x);
+                let y_format = |v: &f64| tick(*v, axes.log_y);
+                chart
+                    .configure_mesh()
+                    .x_desc(axes.x_label)
+                    .y_desc(axes.y_label)
+                    .x_label_formatter(&x_format)
+                    .y_label_formatter(&y_format)
+                    .draw()
+                    .map_err(plot_error)?;
+                for (i, s) in series.iter().enumerate() {
+                    let colour = COLOURS[i % COLOURS.len()];
+                    let points: Vec<(f64, f64)> = s
+                        .points
+                        .iter()
+                        .copied()
+                        .filter(|(x, y)| {
+                            x.is_finite()
+                                && y.is_finite()
+                                && (!axes.log_x || *x > 0.0)
+                                && (!axes.log_y || *y > 0.0)
+                        })
+                        .collect();
+                    chart
+                        .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2)))
+                        .map_err(plot_error)?
+                        .label(s.label.as_str())
+                        .legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                        });
+                    chart
+                        .draw_series(
+                            points
+                                .into_iter()
+                                .map(|p| Circle::new(p, 3, colour.filled())),
+                        )
+                        .map_err(plot_error)?;
+                }
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK)
+                    .draw()
+                    .map_err(plot_error)?;
+            }};
+        }
+        match (axes.log_x, axes.log_y) {
+            (true, true) => {
+                draw!(builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale()))
+            }
+            (true, false) => draw!(builder.build_cartesian_2d((x0..x1).log_scale(), y0..y1)),
+            (false, true) => draw!(builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale())),
+            (false, false) => draw!(builder.build_cartesian_2d(x0..x1, y0..y1)),
+        }
+        root.present().map_err(plot_error)?;
+    }
+    Ok(svg)
+}
+
+/// Render and write the chart to `path` atomically.
+pub fn write(path: &Path, axes: &Axes, series: &[Series]) -> Result<(), Failure> {
+    let svg = render(axes, series)?;
+    files::write_atomically(path, svg.as_bytes())
+}

@@ -1,0 +1,127 @@
+//! Building a scene in code, no TOML needed, starting from the paper's silo.
+
+use siloflow_dissipation::DissipationLaw;
+use siloflow_pressure::{FieldError, PressureLaw};
+
+use crate::load::Load;
+use crate::orifice::Orifice;
+use crate::{Model, Scene, SolverOptions};
+
+/// A [`Scene`] under construction; every field starts at the paper's value ([`Scene::paper`]).
+///
+/// ```
+/// use siloflow_core::{Circle, Discharge, Scene};
+/// use siloflow_dissipation::QuasiStatic;
+///
+/// let model = Scene::builder()
+///     .silo_diameter(0.1)                  // m
+///     .fill_height(0.5)                    // m
+///     .orifice(Circle::new(0.02))          // m
+///     .dissipation(QuasiStatic { mu: 0.2, alpha: 2.5 })
+///     .resolve()?;
+/// let discharge = Discharge::solve(&model, 1e-10)?;
+/// let q = model.flow_rate(0.5 * model.initial_mass());     // kg/s, Eq. (8)
+/// let t = discharge.discharge_time();                      // s
+/// let grid: Vec<f64> = (0..=10).map(|i| discharge.mass_at(t * i as f64 / 10.0)).collect();
+/// assert!(q > 0.0 && grid[0] == model.initial_mass() && grid[10] == 0.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug)]
+pub struct SceneBuilder {
+    scene: Scene,
+}
+
+impl Scene {
+    /// A builder starting from the paper's silo.
+    pub fn builder() -> SceneBuilder {
+        SceneBuilder {
+            scene: Scene::paper(),
+        }
+    }
+}
+
+impl SceneBuilder {
+    /// D_s, the silo diameter (m).
+    pub fn silo_diameter(mut self, diameter: f64) -> Self {
+        self.scene.silo.diameter = diameter;
+        self
+    }
+
+    /// z(0), the fill height (m); replaces an initial mass.
+    pub fn fill_height(mut self, height: f64) -> Self {
+        self.scene.silo.fill_height = Some(height);
+        self.scene.silo.initial_mass = None;
+        self
+    }
+
+    /// M(0), the initial mass (kg); replaces a fill height.
+    pub fn initial_mass(mut self, mass: f64) -> Self {
+        self.scene.silo.initial_mass = Some(mass);
+        self.scene.silo.fill_height = None;
+        self
+    }
+
+    /// d, the grain diameter (m).
+    pub fn grain_diameter(mut self, diameter: f64) -> Self {
+        self.scene.material.grain_diameter = diameter;
+        self
+    }
+
+    /// rho_b, the bulk density (kg/m^3).
+    pub fn bulk_density(mut self, density: f64) -> Self {
+        self.scene.material.bulk_density = density;
+        self
+    }
+
+    /// rho_p, the particle density (kg/m^3), or `None`.
+    pub fn particle_density(mut self, density: Option<f64>) -> Self {
+        self.scene.material.particle_density = density;
+        self
+    }
+
+    /// g (m/s^2).
+    pub fn gravity(mut self, gravity: f64) -> Self {
+        self.scene.material.gravity = gravity;
+        self
+    }
+
+    /// The orifice shape.
+    pub fn orifice(mut self, orifice: impl Orifice + 'static) -> Self {
+        self.scene.orifice = Box::new(orifice);
+        self
+    }
+
+    /// The pressure law.
+    pub fn pressure(mut self, law: impl PressureLaw + 'static) -> Self {
+        self.scene.pressure = Box::new(law);
+        self
+    }
+
+    /// The dissipation law.
+    pub fn dissipation(mut self, law: impl DissipationLaw + 'static) -> Self {
+        self.scene.dissipation = Box::new(law);
+        self
+    }
+
+    /// A top load.
+    pub fn load(mut self, load: impl Load + 'static) -> Self {
+        self.scene.load = Some(Box::new(load));
+        self
+    }
+
+    /// Solver method and tolerance.
+    pub fn solver(mut self, options: SolverOptions) -> Self {
+        self.scene.solver = options;
+        self
+    }
+
+    /// The scene.
+    pub fn build(self) -> Scene {
+        self.scene
+    }
+
+    /// The scene checked and resolved.
+    pub fn resolve(self) -> Result<Model, FieldError> {
+        self.scene.resolve()
+    }
+}
