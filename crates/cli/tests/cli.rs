@@ -148,3 +148,76 @@ fn bad_input_exits_with_2_and_names_the_field() {
     assert_eq!(out.status.code(), Some(2));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn methods_and_the_accuracy_report() {
+    let default = run_json(&["run", "--format", "json"]);
+    assert_eq!(default["method"], "quadrature");
+    let baseline = run_json(&[
+        "run",
+        "--method",
+        "dormand_prince",
+        "--tolerance",
+        "1e-8",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(baseline["method"], "dormand_prince");
+    let relative = (baseline["discharge_time"].as_f64().unwrap()
+        / default["discharge_time"].as_f64().unwrap()
+        - 1.0)
+        .abs();
+    assert!(
+        relative > 1e-9 && relative < 1e-3,
+        "the baseline stops short of the end: {relative}"
+    );
+    // closed_form needs an affine head: bad input, not a failure.
+    let out = siloflow()
+        .args(["run", "--method", "closed_form"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let out = siloflow()
+        .args(["run", "--method", "simpson"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+
+    let dir = std::env::temp_dir().join(format!("siloflow-cli-accuracy-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let plot = dir.join("wp.svg");
+    let out = siloflow()
+        .args([
+            "accuracy",
+            "--cases",
+            "default",
+            "--tolerances",
+            "1e-6,1e-10",
+            "--min-time-ms",
+            "0",
+            "--plot",
+        ])
+        .arg(&plot)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let table = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        table.contains("| default | quadrature | 1e-10 |"),
+        "{table}"
+    );
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert!(
+        svg.starts_with("<svg") && svg.contains("quadrature") && svg.trim_end().ends_with("</svg>")
+    );
+    let out = siloflow()
+        .args(["accuracy", "--cases", "nonsense"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
