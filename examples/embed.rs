@@ -14,10 +14,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .grain_diameter(0.002)
         .bulk_density(1500.0)
         .orifice(Circle::new(0.015))
-        .pressure(Walters {
-            tan_delta: 0.204,
-            wall_friction: 0.5,
-        })
+        .pressure(Walters::new(0.204, 0.5))
         .dissipation(QuasiStatic {
             mu: 0.2,
             alpha: 2.5,

@@ -150,10 +150,7 @@ fn tall_column_limit_is_equation_17() {
 #[test]
 fn frictionless_wall_has_no_tall_column_limit() {
     let mut scene = Scene::paper();
-    scene.pressure = Box::new(siloflow::pressure::Walters {
-        tan_delta: 0.204,
-        wall_friction: 0.0,
-    });
+    scene.pressure = Box::new(siloflow::pressure::Walters::new(0.204, 0.0));
     assert_eq!(scene.resolve().unwrap().tall_column_flow_rate(0.3), None);
 }
 

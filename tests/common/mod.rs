@@ -62,10 +62,7 @@ impl Params {
             k: self.k,
             density_ratio: self.density_ratio,
         });
-        scene.pressure = Box::new(Walters {
-            tan_delta: self.tan_delta,
-            wall_friction: self.wall_friction,
-        });
+        scene.pressure = Box::new(Walters::new(self.tan_delta, self.wall_friction));
         scene.dissipation = Box::new(QuasiStatic {
             mu: self.mu,
             alpha: self.alpha,

@@ -61,3 +61,20 @@ for t in ["0.01", "0.204", "1.0", "10.0", "100.0"]:
     for mw in ["0.5", "1e-3"]:
         b, k = walters_b(mpf(float(t)), mpf(float(mw)))
         print(f"    ({t}, {mw}, {f(b)}, {f(k)}),")
+
+
+def walker(tan_delta, wall_friction):
+    """Walker's passive B and K_w, textbook form (model notes §3)."""
+    from mpmath import asin, atan, sin, cos
+    s = tan_delta / sqrt(1 + tan_delta**2)
+    tan_phi = wall_friction if s >= wall_friction else s
+    phi = atan(tan_phi)
+    omega = asin(sin(phi) / s)
+    a = omega + phi
+    return s * sin(a) / (1 - s * cos(a)), (1 + s * cos(a)) / (1 - s * cos(a))
+
+
+print("walker B, K_w:")
+for t, mw in [("0.204", "0.1"), ("1.0", "0.3"), ("10.0", "0.5"), ("100.0", "0.5"), ("100.0", "1e-3"), ("0.01", "1e-3")]:
+    b, k = walker(mpf(float(t)), mpf(float(mw)))
+    print(f"    ({t}, {mw}, {f(b)}, {f(k)}),")

@@ -81,6 +81,49 @@ pub enum Command {
         #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
         format: TableFormat,
     },
+    /// The energy budget (Appendix B) at given masses: every power (W) and each power per unit
+    /// flow rate (J/kg): columns mass [kg], flow_rate [kg/s], gravity_power, load_power,
+    /// outflow_power, dissipated_power, dissipated_upper, dissipated_converging, kinetic_power [W],
+    /// and the same names + `_per_flow_rate` [J/kg].
+    #[command(
+        after_help = "Examples:\n  siloflow budget --points 20\n  siloflow budget my_silo.toml --masses 0.3,0.1 --format json"
+    )]
+    Budget {
+        #[command(flatten)]
+        scene: SceneArg,
+        /// Masses to evaluate at (kg, comma-separated, each >= 0).
+        #[arg(
+            long,
+            value_delimiter = ',',
+            conflicts_with = "points",
+            required_unless_present = "points"
+        )]
+        masses: Vec<f64>,
+        /// Number of masses evenly spaced from M0 down to the end mass (kg), both included.
+        #[arg(long)]
+        points: Option<usize>,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
+        format: TableFormat,
+    },
+    /// Stress profiles down the column with a given mass in the silo: columns depth [m] below the
+    /// free surface, sigma_zz [Pa], sigma_rr [Pa] (model notes §3).
+    #[command(
+        after_help = "Examples:\n  siloflow pressure --mass 0.2\n  siloflow pressure my_silo.toml --mass 0.2 --points 50 --format json"
+    )]
+    Pressure {
+        #[command(flatten)]
+        scene: SceneArg,
+        /// Mass in the silo (kg, >= 0).
+        #[arg(long)]
+        mass: f64,
+        /// Number of depths evenly spaced from the free surface to the base, both included.
+        #[arg(long, default_value_t = 11)]
+        points: usize,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
+        format: TableFormat,
+    },
     /// Print the default scene (the paper's silo) as commented TOML: a template to edit.
     Example,
     /// Speed against error of every discharge method on the reference scenes (the hard cases),

@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 use siloflow::core::{
-    CurvePoint, DEFAULT_SCENE, Discharge, EndPoint, Model, Summary, evenly_spaced,
+    CurvePoint, DEFAULT_SCENE, Discharge, EndPoint, Model, PowerBudget, Summary, evenly_spaced,
 };
 
 use crate::args::{Cli, Command, SceneArg, SolverArgs, SummaryFormat};
@@ -15,6 +15,32 @@ struct DischargeRow {
     time: f64,
     mass: f64,
     flow_rate: f64,
+}
+
+/// One row of `siloflow pressure`.
+#[derive(Debug, Serialize)]
+struct StressRow {
+    depth: f64,
+    sigma_zz: f64,
+    sigma_rr: f64,
+}
+
+/// The masses of `--masses`, or `--points` masses from M0 down to the end mass.
+fn masses(model: &Model, masses: Vec<f64>, points: Option<usize>) -> Result<Vec<f64>, Failure> {
+    match points {
+        Some(count) => {
+            let end = model.mass_at_height(EndPoint::of(model).height);
+            Ok(evenly_spaced(
+                model.initial_mass(),
+                end,
+                input::point_count(count)?,
+            ))
+        }
+        None => {
+            input::non_negative_list("masses", &masses, "kg")?;
+            Ok(masses)
+        }
+    }
 }
 
 /// Load the scene and solve its discharge with the scene's and the command line's options.
@@ -71,22 +97,47 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         }
         Command::Curve {
             scene,
-            masses,
+            masses: given,
             points,
             format,
         } => {
-            let (_, model): (_, Model) = input::load_scene(scene.scene.as_deref())?;
-            let masses = match points {
-                Some(count) => {
-                    let end = model.mass_at_height(EndPoint::of(&model).height);
-                    evenly_spaced(model.initial_mass(), end, input::point_count(count)?)
-                }
-                None => {
-                    input::non_negative_list("masses", &masses, "kg")?;
-                    masses
-                }
-            };
-            let rows: Vec<CurvePoint> = masses.iter().map(|&m| CurvePoint::at(&model, m)).collect();
+            let (_, model) = input::load_scene(scene.scene.as_deref())?;
+            let rows: Vec<CurvePoint> = masses(&model, given, points)?
+                .iter()
+                .map(|&m| CurvePoint::at(&model, m))
+                .collect();
+            output::table(&rows, format)
+        }
+        Command::Budget {
+            scene,
+            masses: given,
+            points,
+            format,
+        } => {
+            let (_, model) = input::load_scene(scene.scene.as_deref())?;
+            let rows: Vec<PowerBudget> = masses(&model, given, points)?
+                .iter()
+                .map(|&m| PowerBudget::at(&model, m))
+                .collect();
+            output::table(&rows, format)
+        }
+        Command::Pressure {
+            scene,
+            mass,
+            points,
+            format,
+        } => {
+            let (_, model) = input::load_scene(scene.scene.as_deref())?;
+            input::non_negative_list("mass", &[mass], "kg")?;
+            let height = model.height_of_mass(mass);
+            let rows: Vec<StressRow> = evenly_spaced(0.0, height, input::point_count(points)?)
+                .into_iter()
+                .map(|depth| StressRow {
+                    depth,
+                    sigma_zz: model.stresses.sigma_zz(depth),
+                    sigma_rr: model.stresses.sigma_rr(depth),
+                })
+                .collect();
             output::table(&rows, format)
         }
         Command::Discharge {

@@ -20,6 +20,8 @@
 
 use siloflow_pressure::{phi1, phi2};
 
+use crate::rheology::RateDependence;
+
 /// The energy balance of one scene, reduced to plain numbers once.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Balance {
@@ -36,6 +38,8 @@ pub struct Balance {
     pub load_head: f64,
     /// sqrt(2 g) rho_o A_o (kg/(s m^{1/2})): Q = flow_scale sqrt(beta).
     pub flow_scale: f64,
+    /// The rate dependence of mu(I) rheology; the coefficients above are then those of mu_s.
+    pub rate_dependence: Option<RateDependence>,
 }
 
 /// beta near a point z0: `beta(z0 + w) = value + slope w + curvature w^2 phi2(decay_rate w)`.
@@ -143,6 +147,15 @@ impl Balance {
 
     /// Q(z), the quasi-static flow rate at column height `z` (kg/s), Eq. (8).
     pub fn flow_rate(&self, z: f64) -> f64 {
-        self.flow_rate_for_head(self.head(z))
+        self.flow_rate_at(z, self.head(z))
+    }
+
+    /// Q at height `z` where the head at the resting friction is `head` (kg/s): K sqrt(head) for
+    /// a constant friction, the root of the mu(I) equation otherwise.
+    pub fn flow_rate_at(&self, z: f64, head: f64) -> f64 {
+        match &self.rate_dependence {
+            None => self.flow_rate_for_head(head),
+            Some(rate) => rate.flow_rate(z, head),
+        }
     }
 }

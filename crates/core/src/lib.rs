@@ -16,6 +16,7 @@
 
 pub mod balance;
 pub mod bracket;
+pub mod budget;
 pub mod builder;
 pub mod chebyshev;
 pub mod curve;
@@ -27,10 +28,12 @@ mod locate;
 pub mod model;
 pub mod orifice;
 mod reference;
+pub mod rheology;
 pub mod scene;
 pub mod summary;
 
 pub use balance::{Balance, HeadExpansion};
+pub use budget::PowerBudget;
 pub use builder::SceneBuilder;
 pub use curve::{CurvePoint, evenly_spaced};
 pub use discharge::{DEFAULT_TOLERANCE, Discharge, Method, SolverOptions, TOLERANCE_RANGE};

@@ -6,6 +6,7 @@ use siloflow_dissipation::Friction;
 use siloflow_pressure::{FieldError, SliceSolution, check};
 
 use crate::orifice::EffectiveOrifice;
+use crate::rheology::RateDependence;
 use crate::{Balance, Scene};
 
 /// The numbers the balance and the solvers need, in SI units.
@@ -90,7 +91,7 @@ impl Model {
             unit_weight: bulk_density * gravity,
             top_pressure,
         };
-        let balance = Self::balance(
+        let mut balance = Self::balance(
             silo_diameter,
             gravity,
             bulk_density,
@@ -98,6 +99,28 @@ impl Model {
             &stresses,
             &friction,
         );
+        if let Some(rheology) = friction.rheology {
+            let particle_density = particle_density.ok_or_else(|| {
+                FieldError::new(
+                    "material.particle_density",
+                    "missing",
+                    "given (kg/m^3): dissipation type mu_i needs it for the inertial number",
+                )
+            })?;
+            balance.rate_dependence = Some(RateDependence {
+                mu_s: friction.mu,
+                rheology,
+                wall_weight: 4.0 / silo_diameter * stresses.coefficients.wall_stress_ratio,
+                converging_weight: 2.0
+                    * friction.alpha
+                    * (1.0 - orifice.effective_size / silo_diameter),
+                stresses,
+                // I = v d sqrt(rho_p)/(R_s sqrt(<sigma_rr>)) with v = Q/(rho_b A_s), §4.
+                inertial_scale: grain_diameter * particle_density.sqrt()
+                    / (bulk_density * PI * silo_diameter.powi(3) / 8.0),
+                flow_scale: balance.flow_scale,
+            });
+        }
         Ok(Self {
             silo_diameter,
             silo_area,
@@ -123,7 +146,9 @@ impl Model {
         stresses: &SliceSolution,
         friction: &Friction,
     ) -> Balance {
-        let Friction { mu, alpha } = *friction;
+        let Friction { mu, alpha, .. } = *friction;
+        let flow_scale =
+            (2.0 * gravity).sqrt() * orifice.density_ratio * bulk_density * orifice.area;
         let b = stresses.coefficients.redirection_factor;
         let k_w = stresses.coefficients.wall_stress_ratio;
         // 1 - q = (1 - 2 mu alpha) + 2 mu alpha h/D_s: one rounding when q is close to 1.
@@ -144,10 +169,8 @@ impl Model {
             tall_column_slope,
             decay_rate: stresses.decay_rate(),
             load_head: stresses.top_pressure / (bulk_density * gravity),
-            flow_scale: (2.0 * gravity).sqrt()
-                * orifice.density_ratio
-                * bulk_density
-                * orifice.area,
+            flow_scale,
+            rate_dependence: None,
         }
     }
 

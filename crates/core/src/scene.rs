@@ -120,10 +120,7 @@ impl Scene {
                 gravity: DEFAULT_GRAVITY,
             },
             orifice: Box::new(Circle::new(0.006)),
-            pressure: Box::new(Walters {
-                tan_delta: 0.204,
-                wall_friction: 0.5,
-            }),
+            pressure: Box::new(Walters::new(0.204, 0.5)),
             dissipation: Box::new(QuasiStatic {
                 mu: 0.2,
                 alpha: 2.5,

@@ -14,10 +14,7 @@ pub struct Inviscid {}
 #[typetag::serde(name = "none")]
 impl DissipationLaw for Inviscid {
     fn friction(&self) -> Result<Friction, FieldError> {
-        Ok(Friction {
-            mu: 0.0,
-            alpha: 0.0,
-        })
+        Ok(Friction::constant(0.0, 0.0))
     }
 }
 
@@ -28,13 +25,7 @@ mod tests {
     #[test]
     fn parses_and_has_no_friction() {
         let law: Box<dyn DissipationLaw> = toml::from_str("type = \"none\"").unwrap();
-        assert_eq!(
-            law.friction().unwrap(),
-            Friction {
-                mu: 0.0,
-                alpha: 0.0
-            }
-        );
+        assert_eq!(law.friction().unwrap(), Friction::constant(0.0, 0.0));
         assert!(toml::from_str::<Box<dyn DissipationLaw>>("type = \"none\"\nmu = 1.0").is_err());
     }
 }

@@ -2,13 +2,47 @@
 
 use siloflow_pressure::FieldError;
 
-/// A constant effective friction and converging-zone weight, as they enter Eq. (5).
+/// The effective friction and converging-zone weight, as they enter Eq. (5).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Friction {
-    /// mu_eff, the effective friction of the flowing column (>= 0).
+    /// mu_eff at rest (I -> 0): the constant friction of the quasi-static law (>= 0).
     pub mu: f64,
     /// alpha, the weight of the converging zone's dissipation (>= 0).
     pub alpha: f64,
+    /// The rate dependence of mu(I) rheology, if any.
+    pub rheology: Option<Rheology>,
+}
+
+/// mu(I) = mu_s + (mu_2 - mu_s)/(I_0/I + 1) (model notes §4; Jop, Forterre & Pouliquen 2006),
+/// with mu_s = [`Friction::mu`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rheology {
+    /// mu_2 >= mu_s, the friction as I -> infinity.
+    pub mu_2: f64,
+    /// I_0 > 0.
+    pub i0: f64,
+}
+
+impl Friction {
+    /// A rate-independent friction.
+    pub fn constant(mu: f64, alpha: f64) -> Self {
+        Self {
+            mu,
+            alpha,
+            rheology: None,
+        }
+    }
+
+    /// mu_eff at inertial number `inertial_number` >= 0, written as
+    /// mu_s + (mu_2 - mu_s) I/(I + I_0) so that I = 0 needs no division.
+    pub fn effective(&self, inertial_number: f64) -> f64 {
+        match self.rheology {
+            None => self.mu,
+            Some(Rheology { mu_2, i0 }) => {
+                self.mu + (mu_2 - self.mu) * inertial_number / (inertial_number + i0)
+            }
+        }
+    }
 }
 
 /// A dissipation law, selected in a scene by `[dissipation] type = "..."`.
@@ -17,4 +51,9 @@ pub trait DissipationLaw: std::fmt::Debug + Send + Sync {
     /// The friction this law gives, or the first parameter out of its range (field paths relative
     /// to the `[dissipation]` table).
     fn friction(&self) -> Result<Friction, FieldError>;
+
+    /// Whether the law needs the scene's `material.particle_density` (mu(I) does).
+    fn needs_particle_density(&self) -> bool {
+        false
+    }
 }

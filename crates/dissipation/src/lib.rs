@@ -10,10 +10,14 @@
 //! assert_eq!((friction.mu, friction.alpha), (0.2, 2.5));
 //! ```
 
+pub mod friction_table;
 pub mod inviscid;
 pub mod law;
+pub mod mu_i;
 pub mod quasi_static;
 
+pub use friction_table::FrictionTable;
 pub use inviscid::Inviscid;
-pub use law::{DissipationLaw, Friction};
+pub use law::{DissipationLaw, Friction, Rheology};
+pub use mu_i::{MuI, Preset};
 pub use quasi_static::QuasiStatic;

@@ -28,10 +28,10 @@ fn default_alpha() -> f64 {
 #[typetag::serde(name = "quasi_static")]
 impl DissipationLaw for QuasiStatic {
     fn friction(&self) -> Result<Friction, FieldError> {
-        Ok(Friction {
-            mu: check::non_negative("mu", self.mu, "dimensionless")?,
-            alpha: check::non_negative("alpha", self.alpha, "dimensionless")?,
-        })
+        Ok(Friction::constant(
+            check::non_negative("mu", self.mu, "dimensionless")?,
+            check::non_negative("alpha", self.alpha, "dimensionless")?,
+        ))
     }
 }
 
@@ -42,13 +42,7 @@ mod tests {
     #[test]
     fn defaults_are_the_papers_fit() {
         let law: Box<dyn DissipationLaw> = toml::from_str("type = \"quasi_static\"").unwrap();
-        assert_eq!(
-            law.friction().unwrap(),
-            Friction {
-                mu: 0.2,
-                alpha: 2.5
-            }
-        );
+        assert_eq!(law.friction().unwrap(), Friction::constant(0.2, 2.5));
     }
 
     #[test]

@@ -6,20 +6,26 @@
 //!
 //! ```
 //! use siloflow_pressure::{PressureLaw, Walters};
-//! let law = Walters { tan_delta: 0.204, wall_friction: 0.5 };
+//! let law = Walters::new(0.204, 0.5);
 //! let c = law.coefficients().unwrap();
 //! assert!((c.redirection_factor - 0.25099).abs() < 5e-6); // model notes §9
 //! ```
 
 pub mod check;
 pub mod error;
+pub mod janssen;
 pub mod jenike;
 pub mod law;
 pub mod slice;
+pub mod state;
+pub mod walker;
 pub mod walters;
 
 pub use error::FieldError;
+pub use janssen::{Janssen, LateralRatio, LateralRule};
 pub use jenike::InternalFriction;
 pub use law::{PressureLaw, SliceCoefficients};
 pub use slice::{SliceSolution, phi1, phi2};
+pub use state::StressState;
+pub use walker::Walker;
 pub use walters::Walters;

@@ -2,9 +2,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{FieldError, InternalFriction, PressureLaw, SliceCoefficients, check};
+use crate::state::is_passive;
+use crate::{FieldError, InternalFriction, PressureLaw, SliceCoefficients, StressState, check};
 
-/// Walters' dynamic stresses for a discharging silo, passive state (Eq. 12).
+/// Walters' dynamic stresses for a discharging silo (Eq. 12); passive unless `state = "active"`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Walters {
@@ -12,6 +13,9 @@ pub struct Walters {
     pub tan_delta: f64,
     /// mu_wall, the grain-wall friction coefficient (>= 0; 0 is a frictionless wall).
     pub wall_friction: f64,
+    /// Passive (discharge, default) or active (filling).
+    #[serde(default, skip_serializing_if = "is_passive")]
+    pub state: StressState,
 }
 
 /// Walters' y and 1 - y at c = tan^2(phi)/tan^2(delta) in [0, 1], given `one_minus_c` = 1 - c
@@ -25,15 +29,31 @@ pub fn walters_y(c: f64, one_minus_c: f64) -> (f64, f64) {
 }
 
 impl Walters {
+    /// Passive Walters stresses for `tan_delta` and `wall_friction`.
+    pub fn new(tan_delta: f64, wall_friction: f64) -> Self {
+        Self {
+            tan_delta,
+            wall_friction,
+            state: StressState::Passive,
+        }
+    }
+
     /// Eq. (12) for the given internal friction and tan(phi) <= sin(delta):
     /// B = tan(phi) cos^2(delta)/den and K_w = cos^2(delta)/den, with the passive
-    /// den = (1 - s)^2 + 2 s (1 - y).
-    pub fn slice_coefficients(friction: &InternalFriction, tan_phi: f64) -> SliceCoefficients {
+    /// den = (1 - s)^2 + 2 s (1 - y) and the active den = (1 + s^2) + 2 y s (model notes §3).
+    pub fn slice_coefficients(
+        friction: &InternalFriction,
+        tan_phi: f64,
+        state: StressState,
+    ) -> SliceCoefficients {
         // rho = tan(phi)/tan(delta) < 1 since tan(phi) <= sin(delta) < tan(delta).
         let rho = tan_phi / friction.tan_delta;
-        let (_, one_minus_y) = walters_y(rho * rho, (1.0 - rho) * (1.0 + rho));
+        let (y, one_minus_y) = walters_y(rho * rho, (1.0 - rho) * (1.0 + rho));
         let s = friction.sin_delta;
-        let den = friction.one_minus_sin.powi(2) + 2.0 * s * one_minus_y;
+        let den = match state {
+            StressState::Passive => friction.one_minus_sin.powi(2) + 2.0 * s * one_minus_y,
+            StressState::Active => (1.0 + s * s) + 2.0 * y * s,
+        };
         SliceCoefficients {
             redirection_factor: tan_phi * friction.cos2_delta / den,
             wall_stress_ratio: friction.cos2_delta / den,
@@ -49,7 +69,7 @@ impl PressureLaw for Walters {
         check::non_negative("wall_friction", self.wall_friction, "dimensionless")?;
         let friction = InternalFriction::new(self.tan_delta);
         let tan_phi = friction.wall_yield_tan_phi(self.wall_friction);
-        Ok(Self::slice_coefficients(&friction, tan_phi))
+        Ok(Self::slice_coefficients(&friction, tan_phi, self.state))
     }
 }
 
@@ -105,12 +125,9 @@ mod tests {
     #[test]
     fn walters_b_matches_high_precision_values_up_to_tan_delta_100() {
         for (tan_delta, wall_friction, b, k) in B_REFERENCE {
-            let c = Walters {
-                tan_delta,
-                wall_friction,
-            }
-            .coefficients()
-            .unwrap();
+            let c = Walters::new(tan_delta, wall_friction)
+                .coefficients()
+                .unwrap();
             assert!(
                 rel(c.redirection_factor, b) <= 16.0 * f64::EPSILON,
                 "B({tan_delta}, {wall_friction})"
@@ -126,12 +143,7 @@ mod tests {
     fn paper_anchor() {
         // Model notes §9: tan(delta) = 0.204, mu_wall = 0.5 give tan(phi) = sin(delta) = 0.19988
         // and B = 0.25099.
-        let c = Walters {
-            tan_delta: 0.204,
-            wall_friction: 0.5,
-        }
-        .coefficients()
-        .unwrap();
+        let c = Walters::new(0.204, 0.5).coefficients().unwrap();
         assert!((c.tan_phi - 0.19988).abs() < 5e-6);
         assert!((c.redirection_factor - 0.25099).abs() < 5e-6);
     }
@@ -139,39 +151,17 @@ mod tests {
     #[test]
     fn frictionless_wall_gives_passive_rankine_ratio() {
         // mu_wall = 0: B = 0 and K_w = K_p = (1 + s)/(1 - s) (model notes §3).
-        let c = Walters {
-            tan_delta: 0.75,
-            wall_friction: 0.0,
-        }
-        .coefficients()
-        .unwrap();
+        let c = Walters::new(0.75, 0.0).coefficients().unwrap();
         assert_eq!(c.redirection_factor, 0.0);
         assert!(rel(c.wall_stress_ratio, 1.6 / 0.4) < 4.0 * f64::EPSILON);
     }
 
     #[test]
     fn rejects_out_of_range_parameters() {
-        let err = Walters {
-            tan_delta: 0.0,
-            wall_friction: 0.5,
-        }
-        .coefficients()
-        .unwrap_err();
+        let err = Walters::new(0.0, 0.5).coefficients().unwrap_err();
         assert_eq!(err.field, "tan_delta");
-        let err = Walters {
-            tan_delta: 0.2,
-            wall_friction: -0.1,
-        }
-        .coefficients()
-        .unwrap_err();
+        let err = Walters::new(0.2, -0.1).coefficients().unwrap_err();
         assert_eq!(err.field, "wall_friction");
-        assert!(
-            Walters {
-                tan_delta: f64::NAN,
-                wall_friction: 0.5
-            }
-            .coefficients()
-            .is_err()
-        );
+        assert!(Walters::new(f64::NAN, 0.5).coefficients().is_err());
     }
 }

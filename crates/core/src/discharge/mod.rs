@@ -35,7 +35,7 @@ enum Solution {
     /// Closed form (affine head).
     Affine(affine::Affine),
     /// Chebyshev quadrature in the regularised variable.
-    Quadrature(quadrature::Quadrature),
+    Quadrature(Box<quadrature::Quadrature>),
     /// Time stepping of y(t) with dense output; z = height(y).
     Stepped {
         integration: Integration,
@@ -44,12 +44,12 @@ enum Solution {
 }
 
 /// What a stepping method integrates.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 enum SteppedVariable {
     /// The mass M itself (kg).
     Mass,
     /// The regularised variable.
-    Regularised(Regularisation),
+    Regularised(Box<Regularisation>),
 }
 
 /// A solved discharge: end point, duration, and M(t) at any time.
@@ -79,7 +79,7 @@ impl Discharge {
         let end = EndPoint::of(model);
         let map = Self::regularisation(model, &end);
         let balance = &model.balance;
-        let affine = balance.kappa == 0.0;
+        let affine = balance.kappa == 0.0 && balance.rate_dependence.is_none();
         let method = match options.method {
             Method::Auto if affine => Method::ClosedForm,
             Method::Auto => Method::Quadrature,
@@ -101,7 +101,7 @@ impl Discharge {
                 map.time_scale,
             )),
             (_, Method::Quadrature | Method::Auto) => {
-                Solution::Quadrature(quadrature::Quadrature::solve(map, tolerance)?)
+                Solution::Quadrature(Box::new(quadrature::Quadrature::solve(map, tolerance)?))
             }
             (_, Method::Regularised) => {
                 let event = Event {
@@ -120,7 +120,7 @@ impl Discharge {
                 )?;
                 Solution::Stepped {
                     integration,
-                    variable: SteppedVariable::Regularised(map),
+                    variable: SteppedVariable::Regularised(Box::new(map)),
                 }
             }
             (_, Method::FixedStep | Method::DormandPrince) => {
@@ -163,10 +163,11 @@ impl Discharge {
     /// Where the classic methods on dM/dt = -Q(M) stop (kg): at a square-root end point, which
     /// they approach but never cross, 1e-12 M0 above the end mass; elsewhere the end mass.
     fn classic_event_mass(model: &Model, end: &EndPoint, map: &Regularisation) -> f64 {
-        let above = if map.variable == Variable::SquareRoot {
-            CLASSIC_EVENT_FRACTION * model.initial_mass()
-        } else {
-            0.0
+        let above = match map.variable {
+            Variable::SquareRoot | Variable::LogarithmAbove => {
+                CLASSIC_EVENT_FRACTION * model.initial_mass()
+            }
+            Variable::Height | Variable::Logarithm => 0.0,
         };
         model.mass_at_height(end.height) + above
     }
@@ -182,6 +183,9 @@ impl Discharge {
         let balance = &model.balance;
         let (variable, origin) = match end.outcome {
             Outcome::Asymptotic => (Variable::Logarithm, 0.0),
+            Outcome::Arrested if balance.rate_dependence.is_some() => {
+                (Variable::LogarithmAbove, end.height)
+            }
             _ if balance.head_at_base() > 0.0 && end.height == 0.0 => (Variable::Height, 0.0),
             _ => (Variable::SquareRoot, end.height),
         };

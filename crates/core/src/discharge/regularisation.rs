@@ -12,7 +12,7 @@
 //! that does not cancel in a tall column ([`Balance::head`]), shifted by the same `offset` so that
 //! both describe one function.
 
-use crate::{Balance, HeadExpansion};
+use crate::{ASYMPTOTIC_RESIDUAL_FRACTION, Balance, HeadExpansion};
 
 /// The variable v in which the discharge is smooth.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -23,6 +23,9 @@ pub enum Variable {
     Height,
     /// z = z0 e^{-u}; u runs from 0 up to ln(z0/z_e) at the end.
     Logarithm,
+    /// z = z_e + (z0 - z_e) e^{-u}; u runs from 0 up to ln(1/ASYMPTOTIC_RESIDUAL_FRACTION): the
+    /// exponential approach to an arrest under rate-dependent friction, where Q ~ (z - z_e).
+    LogarithmAbove,
 }
 
 /// A discharge written in its smooth variable.
@@ -53,7 +56,7 @@ impl Regularisation {
         match self.variable {
             Variable::SquareRoot => (self.initial_height - self.end_height).sqrt(),
             Variable::Height => self.initial_height - self.end_height,
-            Variable::Logarithm => 0.0,
+            Variable::Logarithm | Variable::LogarithmAbove => 0.0,
         }
     }
 
@@ -62,12 +65,16 @@ impl Regularisation {
         match self.variable {
             Variable::SquareRoot | Variable::Height => 0.0,
             Variable::Logarithm => (self.initial_height / self.end_height).ln(),
+            Variable::LogarithmAbove => -ASYMPTOTIC_RESIDUAL_FRACTION.ln(),
         }
     }
 
     /// True when the variable grows during the discharge.
     pub fn increases(&self) -> bool {
-        self.variable == Variable::Logarithm
+        matches!(
+            self.variable,
+            Variable::Logarithm | Variable::LogarithmAbove
+        )
     }
 
     /// The column height at variable `v` (m).
@@ -76,6 +83,9 @@ impl Regularisation {
             Variable::SquareRoot => v * v + self.origin,
             Variable::Height => self.origin + v,
             Variable::Logarithm => self.initial_height * (-v).exp(),
+            Variable::LogarithmAbove => {
+                self.origin + (self.initial_height - self.origin) * (-v).exp()
+            }
         }
     }
 
@@ -85,6 +95,9 @@ impl Regularisation {
             Variable::SquareRoot => (z - self.origin).max(0.0).sqrt(),
             Variable::Height => z - self.origin,
             Variable::Logarithm => (self.initial_height / z).ln(),
+            Variable::LogarithmAbove => {
+                ((self.initial_height - self.origin) / (z - self.origin)).ln()
+            }
         }
     }
 
@@ -108,15 +121,30 @@ impl Regularisation {
 
     /// |dt/dv| (s per unit of v): finite and positive on the whole interval.
     pub fn time_density(&self, v: f64) -> f64 {
+        if self.balance.rate_dependence.is_some() {
+            return self.rate_dependent_time_density(v);
+        }
         let value = self.expansion.value;
         match self.variable {
             Variable::SquareRoot => 2.0 * self.time_scale / self.secant_slope(v * v).sqrt(),
             Variable::Height => self.time_scale / (v * self.secant_slope(v) + value).sqrt(),
-            Variable::Logarithm => {
-                let z = self.height(v);
-                self.time_scale * (z / self.secant_slope(z)).sqrt()
+            Variable::Logarithm | Variable::LogarithmAbove => {
+                let w = self.height(v) - self.origin;
+                self.time_scale * (w / self.secant_slope(w)).sqrt()
             }
         }
+    }
+
+    /// |dt/dv| = |dz/dv| rho_b A_s/Q(z) with Q the root of the mu(I) equation (model notes §4).
+    fn rate_dependent_time_density(&self, v: f64) -> f64 {
+        let z = self.height(v);
+        let stretch = match self.variable {
+            Variable::SquareRoot => 2.0 * v.abs(),
+            Variable::Height => 1.0,
+            Variable::Logarithm | Variable::LogarithmAbove => z - self.origin,
+        };
+        let q = self.balance.flow_rate_at(z, self.head(z));
+        stretch * self.time_scale * self.balance.flow_scale / q
     }
 
     /// dv/dt along the discharge (its sign is the direction of v); 0 where the head vanishes.

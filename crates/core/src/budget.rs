@@ -1,0 +1,120 @@
+//! The energy budget of the quasi-static balance (Appendix B, model notes §5), per mass.
+
+use serde::Serialize;
+
+use crate::Model;
+
+/// Every power of the balance at one mass (W), and each divided by Q (J/kg, the paper's Fig. 4).
+///
+/// In the quasi-static balance `gravity_power + load_power = outflow_power + dissipated_power`.
+/// `kinetic_power` is dK/dt along the quasi-static solution with the plug-flow K = M v^2/2
+/// (model notes §7): -(Q^2/(rho_b A_s)^2)(Q/2 + M dQ/dM), not part of the balance.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PowerBudget {
+    /// M (kg).
+    pub mass: f64,
+    /// Q (kg/s), Eq. (8).
+    pub flow_rate: f64,
+    /// g M v (W), Eq. (B7).
+    pub gravity_power: f64,
+    /// P_t A_s v = (g m_w + P_a A_s) v (W), model notes §5.
+    pub load_power: f64,
+    /// Q^3/(2 rho_o^2 A_o^2) (W), Eq. (B9).
+    pub outflow_power: f64,
+    /// F_d v, both terms of Eq. (5) (W).
+    pub dissipated_power: f64,
+    /// mu_eff <sigma_rr> A_1 v, the upper column (W).
+    pub dissipated_upper: f64,
+    /// mu_eff alpha sigma_zz_bott A_2 v, the converging zone (W).
+    pub dissipated_converging: f64,
+    /// dK/dt with K = M v^2/2 along the quasi-static solution (W).
+    pub kinetic_power: f64,
+    /// gravity_power/Q = g z (J/kg).
+    pub gravity_power_per_flow_rate: f64,
+    /// load_power/Q = P_t/rho_b (J/kg).
+    pub load_power_per_flow_rate: f64,
+    /// outflow_power/Q = Q^2/(2 rho_o^2 A_o^2) (J/kg).
+    pub outflow_power_per_flow_rate: f64,
+    /// dissipated_power/Q = F_d/(rho_b A_s) (J/kg).
+    pub dissipated_power_per_flow_rate: f64,
+    /// dissipated_upper/Q (J/kg).
+    pub dissipated_upper_per_flow_rate: f64,
+    /// dissipated_converging/Q (J/kg).
+    pub dissipated_converging_per_flow_rate: f64,
+    /// kinetic_power/Q (J/kg).
+    pub kinetic_power_per_flow_rate: f64,
+}
+
+impl PowerBudget {
+    /// The budget with `mass` (kg) in the silo, the flow at its quasi-static rate.
+    pub fn at(model: &Model, mass: f64) -> Self {
+        let z = model.height_of_mass(mass);
+        let q = model.balance.flow_rate(z);
+        let column = model.bulk_density * model.silo_area;
+        let v = q / column;
+        let stresses = &model.stresses;
+        let mu = model.effective_friction(z, q);
+        let wall_area = std::f64::consts::PI * model.silo_diameter * z;
+        let radius = 0.5 * model.silo_diameter;
+        let converging_area =
+            2.0 * std::f64::consts::PI * radius * (radius - 0.5 * model.orifice.effective_size);
+        // Forces (N): each power is a force times v, and each power per Q a force over rho_b A_s.
+        let upper = mu * stresses.sigma_rr_mean(z) * wall_area;
+        let converging = mu * model.friction.alpha * stresses.sigma_zz_bottom(z) * converging_area;
+        let load = stresses.top_pressure * model.silo_area;
+        let k = model.balance.flow_scale;
+        let outflow_per_q = if k > 0.0 {
+            model.gravity * (q / k) * (q / k)
+        } else {
+            0.0
+        };
+        // dK/dt = -(Q^2/(rho_b A_s)^2)(Q/2 + M dQ/dM), with M dQ/dM = z dQ/dz.
+        let kinetic_per_q =
+            0.0 - (q / (column * column)) * (0.5 * q + z * model.flow_rate_slope(z));
+        Self {
+            mass,
+            flow_rate: q,
+            gravity_power: model.gravity * mass * v,
+            load_power: load * v,
+            outflow_power: outflow_per_q * q,
+            dissipated_power: (upper + converging) * v,
+            dissipated_upper: upper * v,
+            dissipated_converging: converging * v,
+            kinetic_power: kinetic_per_q * q,
+            gravity_power_per_flow_rate: model.gravity * z,
+            load_power_per_flow_rate: load / column,
+            outflow_power_per_flow_rate: outflow_per_q,
+            dissipated_power_per_flow_rate: (upper + converging) / column,
+            dissipated_upper_per_flow_rate: upper / column,
+            dissipated_converging_per_flow_rate: converging / column,
+            kinetic_power_per_flow_rate: kinetic_per_q,
+        }
+    }
+}
+
+impl Model {
+    /// mu_eff at height `z` (m) for flow rate `q` (kg/s): constant, or mu(I) (model notes §4).
+    pub fn effective_friction(&self, z: f64, q: f64) -> f64 {
+        match &self.balance.rate_dependence {
+            None => self.friction.mu,
+            Some(rate) => rate.friction_at(z, q),
+        }
+    }
+
+    /// dQ/dz (kg/s/m) of the quasi-static flow rate: K beta'/(2 sqrt(beta)) for a constant friction;
+    /// for mu(I), a central difference of relative step 1e-6 (0 where nothing flows).
+    pub fn flow_rate_slope(&self, z: f64) -> f64 {
+        let balance = &self.balance;
+        let q = balance.flow_rate(z);
+        if q <= 0.0 {
+            return 0.0;
+        }
+        match balance.rate_dependence {
+            None => balance.flow_scale * balance.flow_scale * balance.head_slope(z) / (2.0 * q),
+            Some(_) => {
+                let h = 1e-6 * z;
+                (balance.flow_rate(z + h) - balance.flow_rate(z - h)) / (2.0 * h)
+            }
+        }
+    }
+}

@@ -1,0 +1,92 @@
+//! The flow rate under mu(I) rheology: the root of a scalar equation (model notes §4, §6).
+//!
+//! With beta(z; mu) = z + p - mu D(z), the head that friction mu removes per unit mu being
+//! `D(z) = (4/D_s) K_w (z^2 phi2(x) + p z phi1(x)) + 2 alpha (1 - h/D_s)(z phi1(x) + p e^{-x})`,
+//! the flow rate solves
+//!
+//! ```text
+//! g(Q) = Q^2 - K^2 [beta_s(z) - (mu(I(Q)) - mu_s) D(z)] = 0,   I = Q d sqrt(rho_p)/(rho_b A_s R_s sqrt(<sigma_rr>))
+//! ```
+//!
+//! where beta_s is the head at mu_s. g is increasing in Q (mu(I) grows with I), g(0) = -K^2 beta_s
+//! and g(K sqrt(beta_s)) >= 0, so the root is bracketed by [0, K sqrt(beta_s)].
+
+use siloflow_dissipation::Rheology;
+use siloflow_pressure::{SliceSolution, phi1, phi2};
+
+use crate::bracket;
+
+/// What the implicit flow rate needs, in plain numbers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RateDependence {
+    /// mu_s, the friction at rest.
+    pub mu_s: f64,
+    /// mu_2 and I_0.
+    pub rheology: Rheology,
+    /// (4/D_s) K_w (1/m).
+    pub wall_weight: f64,
+    /// 2 alpha (1 - h/D_s).
+    pub converging_weight: f64,
+    /// The stresses, for <sigma_rr>.
+    pub stresses: SliceSolution,
+    /// d sqrt(rho_p)/(rho_b A_s R_s): I = inertial_scale Q/sqrt(<sigma_rr>).
+    pub inertial_scale: f64,
+    /// K = sqrt(2 g) rho_o A_o.
+    pub flow_scale: f64,
+}
+
+impl RateDependence {
+    /// D(z), the head removed per unit of friction at height `z` (m).
+    pub fn dissipation_head(&self, z: f64) -> f64 {
+        let b = self.stresses.decay_rate();
+        let x = b * z;
+        let p = self.stresses.top_pressure / self.stresses.unit_weight;
+        let wall = self.wall_weight * z * (z * phi2(x) + p * phi1(x));
+        let converging = self.converging_weight * (z * phi1(x) + p * (-x).exp());
+        wall + converging
+    }
+
+    /// mu(I) - mu_s for a flow rate `q` where `<sigma_rr>` is `sigma`, and its derivative in q.
+    fn friction_excess(&self, q: f64, sigma: f64) -> (f64, f64) {
+        let Rheology { mu_2, i0 } = self.rheology;
+        let span = mu_2 - self.mu_s;
+        if sigma <= 0.0 {
+            // An empty column: I -> infinity.
+            return (span, 0.0);
+        }
+        let per_flow = self.inertial_scale / sigma.sqrt();
+        let i = per_flow * q;
+        (
+            span * i / (i + i0),
+            span * i0 / ((i + i0) * (i + i0)) * per_flow,
+        )
+    }
+
+    /// mu(I) at height `z` (m) for the flow rate `q` (kg/s).
+    pub fn friction_at(&self, z: f64, q: f64) -> f64 {
+        self.mu_s + self.friction_excess(q, self.stresses.sigma_rr_mean(z)).0
+    }
+
+    /// Q at height `z` (m) where the head at mu_s is `static_head` (kg/s): the root of g.
+    pub fn flow_rate(&self, z: f64, static_head: f64) -> f64 {
+        if static_head.is_nan() || static_head <= 0.0 {
+            return 0.0;
+        }
+        let k2 = self.flow_scale * self.flow_scale;
+        let upper = self.flow_scale * static_head.sqrt();
+        let dissipation = self.dissipation_head(z);
+        let sigma = self.stresses.sigma_rr_mean(z);
+        let g = |q: f64| {
+            let (excess, slope) = self.friction_excess(q, sigma);
+            (
+                q * q - k2 * (static_head - excess * dissipation),
+                2.0 * q + k2 * dissipation * slope,
+            )
+        };
+        // The bracket shrinks to a point when mu_2 = mu_s or nothing dissipates: Q = K sqrt(beta_s).
+        if g(upper).0 <= 0.0 {
+            return upper;
+        }
+        bracket::solve(g, 0.0, upper)
+    }
+}

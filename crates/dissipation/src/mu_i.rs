@@ -1,0 +1,137 @@
+//! mu(I) rheology (model notes §4): an effective friction that grows with the inertial number.
+
+use serde::{Deserialize, Serialize};
+use siloflow_pressure::{FieldError, check};
+
+use crate::{DissipationLaw, Friction, Rheology};
+
+/// Named parameter sets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Preset {
+    /// Jop, Forterre & Pouliquen (Nature 2006), glass beads in plane shear: mu_s = tan 20.9 deg,
+    /// mu_2 = tan 32.76 deg, I_0 = 0.279. Plane-shear values, not a silo's effective friction
+    /// (model notes §4).
+    GlassBeads,
+}
+
+impl Preset {
+    /// (mu_s, mu_2, I_0).
+    pub fn parameters(self) -> (f64, f64, f64) {
+        match self {
+            Self::GlassBeads => (
+                20.9f64.to_radians().tan(),
+                32.76f64.to_radians().tan(),
+                0.279,
+            ),
+        }
+    }
+}
+
+/// mu(I) = mu_s + (mu_2 - mu_s)/(I_0/I + 1), I = v d sqrt(rho_p)/(R_s sqrt(<sigma_rr>)) (model notes
+/// §4). Give `mu_s`, `mu_2` and `i0`, or a `preset`, not both; `alpha` always. Needs the scene's
+/// `particle_density`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MuI {
+    /// A named parameter set, instead of `mu_s`, `mu_2` and `i0`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<Preset>,
+    /// mu_s, the friction at I -> 0 (>= 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu_s: Option<f64>,
+    /// mu_2, the friction at I -> infinity (>= mu_s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mu_2: Option<f64>,
+    /// I_0 (> 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub i0: Option<f64>,
+    /// alpha, the converging-zone weight (>= 0).
+    pub alpha: f64,
+}
+
+#[typetag::serde(name = "mu_i")]
+impl DissipationLaw for MuI {
+    fn friction(&self) -> Result<Friction, FieldError> {
+        let alpha = check::non_negative("alpha", self.alpha, "dimensionless")?;
+        let (mu_s, mu_2, i0) = match (self.preset, self.mu_s, self.mu_2, self.i0) {
+            (Some(preset), None, None, None) => preset.parameters(),
+            (Some(_), given_s, given_2, _) => {
+                let (field, value) = match (given_s, given_2) {
+                    (Some(v), _) => ("mu_s", v),
+                    (None, Some(v)) => ("mu_2", v),
+                    _ => ("i0", self.i0.unwrap_or(f64::NAN)),
+                };
+                return Err(FieldError::new(
+                    field,
+                    value,
+                    "absent when a preset is given: give a preset or explicit values, not both",
+                ));
+            }
+            (None, mu_s, mu_2, i0) => {
+                let missing = |field: &str| {
+                    FieldError::new(
+                        field,
+                        "missing",
+                        "given, or a preset such as \"glass_beads\"",
+                    )
+                };
+                (
+                    mu_s.ok_or_else(|| missing("mu_s"))?,
+                    mu_2.ok_or_else(|| missing("mu_2"))?,
+                    i0.ok_or_else(|| missing("i0"))?,
+                )
+            }
+        };
+        let mu_s = check::non_negative("mu_s", mu_s, "dimensionless")?;
+        let mu_2 = check::non_negative("mu_2", mu_2, "dimensionless")?;
+        if mu_2 < mu_s {
+            return Err(FieldError::new("mu_2", mu_2, &format!(">= mu_s = {mu_s}")));
+        }
+        let i0 = check::positive("i0", i0, "dimensionless")?;
+        Ok(Friction {
+            mu: mu_s,
+            alpha,
+            rheology: Some(Rheology { mu_2, i0 }),
+        })
+    }
+
+    fn needs_particle_density(&self) -> bool {
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn law(text: &str) -> Result<Friction, String> {
+        let law: Box<dyn DissipationLaw> = toml::from_str(text).map_err(|e| e.to_string())?;
+        law.friction().map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn preset_is_jop_glass_beads() {
+        let f = law("type = \"mu_i\"\npreset = \"glass_beads\"\nalpha = 1.0").unwrap();
+        // tan 20.9 deg and tan 32.76 deg (Python's math.tan).
+        assert!((f.mu - 0.3818628674187188).abs() < 1e-15);
+        let r = f.rheology.unwrap();
+        assert!((r.mu_2 - 0.6434683848584607).abs() < 1e-15);
+        assert_eq!(r.i0, 0.279);
+        // mu(I_0) is halfway between mu_s and mu_2.
+        assert!((f.effective(0.279) - 0.5 * (f.mu + r.mu_2)).abs() < 1e-15);
+        assert_eq!(f.effective(0.0), f.mu);
+    }
+
+    #[test]
+    fn preset_and_values_together_are_an_error() {
+        let err =
+            law("type = \"mu_i\"\npreset = \"glass_beads\"\nmu_s = 0.3\nalpha = 1.0").unwrap_err();
+        assert!(err.contains("mu_s") && err.contains("not both"), "{err}");
+        let err =
+            law("type = \"mu_i\"\nmu_s = 0.3\nmu_2 = 0.2\ni0 = 0.3\nalpha = 1.0").unwrap_err();
+        assert!(err.contains("mu_2"), "{err}");
+        let err = law("type = \"mu_i\"\nmu_s = 0.3\nmu_2 = 0.4\nalpha = 1.0").unwrap_err();
+        assert!(err.contains("i0") && err.contains("missing"), "{err}");
+    }
+}
