@@ -263,12 +263,27 @@ fn mu_i_discharge_agrees_between_two_methods() {
     for alpha in ["1.2", "2.0"] {
         let scene_text = text.replace("alpha = 1.2 ", &format!("alpha = {alpha} "));
         let (_, model) = Scene::load(&scene_text).unwrap();
-        let solve = |method| Discharge::solve_with(&model, SolverOptions { method, tolerance: 1e-11 }).unwrap();
+        let solve = |method| {
+            Discharge::solve_with(
+                &model,
+                SolverOptions {
+                    method,
+                    tolerance: 1e-11,
+                },
+            )
+            .unwrap()
+        };
         let (quadrature, regularised) = (solve(Method::Quadrature), solve(Method::Regularised));
-        let expected = if alpha == "1.2" { Outcome::Emptied } else { Outcome::Arrested };
+        let expected = if alpha == "1.2" {
+            Outcome::Emptied
+        } else {
+            Outcome::Arrested
+        };
         assert_eq!(quadrature.end().outcome, expected);
         assert!(rel(quadrature.discharge_time(), regularised.discharge_time()) < 1e-10);
         let t = 0.5 * quadrature.discharge_time();
-        assert!((quadrature.mass_at(t) - regularised.mass_at(t)).abs() < 1e-10 * model.initial_mass());
+        assert!(
+            (quadrature.mass_at(t) - regularised.mass_at(t)).abs() < 1e-10 * model.initial_mass()
+        );
     }
 }

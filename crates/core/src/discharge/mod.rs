@@ -14,7 +14,7 @@ pub mod stepping;
 
 pub use options::{DEFAULT_TOLERANCE, Method, SolverOptions, TOLERANCE_RANGE};
 use regularisation::{Regularisation, Variable};
-use stepping::{Event, Integration};
+use stepping::{ErrorNorm, Event, Integration};
 
 use crate::{EndPoint, Model, Outcome, SolveError};
 
@@ -38,7 +38,7 @@ enum Solution {
     Quadrature(Box<quadrature::Quadrature>),
     /// Time stepping of y(t) with dense output; z = height(y).
     Stepped {
-        integration: Integration,
+        integration: Integration<f64>,
         variable: SteppedVariable,
     },
 }
@@ -104,19 +104,21 @@ impl Discharge {
                 Solution::Quadrature(Box::new(quadrature::Quadrature::solve(map, tolerance)?))
             }
             (_, Method::Regularised) => {
-                let event = Event {
-                    target: map.end(),
-                    down: !map.increases(),
+                let event = if map.increases() {
+                    Event::rises_to(map.end())
+                } else {
+                    Event::falls_to(map.end())
                 };
                 let span = (map.end() - map.start()).abs();
                 let h0 = 1e-2 * span * map.time_density(map.start());
                 let integration = stepping::dormand_prince(
                     |v| map.rate(v),
                     map.start(),
-                    REGULARISED_LOCAL_FRACTION * tolerance,
-                    stepping::ErrorNorm::PerStep,
+                    |y0, y1, e| {
+                        ErrorNorm::PerStep.ratio(REGULARISED_LOCAL_FRACTION * tolerance, y0, y1, e)
+                    },
                     h0,
-                    event,
+                    &event,
                 )?;
                 Solution::Stepped {
                     integration,
@@ -126,23 +128,19 @@ impl Discharge {
             (_, Method::FixedStep | Method::DormandPrince) => {
                 let m0 = model.initial_mass();
                 let m_end = model.mass_at_height(end.height);
-                let event = Event {
-                    target: Self::classic_event_mass(model, &end, &map),
-                    down: true,
-                };
+                let event = Event::falls_to(Self::classic_event_mass(model, &end, &map));
                 let rate = |m: f64| -model.flow_rate(m);
                 let drain_time = (m0 - m_end) / model.flow_rate(m0);
                 let integration = if method == Method::FixedStep {
                     let steps = 4.0 * tolerance.powf(-0.25).ceil();
-                    stepping::fixed_rk4(rate, m0, drain_time / steps, event)?
+                    stepping::fixed_rk4(rate, m0, drain_time / steps, &event)?
                 } else {
                     stepping::dormand_prince(
                         rate,
                         m0,
-                        tolerance,
-                        stepping::ErrorNorm::Mixed { scale: m0 },
+                        |y0, y1, e| ErrorNorm::Mixed { scale: m0 }.ratio(tolerance, y0, y1, e),
                         1e-3 * drain_time,
-                        event,
+                        &event,
                     )?
                 };
                 Solution::Stepped {
@@ -311,9 +309,14 @@ impl Discharge {
                 integration,
                 variable,
             } => match variable {
-                SteppedVariable::Mass => integration.time_of(mass, true),
+                SteppedVariable::Mass => integration.first_crossing(|y| y - mass, |_, dy| dy),
                 SteppedVariable::Regularised(map) => {
-                    integration.time_of(map.variable_at(z), !map.increases())
+                    let target = map.variable_at(z);
+                    if map.increases() {
+                        integration.first_crossing(|y| target - y, |_, dy| -dy)
+                    } else {
+                        integration.first_crossing(|y| y - target, |_, dy| dy)
+                    }
                 }
             },
         }

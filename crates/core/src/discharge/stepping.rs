@@ -1,80 +1,73 @@
-//! Explicit time stepping for the scalar discharge equation, with dense output and an event.
+//! Time stepping with dense output and an event, for the scalar discharge equation and the
+//! two-state inertial balance alike.
 //!
-//! Two integrators: classic fixed-step RK4 and adaptive Dormand-Prince 5(4) (Dormand & Prince
-//! 1980; dense output of Hairer, Norsett & Wanner, *Solving ODEs I*, Sec. II.6). Both stop at the
-//! first step that crosses `event` and locate the crossing on the step's dense output, so no output
-//! lies past the end.
+//! Three integrators: classic fixed-step RK4, adaptive Dormand-Prince 5(4) (Dormand & Prince 1980;
+//! dense output of Hairer, Norsett & Wanner, *Solving ODEs I*, Sec. II.6), and, for stiff systems,
+//! the L-stable Rosenbrock 2(3) pair of Shampine & Reichelt (*The MATLAB ODE suite*, 1997;
+//! `ode23s`). Each stops at the first step across which its event function turns from positive to
+//! not positive, and locates the crossing on the step's dense output, so no output lies past the
+//! end.
+
+use std::ops::{Add, Mul, Sub};
 
 use crate::{SolveError, bracket};
 
 /// Steps one integration may take before it gives up.
 pub const MAX_STEPS: usize = 2_000_000;
 
-/// One step's continuous extension: y(t0 + theta h) = r1 + theta (r2 + (1 - theta)(r3 + theta (r4
-/// + (1 - theta) r5))), Hairer's form; RK4 uses it with r5 = 0 (cubic Hermite).
+/// A state the integrators can step: f64, or a nalgebra vector.
+pub trait State: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<f64, Output = Self> {}
+
+impl<T: Copy + Add<Output = T> + Sub<Output = T> + Mul<f64, Output = T>> State for T {}
+
+/// One step's continuous extension in Hairer's form,
+/// y(t0 + theta h) = r1 + theta (r2 + (1 - theta)(r3 + theta (r4 + (1 - theta) r5))).
+/// RK4 uses it with r5 = 0 (cubic Hermite), ode23s with r4 = r5 = 0 (its quadratic extension).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DenseStep {
+pub struct DenseStep<T> {
     t0: f64,
     h: f64,
-    r: [f64; 5],
+    r: [T; 5],
 }
 
-impl DenseStep {
-    fn value(&self, theta: f64) -> f64 {
+impl<T: State> DenseStep<T> {
+    /// y at fraction `theta` of the step.
+    pub fn value(&self, theta: f64) -> T {
         let [r1, r2, r3, r4, r5] = self.r;
         let one = 1.0 - theta;
-        r1 + theta * (r2 + one * (r3 + theta * (r4 + one * r5)))
+        r1 + (r2 + (r3 + (r4 + r5 * one) * theta) * one) * theta
     }
 
     /// d/dtheta of [`Self::value`].
-    fn slope(&self, theta: f64) -> f64 {
+    pub fn slope(&self, theta: f64) -> T {
         let [_, r2, r3, r4, r5] = self.r;
         let one = 1.0 - theta;
-        r2 + (1.0 - 2.0 * theta) * r3
-            + theta * (2.0 - 3.0 * theta) * r4
-            + 2.0 * theta * one * (1.0 - 2.0 * theta) * r5
+        r2 + r3 * (1.0 - 2.0 * theta)
+            + r4 * (theta * (2.0 - 3.0 * theta))
+            + r5 * (2.0 * theta * one * (1.0 - 2.0 * theta))
     }
 
     /// Cubic Hermite extension from the end values and slopes of a step.
-    fn hermite(t0: f64, h: f64, y0: f64, y1: f64, f0: f64, f1: f64) -> Self {
+    fn hermite(t0: f64, h: f64, y0: T, y1: T, f0: T, f1: T) -> Self {
         let ydiff = y1 - y0;
-        let bspl = h * f0 - ydiff;
+        let bspl = f0 * h - ydiff;
         Self {
             t0,
             h,
-            r: [y0, ydiff, bspl, ydiff - h * f1 - bspl, 0.0],
-        }
-    }
-}
-
-/// Where the integration stops: the first time y reaches `target` going `down` (or up).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Event {
-    /// The value of y that ends the integration.
-    pub target: f64,
-    /// True if y decreases towards the target.
-    pub down: bool,
-}
-
-impl Event {
-    fn crossed(&self, y: f64) -> bool {
-        if self.down {
-            y <= self.target
-        } else {
-            y >= self.target
+            r: [y0, ydiff, bspl, ydiff - f1 * h - bspl, y0 * 0.0],
         }
     }
 }
 
 /// A finished integration: dense output up to the event time.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Integration {
-    steps: Vec<DenseStep>,
+pub struct Integration<T> {
+    steps: Vec<DenseStep<T>>,
     end_time: f64,
     evaluations: usize,
 }
 
-impl Integration {
+impl<T: State> Integration<T> {
     /// The event time (s).
     pub fn end_time(&self) -> f64 {
         self.end_time
@@ -85,8 +78,13 @@ impl Integration {
         self.evaluations
     }
 
+    /// The accepted steps.
+    pub fn steps(&self) -> &[DenseStep<T>] {
+        &self.steps
+    }
+
     /// y at `time` in [0, end_time].
-    pub fn value_at(&self, time: f64) -> f64 {
+    pub fn value_at(&self, time: f64) -> T {
         let i = self
             .steps
             .partition_point(|s| s.t0 <= time)
@@ -95,36 +93,35 @@ impl Integration {
         step.value(((time - step.t0) / step.h).clamp(0.0, 1.0))
     }
 
-    /// The first time at which y reaches `y`, for y between the initial value and the event's.
-    pub fn time_of(&self, y: f64, down: bool) -> f64 {
-        let reached = |value: f64| if down { value <= y } else { value >= y };
-        let i = self
-            .steps
-            .partition_point(|s| !reached(s.value(1.0)))
-            .min(self.steps.len() - 1);
-        let step = &self.steps[i];
-        let sign = if down { -1.0 } else { 1.0 };
-        let theta = bracket::solve(
-            |th| (sign * (step.value(th) - y), sign * step.slope(th)),
-            0.0,
-            1.0,
-        );
-        (step.t0 + theta * step.h).min(self.end_time)
+    /// The first time at which `g(y)` turns from positive to not positive, with `slope(y, y')` its
+    /// derivative along a step; the end time if it never does.
+    pub fn first_crossing(&self, g: impl Fn(T) -> f64, slope: impl Fn(T, T) -> f64) -> f64 {
+        match self.steps.iter().position(|s| g(s.value(1.0)) <= 0.0) {
+            None => self.end_time,
+            Some(i) => {
+                let step = &self.steps[i];
+                let theta = bracket::solve(
+                    |th| (-g(step.value(th)), -slope(step.value(th), step.slope(th))),
+                    0.0,
+                    1.0,
+                );
+                (step.t0 + theta * step.h).min(self.end_time)
+            }
+        }
     }
 
-    /// Close the integration on `step`, whose end crosses `event`.
+    /// Close the integration on `step`, across which `event` crosses zero.
     fn finish(
-        mut steps: Vec<DenseStep>,
-        step: DenseStep,
-        event: Event,
+        mut steps: Vec<DenseStep<T>>,
+        step: DenseStep<T>,
+        event: &Event<T>,
         evaluations: usize,
     ) -> Self {
-        let sign = if event.down { -1.0 } else { 1.0 };
         let theta = bracket::solve(
             |th| {
                 (
-                    sign * (step.value(th) - event.target),
-                    sign * step.slope(th),
+                    -(event.value)(step.value(th)),
+                    -(event.slope)(step.value(th), step.slope(th)),
                 )
             },
             0.0,
@@ -140,26 +137,59 @@ impl Integration {
     }
 }
 
+/// The end of an integration: the first time `value(y)` turns from positive to not positive;
+/// `slope(y, dy/dtheta)` is its derivative along a step, for locating it.
+pub struct Event<T> {
+    /// The event function.
+    pub value: Box<dyn Fn(T) -> f64>,
+    /// Its derivative along the dense output: (y, dy/dtheta) -> d value/dtheta.
+    pub slope: Box<dyn Fn(T, T) -> f64>,
+}
+
+impl Event<f64> {
+    /// y reaching `target` from above.
+    pub fn falls_to(target: f64) -> Self {
+        Self {
+            value: Box::new(move |y| y - target),
+            slope: Box::new(|_, dy| dy),
+        }
+    }
+
+    /// y reaching `target` from below.
+    pub fn rises_to(target: f64) -> Self {
+        Self {
+            value: Box::new(move |y| target - y),
+            slope: Box::new(|_, dy| -dy),
+        }
+    }
+}
+
+impl<T> Event<T> {
+    fn crossed(&self, before: T, after: T) -> bool {
+        (self.value)(before) > 0.0 && (self.value)(after) <= 0.0
+    }
+}
+
 /// Classic RK4 with fixed step `h` from y(0) = `y0` until `event`.
-pub fn fixed_rk4<F: FnMut(f64) -> f64>(
+pub fn fixed_rk4<T: State, F: FnMut(T) -> T>(
     mut f: F,
-    y0: f64,
+    y0: T,
     h: f64,
-    event: Event,
-) -> Result<Integration, SolveError> {
+    event: &Event<T>,
+) -> Result<Integration<T>, SolveError> {
     let mut steps = Vec::new();
     let (mut t, mut y) = (0.0, y0);
     let mut f0 = f(y);
     let mut evaluations = 1;
     for _ in 0..MAX_STEPS {
-        let k2 = f(y + 0.5 * h * f0);
-        let k3 = f(y + 0.5 * h * k2);
-        let k4 = f(y + h * k3);
-        let y1 = y + h / 6.0 * (f0 + 2.0 * k2 + 2.0 * k3 + k4);
+        let k2 = f(y + f0 * (0.5 * h));
+        let k3 = f(y + k2 * (0.5 * h));
+        let k4 = f(y + k3 * h);
+        let y1 = y + (f0 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
         let f1 = f(y1);
         evaluations += 4;
         let step = DenseStep::hermite(t, h, y, y1, f0, f1);
-        if event.crossed(y1) {
+        if event.crossed(y, y1) {
             return Ok(Integration::finish(steps, step, event, evaluations));
         }
         steps.push(step);
@@ -172,7 +202,7 @@ pub fn fixed_rk4<F: FnMut(f64) -> f64>(
     })
 }
 
-// Dormand-Prince 5(4) coefficients (the equation is autonomous, so the nodes c_i are not needed).
+// Dormand-Prince 5(4) coefficients (the equations are autonomous, so the nodes c_i are not needed).
 const A2: [f64; 1] = [1.0 / 5.0];
 const A3: [f64; 2] = [3.0 / 40.0, 9.0 / 40.0];
 const A4: [f64; 3] = [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0];
@@ -216,11 +246,15 @@ const D: [f64; 7] = [
     69997945.0 / 29380423.0,
 ];
 
-fn dot<const N: usize>(a: &[f64; N], k: &[f64]) -> f64 {
-    a.iter().zip(k).map(|(a, k)| a * k).sum()
+/// sum_i a_i k_i.
+fn combine<T: State>(a: &[f64], k: &[T]) -> T {
+    a.iter()
+        .zip(k)
+        .skip(1)
+        .fold(k[0] * a[0], |sum, (a, k)| sum + *k * *a)
 }
 
-/// How a step's local error is measured against the tolerance.
+/// How a step's local error is measured against the tolerance, for scalar states.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ErrorNorm {
     /// The classic mixed test: error <= tol (scale + |y|).
@@ -233,37 +267,44 @@ pub enum ErrorNorm {
     PerStep,
 }
 
-/// Adaptive Dormand-Prince 5(4) from y(0) = `y0` until `event`, with the local error per step
-/// bounded by `tolerance` in the `norm`, initial step `h0`.
-pub fn dormand_prince<F: FnMut(f64) -> f64>(
+impl ErrorNorm {
+    /// The error ratio of a step from `y0` to `y1` with local error `error` (<= 1 accepts).
+    pub fn ratio(self, tolerance: f64, y0: f64, y1: f64, error: f64) -> f64 {
+        let allowed = match self {
+            Self::Mixed { scale } => tolerance * (scale + y0.abs().max(y1.abs())),
+            Self::PerStep => tolerance * (y1 - y0).abs(),
+        };
+        error.abs() / allowed
+    }
+}
+
+/// Adaptive Dormand-Prince 5(4) from y(0) = `y0` until `event`, initial step `h0`;
+/// `error_ratio(y0, y1, local_error)` <= 1 accepts a step.
+pub fn dormand_prince<T: State, F: FnMut(T) -> T, R: Fn(T, T, T) -> f64>(
     mut f: F,
-    y0: f64,
-    tolerance: f64,
-    norm: ErrorNorm,
+    y0: T,
+    error_ratio: R,
     h0: f64,
-    event: Event,
-) -> Result<Integration, SolveError> {
+    event: &Event<T>,
+) -> Result<Integration<T>, SolveError> {
     let mut steps = Vec::new();
     let (mut t, mut y, mut h) = (0.0, y0, h0);
-    let mut k = [0.0; 7];
+    let mut k = [y0 * 0.0; 7];
     k[0] = f(y);
     let mut evaluations = 1;
     for _ in 0..MAX_STEPS {
-        k[1] = f(y + h * dot(&A2, &k));
-        k[2] = f(y + h * dot(&A3, &k));
-        k[3] = f(y + h * dot(&A4, &k));
-        k[4] = f(y + h * dot(&A5, &k));
-        k[5] = f(y + h * dot(&A6, &k));
-        let y1 = y + h * dot(&B, &k);
+        k[1] = f(y + combine(&A2, &k) * h);
+        k[2] = f(y + combine(&A3, &k) * h);
+        k[3] = f(y + combine(&A4, &k) * h);
+        k[4] = f(y + combine(&A5, &k) * h);
+        k[5] = f(y + combine(&A6, &k) * h);
+        let y1 = y + combine(&B, &k) * h;
         k[6] = f(y1);
         evaluations += 6;
-        let allowed = match norm {
-            ErrorNorm::Mixed { scale } => tolerance * (scale + y.abs().max(y1.abs())),
-            ErrorNorm::PerStep => tolerance * (y1 - y).abs(),
-        };
-        let error = (h * dot(&E, &k)).abs() / allowed;
+        let error = error_ratio(y, y1, combine(&E, &k) * h);
         if error <= 1.0 {
-            if y1 == y && k[0] != 0.0 {
+            let ydiff = y1 - y;
+            if error_ratio(y, y1, ydiff) == 0.0 && error_ratio(y, y1, k[0]) != 0.0 {
                 // A spurious fixed point of the discrete map: the stages straddle a kink of the
                 // right-hand side (Q = 0 past the end) and their weighted sum cancels.
                 return Err(SolveError::StepLimit {
@@ -272,14 +313,13 @@ pub fn dormand_prince<F: FnMut(f64) -> f64>(
                     time: t,
                 });
             }
-            let ydiff = y1 - y;
-            let bspl = h * k[0] - ydiff;
+            let bspl = k[0] * h - ydiff;
             let step = DenseStep {
                 t0: t,
                 h,
-                r: [y, ydiff, bspl, ydiff - h * k[6] - bspl, h * dot(&D, &k)],
+                r: [y, ydiff, bspl, ydiff - k[6] * h - bspl, combine(&D, &k) * h],
             };
-            if event.crossed(y1) {
+            if event.crossed(y, y1) {
                 return Ok(Integration::finish(steps, step, event, evaluations));
             }
             steps.push(step);
@@ -307,43 +347,115 @@ pub fn dormand_prince<F: FnMut(f64) -> f64>(
     })
 }
 
+/// The right-hand side of a stiff system and the linear solves its implicit steps need.
+pub trait StiffSystem<T> {
+    /// dy/dt.
+    fn rate(&mut self, y: T) -> T;
+    /// Prepare `W = I - gamma h J(y)` for [`Self::solve`].
+    fn factor(&mut self, y: T, gamma_h: f64) -> Result<(), SolveError>;
+    /// W^-1 b with the last factorisation.
+    fn solve(&self, b: T) -> T;
+}
+
+/// The L-stable Rosenbrock 2(3) pair of `ode23s` from y(0) = `y0` until `event`; `error_ratio`
+/// as for [`dormand_prince`]. Each step factors W = I - d h J once (d = 1/(2 + sqrt 2)).
+pub fn rosenbrock<T: State, S: StiffSystem<T>, R: Fn(T, T, T) -> f64>(
+    system: &mut S,
+    y0: T,
+    error_ratio: R,
+    h0: f64,
+    event: &Event<T>,
+) -> Result<Integration<T>, SolveError> {
+    let d = 1.0 / (2.0 + std::f64::consts::SQRT_2);
+    let e32 = 6.0 + std::f64::consts::SQRT_2;
+    let mut steps = Vec::new();
+    let (mut t, mut y, mut h) = (0.0, y0, h0);
+    let mut f0 = system.rate(y);
+    let mut evaluations = 1;
+    for _ in 0..MAX_STEPS {
+        system.factor(y, d * h)?;
+        let k1 = system.solve(f0);
+        let f1 = system.rate(y + k1 * (0.5 * h));
+        let k2 = system.solve(f1 - k1) + k1;
+        let y1 = y + k2 * h;
+        let f2 = system.rate(y1);
+        let k3 = system.solve(f2 - (k2 - f1) * e32 - (k1 - f0) * 2.0);
+        evaluations += 2;
+        let error = error_ratio(y, y1, (k1 - k2 * 2.0 + k3) * (h / 6.0));
+        if error <= 1.0 {
+            let step = DenseStep {
+                t0: t,
+                h,
+                r: [
+                    y,
+                    y1 - y,
+                    (k1 - k2) * (h / (1.0 - 2.0 * d)),
+                    y * 0.0,
+                    y * 0.0,
+                ],
+            };
+            if event.crossed(y, y1) {
+                return Ok(Integration::finish(steps, step, event, evaluations));
+            }
+            steps.push(step);
+            (t, y, f0) = (t + h, y1, f2);
+        }
+        let factor = if error == 0.0 {
+            5.0
+        } else {
+            (0.8 * error.powf(-1.0 / 3.0)).clamp(0.2, 5.0)
+        };
+        h *= factor;
+        if h.is_nan() || h <= 1e-14 * t.abs().max(h0) {
+            return Err(SolveError::StepLimit {
+                method: "rosenbrock",
+                steps: steps.len(),
+                time: t,
+            });
+        }
+    }
+    Err(SolveError::StepLimit {
+        method: "rosenbrock",
+        steps: MAX_STEPS,
+        time: t,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn mixed(tolerance: f64) -> impl Fn(f64, f64, f64) -> f64 {
+        move |y0, y1, e| ErrorNorm::Mixed { scale: 0.0 }.ratio(tolerance, y0, y1, e)
+    }
 
     #[test]
     fn dormand_prince_solves_exponential_decay_and_locates_the_event() {
         // y' = -y, y(0) = 1: the event y = 1/e is at t = 1.
         let run = dormand_prince(
-            |y| -y,
+            |y: f64| -y,
             1.0,
-            1e-10,
-            ErrorNorm::Mixed { scale: 0.0 },
+            mixed(1e-10),
             0.01,
-            Event {
-                target: (-1f64).exp(),
-                down: true,
-            },
+            &Event::falls_to((-1f64).exp()),
         )
         .unwrap();
         assert!((run.end_time() - 1.0).abs() < 1e-8);
         assert!((run.value_at(0.5) - (-0.5f64).exp()).abs() < 1e-9);
-        assert!((run.time_of((-0.25f64).exp(), true) - 0.25).abs() < 1e-8);
+        let t = run.first_crossing(|y| y - (-0.25f64).exp(), |_, dy| dy);
+        assert!((t - 0.25).abs() < 1e-8);
     }
 
     #[test]
     fn per_step_norm_bounds_the_global_error() {
         // y' = -1 - y^2 from y(0) = 1: y = tan(pi/4 - t), which reaches 0 at t = pi/4.
+        let norm = |y0, y1, e| ErrorNorm::PerStep.ratio(1e-10, y0, y1, e);
         let run = dormand_prince(
-            |y| -1.0 - y * y,
+            |y: f64| -1.0 - y * y,
             1.0,
-            1e-10,
-            ErrorNorm::PerStep,
+            norm,
             0.01,
-            Event {
-                target: 0.0,
-                down: true,
-            },
+            &Event::falls_to(0.0),
         )
         .unwrap();
         assert!((run.end_time() - std::f64::consts::FRAC_PI_4).abs() < 1e-10);
@@ -353,19 +465,66 @@ mod tests {
     #[test]
     fn rk4_converges_at_fourth_order() {
         let error = |h: f64| {
-            let run = fixed_rk4(
-                |y| -y,
-                1.0,
-                h,
-                Event {
-                    target: (-1f64).exp(),
-                    down: true,
-                },
-            )
-            .unwrap();
+            let run = fixed_rk4(|y: f64| -y, 1.0, h, &Event::falls_to((-1f64).exp())).unwrap();
             (run.end_time() - 1.0).abs()
         };
         let ratio = error(0.02) / error(0.01);
         assert!((ratio.log2() - 4.0).abs() < 0.3, "order {}", ratio.log2());
+    }
+
+    /// y' = -lambda (y - cos t)... autonomous form: the stiff linear decay y' = -lambda y.
+    struct Decay {
+        lambda: f64,
+        w: f64,
+    }
+
+    impl StiffSystem<f64> for Decay {
+        fn rate(&mut self, y: f64) -> f64 {
+            -self.lambda * y
+        }
+        fn factor(&mut self, _y: f64, gamma_h: f64) -> Result<(), SolveError> {
+            self.w = 1.0 + gamma_h * self.lambda;
+            Ok(())
+        }
+        fn solve(&self, b: f64) -> f64 {
+            b / self.w
+        }
+    }
+
+    #[test]
+    fn rosenbrock_is_stable_and_accurate_on_a_stiff_decay() {
+        // lambda = 1e6: explicit methods need steps below 3e-6; the event y = e^-20 is at 2e-5.
+        let mut system = Decay {
+            lambda: 1e6,
+            w: 1.0,
+        };
+        let run = rosenbrock(
+            &mut system,
+            1.0,
+            mixed(1e-6),
+            1e-9,
+            &Event::falls_to((-20f64).exp()),
+        )
+        .unwrap();
+        assert!(
+            (run.end_time() / 2e-5 - 1.0).abs() < 1e-4,
+            "{}",
+            run.end_time()
+        );
+        // And on a mild one it converges: local errors of 1e-9 over about 1e3 steps of a
+        // second-order method leave the event time within 1e-6.
+        let mut mild = Decay {
+            lambda: 1.0,
+            w: 1.0,
+        };
+        let run = rosenbrock(
+            &mut mild,
+            1.0,
+            mixed(1e-9),
+            1e-3,
+            &Event::falls_to((-1f64).exp()),
+        )
+        .unwrap();
+        assert!((run.end_time() - 1.0).abs() < 1e-6, "{}", run.end_time());
     }
 }
