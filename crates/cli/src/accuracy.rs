@@ -80,6 +80,7 @@ pub struct Options {
     pub plot_case: String,
     pub json: bool,
     pub min_time: Duration,
+    pub inertial: bool,
 }
 
 fn solve_and_sample(
@@ -179,6 +180,75 @@ fn markdown(rows: &[Row]) -> String {
     out
 }
 
+/// The inertial scene of the report: the narrow-silo example with silo diameter `diameter` (m).
+const INERTIAL_SCENE: &str = include_str!("../../../examples/scenes/narrow_inertia.toml");
+
+/// Silo diameters of the inertial comparison (m): wider silos are stiffer (T/tau grows).
+const INERTIAL_DIAMETERS: [f64; 4] = [0.012, 0.018, 0.03, 0.06];
+
+/// One method at one tolerance on one inertial scene.
+#[derive(Debug, Clone, Serialize)]
+pub struct InertialRow {
+    silo_diameter: f64,
+    /// T/tau(M0): the stiffness.
+    stiffness: f64,
+    method: &'static str,
+    tolerance: f64,
+    /// |T/T_ref - 1| against explicit Dormand-Prince at 1e-12.
+    time_error: f64,
+    evaluations: usize,
+    microseconds: f64,
+}
+
+fn inertial_rows(tolerances: &[f64], min_time: Duration) -> Result<Vec<InertialRow>, Failure> {
+    let mut rows = Vec::new();
+    for diameter in INERTIAL_DIAMETERS {
+        let text = INERTIAL_SCENE.replacen("diameter = 0.012", &format!("diameter = {diameter}"), 1);
+        let (_, model) = Scene::load(&text).map_err(|e| Failure::Internal(format!("inertial scene: {e}")))?;
+        let fail = |e: SolveError| Failure::Internal(format!("inertial scene D_s = {diameter}: {e}"));
+        let reference = Discharge::solve_with(&model, SolverOptions { method: Method::DormandPrince, tolerance: 1e-12 })
+            .map_err(fail)?
+            .discharge_time();
+        let ratio = model.orifice.density_ratio * model.orifice.area / model.silo_area;
+        let tau = model.initial_mass() * ratio * ratio / model.flow_rate(model.initial_mass());
+        for method in [Method::Rosenbrock, Method::DormandPrince] {
+            for &tolerance in tolerances.iter().filter(|&&t| t >= 1e-10) {
+                let options = SolverOptions { method, tolerance };
+                let discharge = Discharge::solve_with(&model, options).map_err(fail)?;
+                let start = Instant::now();
+                let mut repeats = 0u32;
+                while repeats < 3 || start.elapsed() < min_time {
+                    let _ = std::hint::black_box(Discharge::solve_with(&model, options));
+                    repeats += 1;
+                }
+                rows.push(InertialRow {
+                    silo_diameter: diameter,
+                    stiffness: reference / tau,
+                    method: method.name(),
+                    tolerance,
+                    time_error: (discharge.discharge_time() / reference - 1.0).abs(),
+                    evaluations: discharge.evaluations(),
+                    microseconds: start.elapsed().as_secs_f64() * 1e6 / f64::from(repeats),
+                });
+            }
+        }
+    }
+    Ok(rows)
+}
+
+fn inertial_markdown(rows: &[InertialRow]) -> String {
+    let mut out = String::from(
+        "| silo diameter (m) | T/tau | method | tolerance | error of T | evaluations | time per solve (us) |\n|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        out.push_str(&format!(
+            "| {} | {:.0} | {} | {:.0e} | {:.1e} | {} | {:.0} |\n",
+            r.silo_diameter, r.stiffness, r.method, r.tolerance, r.time_error, r.evaluations, r.microseconds
+        ));
+    }
+    out
+}
+
 /// Run the report.
 pub fn run(options: &Options) -> Result<(), Failure> {
     let references: References = serde_json::from_str(REFERENCES)
@@ -244,8 +314,9 @@ pub fn run(options: &Options) -> Result<(), Failure> {
         };
         plot::write(path, &axes, &series)?;
     }
+    let inertial = if options.inertial { inertial_rows(&options.tolerances, options.min_time)? } else { Vec::new() };
     if options.json {
-        return crate::output::json(&rows);
+        return crate::output::json(&(&rows, &inertial));
     }
     let at_default: Vec<Row> = rows
         .iter()
@@ -260,5 +331,11 @@ pub fn run(options: &Options) -> Result<(), Failure> {
         markdown(&at_default),
         markdown(&rows)
     );
+    if options.inertial {
+        print!(
+            "\n## The inertial balance (model notes §7)\n\nThe narrow-silo example (`examples/scenes/narrow_inertia.toml`) in wider and wider silos: the relaxation time tau = M0 r^2 (A_o/A_s)^2/Q shrinks against the discharge time T, and the explicit method's steps, bound by stability, grow with T/tau while the L-stable Rosenbrock pair's do not. Reference: explicit Dormand-Prince at tolerance 1e-12 (an independent method).\n\n{}",
+            inertial_markdown(&inertial)
+        );
+    }
     Ok(())
 }

@@ -151,6 +151,9 @@ pub enum Command {
         /// Print JSON rows instead of markdown.
         #[arg(long)]
         json: bool,
+        /// Skip the inertial-balance comparison (implicit against explicit).
+        #[arg(long)]
+        no_inertial: bool,
     },
 }
 

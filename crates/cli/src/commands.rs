@@ -71,6 +71,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
             plot_case,
             min_time_ms,
             json,
+            no_inertial,
         } => {
             for &tolerance in &tolerances {
                 input::check_tolerance(tolerance)?;
@@ -82,6 +83,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
                 plot_case,
                 json,
                 min_time: std::time::Duration::from_millis(min_time_ms),
+                inertial: !no_inertial,
             })
         }
         Command::Run {

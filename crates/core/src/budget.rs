@@ -48,8 +48,19 @@ pub struct PowerBudget {
 impl PowerBudget {
     /// The budget with `mass` (kg) in the silo, the flow at its quasi-static rate.
     pub fn at(model: &Model, mass: f64) -> Self {
+        let q = model.flow_rate(mass);
+        Self::at_state(
+            model,
+            mass,
+            q,
+            model.flow_rate_slope(model.height_of_mass(mass)),
+        )
+    }
+
+    /// The budget with `mass` (kg) in the silo flowing at `q` (kg/s), for a kinetic power
+    /// along a solution whose Q changes with M at `slope` = dQ/dz (kg/s/m).
+    pub fn at_state(model: &Model, mass: f64, q: f64, slope: f64) -> Self {
         let z = model.height_of_mass(mass);
-        let q = model.balance.flow_rate(z);
         let column = model.bulk_density * model.silo_area;
         let v = q / column;
         let stresses = &model.stresses;
@@ -69,8 +80,7 @@ impl PowerBudget {
             0.0
         };
         // dK/dt = -(Q^2/(rho_b A_s)^2)(Q/2 + M dQ/dM), with M dQ/dM = z dQ/dz.
-        let kinetic_per_q =
-            0.0 - (q / (column * column)) * (0.5 * q + z * model.flow_rate_slope(z));
+        let kinetic_per_q = 0.0 - (q / (column * column)) * (0.5 * q + z * slope);
         Self {
             mass,
             flow_rate: q,

@@ -100,6 +100,12 @@ pub enum SolveError {
         /// Where it stopped (s).
         time: f64,
     },
+    /// A linear system of an implicit step was singular.
+    #[error("singular matrix: {what}")]
+    Singular {
+        /// Which matrix.
+        what: &'static str,
+    },
     /// The requested method does not apply to this scene (a bad input, not a failure).
     #[error("solver.method = {method} does not apply to this scene: {reason}")]
     MethodNotApplicable {

@@ -5,6 +5,7 @@ use std::f64::consts::PI;
 use siloflow_dissipation::Friction;
 use siloflow_pressure::{FieldError, SliceSolution, check};
 
+use crate::inertia::Inertia;
 use crate::orifice::EffectiveOrifice;
 use crate::rheology::RateDependence;
 use crate::{Balance, Scene};
@@ -34,6 +35,8 @@ pub struct Model {
     pub initial_height: f64,
     /// m_w, the mass of a free overweight moving with the column (kg); 0 without one.
     pub overweight_mass: f64,
+    /// The inertial balance (model notes §7), when `[balance] inertia = true`.
+    pub inertia: Option<Inertia>,
     /// The energy balance in plain coefficients (model notes §6).
     pub balance: Balance,
 }
@@ -133,6 +136,10 @@ impl Model {
             friction,
             initial_height,
             overweight_mass,
+            inertia: scene
+                .balance
+                .inertia
+                .then(|| Inertia::new(scene.balance.kinetic_energy)),
             balance,
         })
     }

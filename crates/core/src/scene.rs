@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 use siloflow_dissipation::{DissipationLaw, QuasiStatic};
 use siloflow_pressure::{FieldError, PressureLaw, Walters, check};
 
+use crate::inertia::BalanceOptions;
 use crate::load::Load;
 use crate::orifice::{Circle, Orifice};
 use crate::{Location, Model, SceneError, SolverOptions, locate};
@@ -38,6 +39,9 @@ pub struct Scene {
     /// Solver choice and tolerance (`[solver]`, optional).
     #[serde(default)]
     pub solver: SolverOptions,
+    /// Quasi-static (default) or inertial balance (`[balance]`, optional).
+    #[serde(default)]
+    pub balance: BalanceOptions,
 }
 
 /// A cylindrical, flat-bottomed silo and its initial fill (model notes §1).
@@ -127,6 +131,7 @@ impl Scene {
             }),
             load: None,
             solver: SolverOptions::default(),
+            balance: BalanceOptions::default(),
         }
     }
 

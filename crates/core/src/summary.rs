@@ -44,6 +44,12 @@ pub struct Summary {
     pub arrested: bool,
     /// `emptied`, `arrested`, `no_flow`, `blocked` or `asymptotic`.
     pub outcome: &'static str,
+    /// The largest flow rate reached (kg/s), with `[balance] inertia = true`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_flow_rate: Option<f64>,
+    /// Time for Q to reach 99 % of the quasi-static Q(M) after the orifice opens (s), with inertia.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub startup_time: Option<f64>,
     /// The discharge method used (`auto` resolved).
     pub method: &'static str,
     /// Flow-rate evaluations the discharge solve made.
@@ -75,6 +81,8 @@ impl Summary {
             residual_mass: discharge.residual_mass(),
             arrested: outcome.is_arrested(),
             outcome: outcome.name(),
+            peak_flow_rate: discharge.peak_flow_rate(),
+            startup_time: discharge.startup_time(),
             method: discharge.method().name(),
             evaluations: discharge.evaluations(),
         }

@@ -7,11 +7,13 @@
 //! dM/dt = -Q(M) are offered for comparison.
 
 mod affine;
+pub mod inertial;
 mod options;
 mod quadrature;
 pub mod regularisation;
 pub mod stepping;
 
+use inertial::InertialSolution;
 pub use options::{DEFAULT_TOLERANCE, Method, SolverOptions, TOLERANCE_RANGE};
 use regularisation::{Regularisation, Variable};
 use stepping::{ErrorNorm, Event, Integration};
@@ -36,6 +38,8 @@ enum Solution {
     Affine(affine::Affine),
     /// Chebyshev quadrature in the regularised variable.
     Quadrature(Box<quadrature::Quadrature>),
+    /// The inertial balance (model notes §7).
+    Inertial(Box<InertialSolution>),
     /// Time stepping of y(t) with dense output; z = height(y).
     Stepped {
         integration: Integration<f64>,
@@ -80,9 +84,18 @@ impl Discharge {
         let map = Self::regularisation(model, &end);
         let balance = &model.balance;
         let affine = balance.kappa == 0.0 && balance.rate_dependence.is_none();
+        if let Some(inertia) = model.inertia {
+            return Self::solve_inertial(model, inertia, end, map, options);
+        }
         let method = match options.method {
             Method::Auto if affine => Method::ClosedForm,
             Method::Auto => Method::Quadrature,
+            Method::Rosenbrock => {
+                return Err(SolveError::MethodNotApplicable {
+                    method: "rosenbrock",
+                    reason: "it integrates the inertial balance: set [balance] inertia = true",
+                });
+            }
             Method::ClosedForm if !affine => {
                 return Err(SolveError::MethodNotApplicable {
                     method: "closed_form",
@@ -100,7 +113,7 @@ impl Discharge {
                 model.initial_height,
                 map.time_scale,
             )),
-            (_, Method::Quadrature | Method::Auto) => {
+            (_, Method::Quadrature | Method::Auto | Method::Rosenbrock) => {
                 Solution::Quadrature(Box::new(quadrature::Quadrature::solve(map, tolerance)?))
             }
             (_, Method::Regularised) => {
@@ -156,6 +169,63 @@ impl Discharge {
             method,
             solution,
         })
+    }
+
+    /// The inertial balance (model notes §7) with `rosenbrock` (default) or `dormand_prince`.
+    fn solve_inertial(
+        model: &Model,
+        inertia: crate::inertia::Inertia,
+        quasi_static_end: EndPoint,
+        map: Regularisation,
+        options: SolverOptions,
+    ) -> Result<Self, SolveError> {
+        let method = match options.method {
+            Method::Auto | Method::Rosenbrock => Method::Rosenbrock,
+            Method::DormandPrince => Method::DormandPrince,
+            other => {
+                return Err(SolveError::MethodNotApplicable {
+                    method: other.name(),
+                    reason: "the inertial balance is integrated by rosenbrock or dormand_prince",
+                });
+            }
+        };
+        let (end, solution) = match quasi_static_end.outcome {
+            Outcome::NoFlow | Outcome::Blocked => (quasi_static_end, Solution::Still),
+            _ => {
+                let inertial = InertialSolution::solve(
+                    model,
+                    inertia,
+                    &quasi_static_end,
+                    method,
+                    options.tolerance,
+                )?;
+                (inertial.end(), Solution::Inertial(Box::new(inertial)))
+            }
+        };
+        Ok(Self {
+            model: *model,
+            end,
+            map,
+            method,
+            solution,
+        })
+    }
+
+    /// The largest flow rate of an inertial discharge (kg/s); `None` for the quasi-static balance.
+    pub fn peak_flow_rate(&self) -> Option<f64> {
+        match &self.solution {
+            Solution::Inertial(inertial) => Some(inertial.peak_flow_rate()),
+            _ => None,
+        }
+    }
+
+    /// When an inertial discharge first reaches 99 % of the quasi-static Q (s); `None` for the
+    /// quasi-static balance.
+    pub fn startup_time(&self) -> Option<f64> {
+        match &self.solution {
+            Solution::Inertial(inertial) => Some(inertial.startup_time()),
+            _ => None,
+        }
     }
 
     /// Where the classic methods on dM/dt = -Q(M) stop (kg): at a square-root end point, which
@@ -228,6 +298,7 @@ impl Discharge {
             Solution::Affine(a) => a.discharge_time(),
             Solution::Quadrature(q) => q.discharge_time(),
             Solution::Stepped { integration, .. } => integration.end_time(),
+            Solution::Inertial(inertial) => inertial.discharge_time(),
         }
     }
 
@@ -242,6 +313,7 @@ impl Discharge {
             Solution::Still | Solution::Affine(_) => 0,
             Solution::Quadrature(q) => q.evaluations(),
             Solution::Stepped { integration, .. } => integration.evaluations(),
+            Solution::Inertial(inertial) => inertial.evaluations(),
         }
     }
 
@@ -259,6 +331,7 @@ impl Discharge {
         }
         match &self.solution {
             Solution::Still => self.model.initial_height,
+            Solution::Inertial(inertial) => self.model.height_of_mass(inertial.state_at(time).0),
             Solution::Affine(a) => a.height_at(time),
             Solution::Quadrature(q) => q.height_at(time),
             Solution::Stepped {
@@ -286,9 +359,15 @@ impl Discharge {
         if self.solution == Solution::Still || ended {
             return 0.0;
         }
-        self.model
-            .balance
-            .flow_rate_for_head(self.map.head(self.height_at(time)))
+        if let Solution::Inertial(inertial) = &self.solution {
+            return if time <= 0.0 {
+                0.0
+            } else {
+                inertial.state_at(time).1
+            };
+        }
+        let z = self.height_at(time);
+        self.model.balance.flow_rate_at(z, self.map.head(z))
     }
 
     /// The time at which the mass has fallen to `mass` (s): 0 at or above M0, the discharge time
@@ -303,6 +382,7 @@ impl Discharge {
         }
         match &self.solution {
             Solution::Still => 0.0,
+            Solution::Inertial(inertial) => inertial.time_to_reach(mass),
             Solution::Affine(a) => a.time_at(z),
             Solution::Quadrature(q) => q.time_at(z),
             Solution::Stepped {

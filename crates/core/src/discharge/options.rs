@@ -29,17 +29,20 @@ pub enum Method {
     Quadrature,
     /// sqrt(beta) falling linearly in time: exact when beta is affine in z (model notes §6).
     ClosedForm,
+    /// The L-stable Rosenbrock 2(3) pair for the stiff inertial balance (`[balance] inertia = true`).
+    Rosenbrock,
 }
 
 impl Method {
     /// Every method, in the order the accuracy report lists them.
-    pub const ALL: [Method; 6] = [
+    pub const ALL: [Method; 7] = [
         Method::Auto,
         Method::FixedStep,
         Method::DormandPrince,
         Method::Regularised,
         Method::Quadrature,
         Method::ClosedForm,
+        Method::Rosenbrock,
     ];
 
     /// The snake_case name used in scenes and on the command line.
@@ -51,6 +54,7 @@ impl Method {
             Self::Regularised => "regularised",
             Self::Quadrature => "quadrature",
             Self::ClosedForm => "closed_form",
+            Self::Rosenbrock => "rosenbrock",
         }
     }
 }

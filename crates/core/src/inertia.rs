@@ -1,0 +1,230 @@
+//! The inertial balance (model notes §7): the two-state ODE for (M, Q), stiff, by Rosenbrock.
+//!
+//! With the column moving as a plug at v = Q/(rho_b A_s) and K = (a M + m_w) v^2/2 (a = 1 plug
+//! flow, a = 1/4 the paper's centre-of-mass Eq. B2), the balance divided by v reads, while Q > 0,
+//!
+//! ```text
+//! dM/dt = -Q,   (a M + m_w) dQ/dt = rho_b A_s [c Q^2/(rho_b A_s) + g rho_b A_s (beta(z, Q) - Q^2/K^2)]
+//! ```
+//!
+//! with c = 1/2 (plug flow) or 1/8 (centre of mass), K = sqrt(2 g) rho_o A_o and beta the head of
+//! model notes §6 (at the flow's own mu(I) under rheology). Q(0) = 0 when the orifice opens. The
+//! relaxation time onto the quasi-static Q is tau = (a M + m_w)(rho_o/rho_b)^2 (A_o/A_s)^2/Q,
+//! about 11 ms against a 117 s discharge in the default scene, and it vanishes as M -> 0 without
+//! an overweight: the system is stiff, hence the L-stable Rosenbrock pair of
+//! [`stepping::rosenbrock`](crate::discharge::stepping::rosenbrock).
+
+use nalgebra::{Matrix2, Vector2};
+use serde::{Deserialize, Serialize};
+
+use crate::discharge::stepping::StiffSystem;
+use crate::{Model, SolveError};
+
+/// Which kinetic energy the column carries (model notes §7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum KineticEnergy {
+    /// K = (M + m_w) v^2/2: every grain above the converging zone moves at v (default).
+    #[default]
+    PlugFlow,
+    /// K = (M/4 + m_w) v^2/2 with the centre-of-mass speed v/2, the paper's Eq. (B2).
+    CentreOfMass,
+}
+
+/// The `[balance]` table of a scene.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BalanceOptions {
+    /// Keep dK/dt in the balance (default false: the quasi-static Eq. 8).
+    #[serde(default)]
+    pub inertia: bool,
+    /// The kinetic-energy convention when `inertia` is on.
+    #[serde(default)]
+    pub kinetic_energy: KineticEnergy,
+}
+
+/// The inertial balance of one model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inertia {
+    /// a: the share of the column's mass that carries kinetic energy (1 or 1/4).
+    pub mass_factor: f64,
+    /// c: the coefficient of the momentum flux Q^2/(rho_b A_s) (1/2 or 1/8).
+    pub momentum_factor: f64,
+}
+
+impl Inertia {
+    /// The coefficients of a kinetic-energy convention.
+    pub fn new(kinetic_energy: KineticEnergy) -> Self {
+        match kinetic_energy {
+            KineticEnergy::PlugFlow => Self {
+                mass_factor: 1.0,
+                momentum_factor: 0.5,
+            },
+            KineticEnergy::CentreOfMass => Self {
+                mass_factor: 0.25,
+                momentum_factor: 0.125,
+            },
+        }
+    }
+
+    /// The relative shift of the fixed point above the quasi-static Q, exactly
+    /// (1 - 2 c r^2 (A_o/A_s)^2)^{-1/2} - 1 (model notes §7: about r^2 (A_o/A_s)^2/2).
+    pub fn fixed_point_factor(&self, model: &Model) -> f64 {
+        let ratio = model.orifice.density_ratio * model.orifice.area / model.silo_area;
+        1.0 / (1.0 - 2.0 * self.momentum_factor * ratio * ratio).sqrt()
+    }
+}
+
+/// The two-state system y = (M, Q) for the integrators, counting its evaluations.
+pub struct InertialSystem<'a> {
+    model: &'a Model,
+    inertia: Inertia,
+    /// The smallest mass used in a(M) + m_w: guards stages that overshoot M = 0.
+    mass_floor: f64,
+    inverse: Matrix2<f64>,
+    /// Right-hand-side evaluations (Jacobian columns included).
+    pub evaluations: usize,
+}
+
+impl<'a> InertialSystem<'a> {
+    /// The system of `model` with `inertia`.
+    pub fn new(model: &'a Model, inertia: Inertia) -> Self {
+        Self {
+            model,
+            inertia,
+            mass_floor: 1e-12 * model.initial_mass(),
+            inverse: Matrix2::identity(),
+            evaluations: 0,
+        }
+    }
+
+    fn column(&self) -> f64 {
+        self.model.bulk_density * self.model.silo_area
+    }
+
+    /// beta(z, Q): the head at the friction the flow sets (model notes §6, §4).
+    fn head(&self, z: f64, q: f64) -> f64 {
+        let balance = &self.model.balance;
+        let head = balance.head(z);
+        match &balance.rate_dependence {
+            None => head,
+            Some(rate) => {
+                head - (rate.friction_at(z, q.max(0.0)) - rate.mu_s) * rate.dissipation_head(z)
+            }
+        }
+    }
+
+    /// The driving force over rho_b A_s: c Q^2/(rho_b A_s) + g rho_b A_s (beta - Q^2/K^2) (N),
+    /// and the moving mass a M + m_w (kg).
+    fn drive(&self, y: Vector2<f64>) -> (f64, f64) {
+        let (m, q) = (y[0], y[1]);
+        let column = self.column();
+        let k = self.model.balance.flow_scale;
+        let z = m / column;
+        let force = self.inertia.momentum_factor * q * q / column
+            + self.model.gravity * column * (self.head(z, q) - (q / k) * (q / k));
+        let moving = self.inertia.mass_factor * m.max(self.mass_floor) + self.model.overweight_mass;
+        (force, moving)
+    }
+
+    /// dy/dt; at rest (Q <= 0) the grains move only if the drive exceeds friction (model notes §7).
+    pub fn velocity(&mut self, y: Vector2<f64>) -> Vector2<f64> {
+        self.evaluations += 1;
+        let (force, moving) = self.drive(y);
+        let accelerating = if y[1] <= 0.0 { force.max(0.0) } else { force };
+        Vector2::new(-y[1], self.column() * accelerating / moving)
+    }
+
+    /// The Jacobian of [`Self::velocity`]: analytic for a constant friction, by central
+    /// differences under mu(I).
+    fn jacobian(&mut self, y: Vector2<f64>) -> Matrix2<f64> {
+        let model = self.model;
+        let column = self.column();
+        let (m, q) = (y[0], y[1]);
+        if model.balance.rate_dependence.is_none() && q > 0.0 {
+            let (force, moving) = self.drive(y);
+            let k = model.balance.flow_scale;
+            let z = m / column;
+            let a = if m > self.mass_floor {
+                self.inertia.mass_factor
+            } else {
+                0.0
+            };
+            // f2 = C F/m with C = rho_b A_s, m = a M + m_w: dF/dM = g beta'(z),
+            // dF/dQ = 2 c Q/C - 2 g C Q/K^2.
+            let d_mass = column
+                * (model.gravity * model.balance.head_slope(z) / moving
+                    - force * a / (moving * moving));
+            let d_flow = column
+                * (2.0 * self.inertia.momentum_factor * q / column
+                    - 2.0 * model.gravity * column * q / (k * k))
+                / moving;
+            return Matrix2::new(0.0, -1.0, d_mass, d_flow);
+        }
+        let scale = Vector2::new(
+            1e-7 * model.initial_mass(),
+            1e-7 * model.flow_rate(model.initial_mass()).max(1e-300),
+        );
+        let mut j = Matrix2::zeros();
+        for c in 0..2 {
+            let mut step = Vector2::zeros();
+            step[c] = scale[c];
+            let derivative = (self.velocity(y + step) - self.velocity(y - step)) / (2.0 * scale[c]);
+            j.set_column(c, &derivative);
+        }
+        j
+    }
+}
+
+impl StiffSystem<Vector2<f64>> for InertialSystem<'_> {
+    fn rate(&mut self, y: Vector2<f64>) -> Vector2<f64> {
+        self.velocity(y)
+    }
+
+    fn factor(&mut self, y: Vector2<f64>, gamma_h: f64) -> Result<(), SolveError> {
+        let w = Matrix2::identity() - self.jacobian(y) * gamma_h;
+        self.inverse = w.try_inverse().ok_or(SolveError::Singular {
+            what: "I - gamma h J of the inertial balance",
+        })?;
+        Ok(())
+    }
+
+    fn solve(&self, b: Vector2<f64>) -> Vector2<f64> {
+        self.inverse * b
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Scene;
+
+    #[test]
+    fn analytic_jacobian_matches_central_differences() {
+        let model = Scene::paper().resolve().unwrap();
+        let mut system = InertialSystem::new(&model, Inertia::new(KineticEnergy::PlugFlow));
+        let m0 = model.initial_mass();
+        for (m, q) in [
+            (m0, 0.5 * model.flow_rate(m0)),
+            (0.1 * m0, 1.1 * model.flow_rate(0.1 * m0)),
+        ] {
+            let y = Vector2::new(m, q);
+            let analytic = system.jacobian(y);
+            for c in 0..2 {
+                let h = 1e-6 * y[c];
+                let mut step = Vector2::zeros();
+                step[c] = h;
+                let numeric = (system.velocity(y + step) - system.velocity(y - step)) / (2.0 * h);
+                for r in 0..2 {
+                    let scale = numeric[r].abs().max(analytic[(r, c)].abs()).max(1e-300);
+                    assert!(
+                        (numeric[r] - analytic[(r, c)]).abs() <= 1e-6 * scale,
+                        "J[{r},{c}]: {} vs {}",
+                        analytic[(r, c)],
+                        numeric[r]
+                    );
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,193 @@
+//! Forced discharge and the inertial balance (model notes §5-§7), against derived formulas.
+
+mod common;
+
+use common::rel;
+use siloflow::core::{
+    AppliedPressure, DEFAULT_TOLERANCE, Discharge, Method, Model, Outcome, Overweight, PowerBudget,
+    Scene, SolverOptions,
+};
+use siloflow::dissipation::QuasiStatic;
+
+fn narrow() -> Model {
+    Scene::load(include_str!("../examples/scenes/narrow_inertia.toml"))
+        .unwrap()
+        .1
+}
+
+fn solve(model: &Model, tolerance: f64) -> Discharge {
+    Discharge::solve_with(
+        model,
+        SolverOptions {
+            method: Method::Auto,
+            tolerance,
+        },
+    )
+    .unwrap()
+}
+
+#[test]
+fn inertial_flow_rate_follows_the_shifted_fixed_point_with_a_lag() {
+    // Linearising (M + m_w) dQ/dt/(rho_b A_s) = F(Q, M) about its fixed point Q_f = f Q_qs(M),
+    // f = (1 - 2 c r^2 (A_o/A_s)^2)^{-1/2} (model notes §7), gives a relaxation time
+    // tau = m K^2/(2 g (rho_b A_s)^2 Q (1 - eps)) and, once the transient has died,
+    // Q/Q_qs = f (1 + tau Q dln Q_qs/dM) to first order in tau/T.
+    let model = narrow();
+    let discharge = solve(&model, 1e-10);
+    let column = model.bulk_density * model.silo_area;
+    let ratio = model.orifice.density_ratio * model.orifice.area / model.silo_area;
+    let epsilon = ratio * ratio; // 2 c r^2 (A_o/A_s)^2 with c = 1/2
+    let factor = 1.0 / (1.0 - epsilon).sqrt();
+    let k = model.balance.flow_scale;
+    let end = discharge.discharge_time();
+    for fraction in [0.2, 0.5, 0.8] {
+        let t = fraction * end;
+        let (m, q) = (discharge.mass_at(t), discharge.flow_rate_at(t));
+        let quasi = model.flow_rate(m);
+        let tau = m * k * k / (2.0 * model.gravity * column * column * q * (1.0 - epsilon));
+        let log_slope = model.flow_rate_slope(m / column) / column / quasi;
+        let predicted = factor * (1.0 + tau * q * log_slope);
+        let lag = (predicted / factor - 1.0).abs();
+        assert!(
+            (q / quasi - predicted).abs() < 0.05 * (factor - 1.0 + lag),
+            "at {fraction}: {} vs {predicted}",
+            q / quasi
+        );
+        // The gap is not zero: the shift alone is r^2 (A_o/A_s)^2/2 ~ 2e-3 here.
+        assert!(q / quasi - 1.0 > 0.5 * epsilon / 2.0);
+    }
+}
+
+#[test]
+fn energy_bookkeeping_closes_along_the_inertial_solution() {
+    // dK/dt = W_g + W_load - W_out - W_d with K = (M + m_w) v^2/2 (model notes §7).
+    let model = narrow();
+    let discharge = solve(&model, 1e-10);
+    let column = model.bulk_density * model.silo_area;
+    let kinetic = |t: f64| {
+        let (m, q) = (discharge.mass_at(t), discharge.flow_rate_at(t));
+        0.5 * (m + model.overweight_mass) * (q / column).powi(2)
+    };
+    let startup = discharge.startup_time().unwrap();
+    for t in [0.3 * startup, startup, 0.5 * discharge.discharge_time()] {
+        let h = 1e-4 * startup;
+        let dk = (kinetic(t + h) - kinetic(t - h)) / (2.0 * h);
+        let (m, q) = (discharge.mass_at(t), discharge.flow_rate_at(t));
+        let b = PowerBudget::at_state(&model, m, q, 0.0);
+        let net = b.gravity_power + b.load_power - b.outflow_power - b.dissipated_power;
+        assert!(
+            (dk - net).abs() < 1e-6 * b.gravity_power,
+            "t = {t}: dK/dt = {dk}, powers give {net}"
+        );
+    }
+}
+
+#[test]
+fn start_up_from_rest() {
+    let model = narrow();
+    let discharge = solve(&model, 1e-9);
+    assert_eq!(discharge.flow_rate_at(0.0), 0.0);
+    let startup = discharge.startup_time().unwrap();
+    // A few relaxation times tau(M0) = M0 r^2 (A_o/A_s)^2/Q: the flow needs them to build up.
+    let ratio = model.orifice.density_ratio * model.orifice.area / model.silo_area;
+    let tau = model.initial_mass() * ratio * ratio / model.flow_rate(model.initial_mass());
+    assert!(
+        startup > tau && startup < 20.0 * tau,
+        "startup {startup}, tau {tau}"
+    );
+    assert!(discharge.peak_flow_rate().unwrap() >= model.flow_rate(model.initial_mass()));
+    // Quasi-static scenes report neither.
+    let quasi = Discharge::solve(&Scene::paper().resolve().unwrap(), DEFAULT_TOLERANCE).unwrap();
+    assert_eq!((quasi.peak_flow_rate(), quasi.startup_time()), (None, None));
+}
+
+#[test]
+fn inertial_discharge_time_agrees_between_implicit_and_explicit_methods() {
+    let model = narrow();
+    let implicit = solve(&model, 1e-10);
+    let explicit = Discharge::solve_with(
+        &model,
+        SolverOptions {
+            method: Method::DormandPrince,
+            tolerance: 1e-10,
+        },
+    )
+    .unwrap();
+    assert_eq!(implicit.end().outcome, Outcome::Emptied);
+    assert!(rel(implicit.discharge_time(), explicit.discharge_time()) < 1e-7);
+    // The quasi-static time differs by about the start-up delay and the fixed-point shift.
+    let quasi = Discharge::solve(
+        &Model {
+            inertia: None,
+            ..model
+        },
+        DEFAULT_TOLERANCE,
+    )
+    .unwrap();
+    assert!(rel(implicit.discharge_time(), quasi.discharge_time()) < 0.05);
+}
+
+#[test]
+fn inertia_stops_an_arrest_with_the_grains_at_rest() {
+    let mut scene = Scene::load(include_str!("../examples/scenes/narrow_inertia.toml"))
+        .unwrap()
+        .0;
+    scene.dissipation = Box::new(QuasiStatic {
+        mu: 0.19,
+        alpha: 5.0,
+    }); // q = 1.22 > 1
+    let model = scene.resolve().unwrap();
+    let discharge = solve(&model, 1e-9);
+    assert_eq!(discharge.end().outcome, Outcome::Arrested);
+    let residual = discharge.residual_mass();
+    assert!(residual > 0.0 && residual < model.initial_mass());
+    // Where the grains stopped, friction holds them: the head at rest is not positive.
+    assert!(model.balance.head(model.height_of_mass(residual)) <= 0.0);
+    assert_eq!(
+        discharge.flow_rate_at(2.0 * discharge.discharge_time()),
+        0.0
+    );
+}
+
+#[test]
+fn overweight_raises_the_end_of_discharge_flow_rate() {
+    let free = Scene::paper().resolve().unwrap();
+    let mut loaded = Scene::paper();
+    loaded.load = Some(Box::new(Overweight { mass: 0.1 }));
+    let loaded = loaded.resolve().unwrap();
+    let m = 0.02 * free.initial_mass();
+    assert!(loaded.flow_rate(m) > free.flow_rate(m));
+    // It rises as the silo empties (EPL 123, 14004): Q near the end above Q at the start.
+    assert!(loaded.flow_rate(0.0) > loaded.flow_rate(loaded.initial_mass()));
+}
+
+#[test]
+fn tall_column_overweight_head_cancels_its_wall_dissipation_when_mu_kw_equals_b() {
+    // Deep in a tall column (x -> infinity) beta -> s z + kappa/b^2 + p s with s = 1 - mu K_w/B
+    // (model notes §6): the load's head p enters only through p s, so with mu K_w = B it cancels.
+    let mut scene = Scene::paper();
+    let tan_phi = scene.resolve().unwrap().stresses.coefficients.tan_phi;
+    scene.dissipation = Box::new(QuasiStatic {
+        mu: tan_phi,
+        alpha: 2.5,
+    });
+    scene.silo.fill_height = Some(6.0); // x = 4 B z/D_s = 200
+    let free = scene.resolve().unwrap();
+    scene.load = Some(Box::new(Overweight { mass: 1.0 }));
+    let loaded = scene.resolve().unwrap();
+    let m0 = free.initial_mass();
+    assert!(rel(loaded.flow_rate(m0), free.flow_rate(m0)) < 1e-10);
+    // Near the base, where e^{-x} is not small, the load does raise the flow.
+    assert!(loaded.flow_rate(1e-3 * m0) > free.flow_rate(1e-3 * m0));
+}
+
+#[test]
+fn end_flow_rate_scales_as_the_square_root_of_the_applied_pressure() {
+    let end_rate = |pressure: f64| {
+        let mut scene = Scene::paper();
+        scene.load = Some(Box::new(AppliedPressure { pressure }));
+        scene.resolve().unwrap().flow_rate(0.0)
+    };
+    assert!(rel(end_rate(400.0), 2.0 * end_rate(100.0)) < 1e-14);
+    assert!(rel(end_rate(900.0), 3.0 * end_rate(100.0)) < 1e-14);
+}
