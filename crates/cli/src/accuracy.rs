@@ -203,12 +203,21 @@ pub struct InertialRow {
 fn inertial_rows(tolerances: &[f64], min_time: Duration) -> Result<Vec<InertialRow>, Failure> {
     let mut rows = Vec::new();
     for diameter in INERTIAL_DIAMETERS {
-        let text = INERTIAL_SCENE.replacen("diameter = 0.012", &format!("diameter = {diameter}"), 1);
-        let (_, model) = Scene::load(&text).map_err(|e| Failure::Internal(format!("inertial scene: {e}")))?;
-        let fail = |e: SolveError| Failure::Internal(format!("inertial scene D_s = {diameter}: {e}"));
-        let reference = Discharge::solve_with(&model, SolverOptions { method: Method::DormandPrince, tolerance: 1e-12 })
-            .map_err(fail)?
-            .discharge_time();
+        let text =
+            INERTIAL_SCENE.replacen("diameter = 0.012", &format!("diameter = {diameter}"), 1);
+        let (_, model) =
+            Scene::load(&text).map_err(|e| Failure::Internal(format!("inertial scene: {e}")))?;
+        let fail =
+            |e: SolveError| Failure::Internal(format!("inertial scene D_s = {diameter}: {e}"));
+        let reference = Discharge::solve_with(
+            &model,
+            SolverOptions {
+                method: Method::DormandPrince,
+                tolerance: 1e-12,
+            },
+        )
+        .map_err(fail)?
+        .discharge_time();
         let ratio = model.orifice.density_ratio * model.orifice.area / model.silo_area;
         let tau = model.initial_mass() * ratio * ratio / model.flow_rate(model.initial_mass());
         for method in [Method::Rosenbrock, Method::DormandPrince] {
@@ -243,7 +252,13 @@ fn inertial_markdown(rows: &[InertialRow]) -> String {
     for r in rows {
         out.push_str(&format!(
             "| {} | {:.0} | {} | {:.0e} | {:.1e} | {} | {:.0} |\n",
-            r.silo_diameter, r.stiffness, r.method, r.tolerance, r.time_error, r.evaluations, r.microseconds
+            r.silo_diameter,
+            r.stiffness,
+            r.method,
+            r.tolerance,
+            r.time_error,
+            r.evaluations,
+            r.microseconds
         ));
     }
     out
@@ -298,6 +313,7 @@ pub fn run(options: &Options) -> Result<(), Failure> {
                     })
                     .map(|r| (r.microseconds, r.time_error.max(PLOT_FLOOR)))
                     .collect(),
+                markers_only: false,
             })
             .filter(|s| !s.points.is_empty())
             .collect();
@@ -314,7 +330,11 @@ pub fn run(options: &Options) -> Result<(), Failure> {
         };
         plot::write(path, &axes, &series)?;
     }
-    let inertial = if options.inertial { inertial_rows(&options.tolerances, options.min_time)? } else { Vec::new() };
+    let inertial = if options.inertial {
+        inertial_rows(&options.tolerances, options.min_time)?
+    } else {
+        Vec::new()
+    };
     if options.json {
         return crate::output::json(&(&rows, &inertial));
     }

@@ -124,6 +124,70 @@ pub enum Command {
         #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
         format: TableFormat,
     },
+    /// Draw a figure as SVG: flow-vs-mass (Fig. 6a), mass-vs-time (Fig. 6b), pressures-vs-mass
+    /// (Fig. 3), budget (Figs. 4, 8) or pressure-profile; axes in SI units.
+    #[command(
+        after_help = "Examples:\n  siloflow plot --figure flow-vs-mass --out flow.svg\n  siloflow plot a.toml --figure mass-vs-time --compare b.toml c.toml --out m.svg\n  siloflow plot --figure mass-vs-time --data measured.csv --out m.svg   # CSV columns time,mass (s, kg)"
+    )]
+    Plot {
+        #[command(flatten)]
+        scene: SceneArg,
+        /// Which figure.
+        #[arg(long, value_enum)]
+        figure: crate::figures::Figure,
+        /// Output SVG file (written whole or not at all).
+        #[arg(long)]
+        out: PathBuf,
+        /// More scenes to overlay, each labelled by its file name.
+        #[arg(long, num_args = 1..)]
+        compare: Vec<PathBuf>,
+        /// Measured data to overlay (CSV, SI units): the figure's x column (mass, time or depth)
+        /// and any of its y columns (flow_rate, mass, sigma_zz_bottom, sigma_rr_mean, sigma_zz,
+        /// sigma_rr, *_per_flow_rate).
+        #[arg(long)]
+        data: Option<PathBuf>,
+    },
+    /// Run a Cartesian grid of scenes in parallel: every output of `run` per grid point.
+    #[command(
+        after_help = "Examples:\n  siloflow sweep --vary orifice.diameter=0.004:0.012:100 --out sweep.csv\n  siloflow sweep --vary dissipation.mu=0.1,0.15,0.2 --vary silo.fill_height=0.01:10:50:log --out grid.csv\n  siloflow sweep --vary orifice.diameter=0.004:0.012:1000 --shard 2/8 --out part2.csv   # Slurm: --shard $SLURM_ARRAY_TASK_ID/8\n  siloflow merge part*.csv --out all.csv"
+    )]
+    Sweep {
+        #[command(flatten)]
+        scene: SceneArg,
+        /// FIELD=SPEC: a dotted scene field (e.g. orifice.diameter, dissipation.mu) and
+        /// start:stop:count, start:stop:count:log, or v1,v2,... (SI units). Repeat for a grid.
+        #[arg(long, required = true)]
+        vary: Vec<String>,
+        /// Output file (written whole or not at all).
+        #[arg(long)]
+        out: PathBuf,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
+        format: TableFormat,
+        /// Run only the K-th of N contiguous blocks of the grid (K from 1 to N), for job arrays.
+        #[arg(long)]
+        shard: Option<String>,
+    },
+    /// Join the CSV outputs of sweep shards back in grid order; refuses overlaps and gaps.
+    #[command(
+        after_help = "Example:\n  siloflow merge part1.csv part2.csv part3.csv --out all.csv"
+    )]
+    Merge {
+        /// Shard outputs (CSV).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Output file (written whole or not at all).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Print a shell completion script.
+    #[command(
+        after_help = "Example:\n  siloflow completions bash > /etc/bash_completion.d/siloflow"
+    )]
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
+    },
     /// Print the default scene (the paper's silo) as commented TOML: a template to edit.
     Example,
     /// Speed against error of every discharge method on the reference scenes (the hard cases),

@@ -7,7 +7,7 @@ use siloflow::core::{
 
 use crate::args::{Cli, Command, SceneArg, SolverArgs, SummaryFormat};
 use crate::failure::Failure;
-use crate::{accuracy, input, output};
+use crate::{accuracy, figures, input, output, sweep};
 
 /// One row of `siloflow discharge`.
 #[derive(Debug, Serialize)]
@@ -60,6 +60,35 @@ fn scene_name(scene: &SceneArg) -> String {
 /// Run the command line.
 pub fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
+        Command::Plot {
+            scene,
+            figure,
+            out,
+            compare,
+            data,
+        } => {
+            let drawn = figures::scenes(scene.scene.as_deref(), &compare)?;
+            figures::plot(figure, &drawn, data.as_deref(), &out)
+        }
+        Command::Sweep {
+            scene,
+            vary,
+            out,
+            format,
+            shard,
+        } => sweep::run(&sweep::Options {
+            scene: scene.scene,
+            vary,
+            out,
+            format,
+            shard,
+        }),
+        Command::Merge { files, out } => sweep::merge(&files, &out),
+        Command::Completions { shell } => {
+            let mut command = <Cli as clap::CommandFactory>::command();
+            clap_complete::generate(shell, &mut command, "siloflow", &mut std::io::stdout());
+            Ok(())
+        }
         Command::Example => {
             print!("{DEFAULT_SCENE}");
             Ok(())

@@ -4,10 +4,12 @@ mod accuracy;
 mod args;
 mod commands;
 mod failure;
+mod figures;
 mod files;
 mod input;
 mod output;
 mod plot;
+mod sweep;
 
 use std::process::ExitCode;
 

@@ -13,6 +13,8 @@ pub struct Series {
     pub label: String,
     /// The points.
     pub points: Vec<(f64, f64)>,
+    /// Draw markers only (measured data), no line.
+    pub markers_only: bool,
 }
 
 /// A chart's axes: labels with units, and whether each is logarithmic.
@@ -113,6 +115,19 @@ pub fn render(axes: &Axes, series: &[Series]) -> Result<String, Failure> {
                                 && (!axes.log_y || *y > 0.0)
                         })
                         .collect();
+                    if s.markers_only {
+                        chart
+                            .draw_series(
+                                points
+                                    .into_iter()
+                                    .map(|p| Circle::new(p, 3, colour.filled())),
+                            )
+                            .map_err(plot_error)?
+                            .label(s.label.as_str())
+                            .legend(move |(x, y)| Circle::new((x + 10, y), 3, colour.filled()));
+                        continue;
+                    }
+                    let markers = points.len() <= 20;
                     chart
                         .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2)))
                         .map_err(plot_error)?
@@ -120,13 +135,15 @@ pub fn render(axes: &Axes, series: &[Series]) -> Result<String, Failure> {
                         .legend(move |(x, y)| {
                             PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
                         });
-                    chart
-                        .draw_series(
-                            points
-                                .into_iter()
-                                .map(|p| Circle::new(p, 3, colour.filled())),
-                        )
-                        .map_err(plot_error)?;
+                    if markers {
+                        chart
+                            .draw_series(
+                                points
+                                    .into_iter()
+                                    .map(|p| Circle::new(p, 3, colour.filled())),
+                            )
+                            .map_err(plot_error)?;
+                    }
                 }
                 chart
                     .configure_series_labels()

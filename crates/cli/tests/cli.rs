@@ -195,6 +195,7 @@ fn methods_and_the_accuracy_report() {
             "1e-6,1e-10",
             "--min-time-ms",
             "0",
+            "--no-inertial",
             "--plot",
         ])
         .arg(&plot)

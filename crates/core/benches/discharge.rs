@@ -65,5 +65,21 @@ fn methods(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, flow_rate, full_solve, methods);
+/// One sweep row: vary the orifice, rebuild the scene, resolve it and solve its discharge.
+fn sweep_row(c: &mut Criterion) {
+    let grid = siloflow_core::sweep::Grid::new(
+        &Scene::paper(),
+        vec!["orifice.diameter=0.004:0.012:100000".parse().unwrap()],
+    )
+    .unwrap();
+    let mut i = 0;
+    c.bench_function("sweep/row", |b| {
+        b.iter(|| {
+            i = (i + 7919) % grid.len();
+            black_box(grid.run(i).unwrap().discharge_time)
+        })
+    });
+}
+
+criterion_group!(benches, flow_rate, full_solve, methods, sweep_row);
 criterion_main!(benches);

@@ -32,6 +32,7 @@ mod reference;
 pub mod rheology;
 pub mod scene;
 pub mod summary;
+pub mod sweep;
 
 pub use balance::{Balance, HeadExpansion};
 pub use budget::PowerBudget;

@@ -57,6 +57,32 @@ pub struct Summary {
 }
 
 impl Summary {
+    /// Every field name, in output order (optional fields included).
+    pub const FIELDS: [&'static str; 22] = [
+        "initial_mass",
+        "fill_height",
+        "effective_orifice_size",
+        "orifice_area",
+        "tan_phi",
+        "redirection_factor",
+        "wall_stress_ratio",
+        "converging_friction_number",
+        "initial_flow_rate",
+        "beverloo_flow_rate",
+        "beverloo_prefactor",
+        "hagen_flow_rate",
+        "inviscid_flow_rate",
+        "tall_column_flow_rate",
+        "discharge_time",
+        "residual_mass",
+        "arrested",
+        "outcome",
+        "peak_flow_rate",
+        "startup_time",
+        "method",
+        "evaluations",
+    ];
+
     /// The summary of a solved discharge.
     pub fn new(discharge: &Discharge) -> Self {
         let model: &Model = discharge.model();
@@ -86,5 +112,27 @@ impl Summary {
             method: discharge.method().name(),
             evaluations: discharge.evaluations(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Scene;
+
+    #[test]
+    fn field_list_matches_the_serialised_summary() {
+        let mut scene = Scene::paper();
+        scene.balance.inertia = true;
+        scene.solver.tolerance = 1e-6;
+        let discharge = Discharge::solve_with(&scene.resolve().unwrap(), scene.solver).unwrap();
+        let value = serde_json::to_value(Summary::new(&discharge)).unwrap();
+        let keys: Vec<&str> = value
+            .as_object()
+            .unwrap()
+            .keys()
+            .map(String::as_str)
+            .collect();
+        assert_eq!(keys, Summary::FIELDS);
     }
 }

@@ -1,0 +1,299 @@
+//! `siloflow plot`: the paper's figures for one scene or several, with measured data on top.
+
+use std::path::{Path, PathBuf};
+
+use clap::ValueEnum;
+use siloflow::core::{CurvePoint, Discharge, EndPoint, Model, PowerBudget, evenly_spaced};
+
+use crate::failure::Failure;
+use crate::input;
+use crate::plot::{self, Axes, Series};
+
+/// Points per model curve.
+const POINTS: usize = 200;
+
+/// The figures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Figure {
+    /// Q/Q_Beverloo against M (the paper's Fig. 6a); Q itself where Q_Beverloo is 0.
+    FlowVsMass,
+    /// M against t (Fig. 6b).
+    MassVsTime,
+    /// sigma_zz on the base and the mean wall stress against M (Fig. 3).
+    PressuresVsMass,
+    /// Every power per unit flow rate against M (Figs. 4 and 8).
+    Budget,
+    /// sigma_zz and sigma_rr against depth at the initial fill.
+    PressureProfile,
+}
+
+/// A scene to draw and its legend label.
+pub struct Drawn {
+    pub label: String,
+    pub model: Model,
+    pub solver: siloflow::core::SolverOptions,
+}
+
+/// Load the scenes: the main one, then each `--compare`.
+pub fn scenes(main: Option<&Path>, compare: &[PathBuf]) -> Result<Vec<Drawn>, Failure> {
+    let label = |p: Option<&Path>| {
+        p.and_then(|p| p.file_stem()).map_or_else(
+            || "default scene".to_owned(),
+            |s| s.to_string_lossy().into_owned(),
+        )
+    };
+    let mut drawn = Vec::new();
+    for path in std::iter::once(main).chain(compare.iter().map(|p| Some(p.as_path()))) {
+        let (scene, model) = input::load_scene(path)?;
+        drawn.push(Drawn {
+            label: label(path),
+            model,
+            solver: scene.solver,
+        });
+    }
+    Ok(drawn)
+}
+
+fn end_mass(model: &Model) -> f64 {
+    model.mass_at_height(EndPoint::of(model).height)
+}
+
+/// The figure's axes: title, x (label, CSV column), y (label), and the series of one scene.
+fn series(figure: Figure, d: &Drawn, several: bool) -> Result<Vec<Series>, Failure> {
+    let m = &d.model;
+    let name = |what: &str| {
+        if several {
+            format!("{}: {what}", d.label)
+        } else {
+            what.to_owned()
+        }
+    };
+    let line = |label: String, points: Vec<(f64, f64)>| Series {
+        label,
+        points,
+        markers_only: false,
+    };
+    Ok(match figure {
+        Figure::FlowVsMass => {
+            let scale = if m.beverloo_flow_rate() > 0.0 {
+                m.beverloo_flow_rate()
+            } else {
+                1.0
+            };
+            let points = evenly_spaced(m.initial_mass(), end_mass(m), POINTS)
+                .into_iter()
+                .map(|mass| (mass, m.flow_rate(mass) / scale))
+                .collect();
+            vec![line(d.label.clone(), points)]
+        }
+        Figure::MassVsTime => {
+            let discharge = Discharge::solve_with(m, d.solver)?;
+            let points = evenly_spaced(0.0, discharge.discharge_time(), POINTS)
+                .into_iter()
+                .map(|t| (t, discharge.mass_at(t)))
+                .collect();
+            vec![line(d.label.clone(), points)]
+        }
+        Figure::PressuresVsMass => {
+            let masses = evenly_spaced(m.initial_mass(), 0.0, POINTS);
+            let points: Vec<CurvePoint> =
+                masses.iter().map(|&mass| CurvePoint::at(m, mass)).collect();
+            vec![
+                line(
+                    name("sigma_zz_bottom"),
+                    points.iter().map(|p| (p.mass, p.sigma_zz_bottom)).collect(),
+                ),
+                line(
+                    name("sigma_rr_mean"),
+                    points.iter().map(|p| (p.mass, p.sigma_rr_mean)).collect(),
+                ),
+            ]
+        }
+        Figure::Budget => {
+            let budgets: Vec<PowerBudget> = evenly_spaced(m.initial_mass(), end_mass(m), POINTS)
+                .into_iter()
+                .map(|mass| PowerBudget::at(m, mass))
+                .collect();
+            let pick =
+                |f: fn(&PowerBudget) -> f64| budgets.iter().map(|b| (b.mass, f(b))).collect();
+            vec![
+                line(name("gravity"), pick(|b| b.gravity_power_per_flow_rate)),
+                line(name("load"), pick(|b| b.load_power_per_flow_rate)),
+                line(name("outflow"), pick(|b| b.outflow_power_per_flow_rate)),
+                line(
+                    name("dissipated"),
+                    pick(|b| b.dissipated_power_per_flow_rate),
+                ),
+                line(
+                    name("dissipated, upper column"),
+                    pick(|b| b.dissipated_upper_per_flow_rate),
+                ),
+                line(
+                    name("dissipated, converging zone"),
+                    pick(|b| b.dissipated_converging_per_flow_rate),
+                ),
+            ]
+        }
+        Figure::PressureProfile => {
+            let depths = evenly_spaced(0.0, m.initial_height, POINTS);
+            vec![
+                line(
+                    name("sigma_zz"),
+                    depths
+                        .iter()
+                        .map(|&z| (z, m.stresses.sigma_zz(z)))
+                        .collect(),
+                ),
+                line(
+                    name("sigma_rr"),
+                    depths
+                        .iter()
+                        .map(|&z| (z, m.stresses.sigma_rr(z)))
+                        .collect(),
+                ),
+            ]
+        }
+    })
+}
+
+/// Title, x label, y label, and the data columns: x, then the y columns it may hold.
+fn layout(
+    figure: Figure,
+    ratio: bool,
+) -> (
+    &'static str,
+    &'static str,
+    &'static str,
+    &'static str,
+    &'static [&'static str],
+) {
+    match figure {
+        Figure::FlowVsMass => (
+            "flow rate against mass (Fig. 6a)",
+            "mass in the silo M (kg)",
+            if ratio {
+                "Q / Q_Beverloo (-)"
+            } else {
+                "flow rate Q (kg/s)"
+            },
+            "mass",
+            &["flow_rate"],
+        ),
+        Figure::MassVsTime => (
+            "mass against time (Fig. 6b)",
+            "time t (s)",
+            "mass in the silo M (kg)",
+            "time",
+            &["mass"],
+        ),
+        Figure::PressuresVsMass => (
+            "base and mean wall stresses (Fig. 3)",
+            "mass in the silo M (kg)",
+            "stress (Pa)",
+            "mass",
+            &["sigma_zz_bottom", "sigma_rr_mean"],
+        ),
+        Figure::Budget => (
+            "energy budget per unit flow rate (Figs. 4, 8)",
+            "mass in the silo M (kg)",
+            "power / Q (J/kg)",
+            "mass",
+            &[
+                "gravity_power_per_flow_rate",
+                "outflow_power_per_flow_rate",
+                "dissipated_power_per_flow_rate",
+                "dissipated_upper_per_flow_rate",
+                "dissipated_converging_per_flow_rate",
+            ],
+        ),
+        Figure::PressureProfile => (
+            "stresses down the column at the initial fill",
+            "depth below the free surface (m)",
+            "stress (Pa)",
+            "depth",
+            &["sigma_zz", "sigma_rr"],
+        ),
+    }
+}
+
+/// Measured points from `path`: the figure's x column against each y column present.
+fn data_series(path: &Path, x: &str, ys: &[&str], y_scale: f64) -> Result<Vec<Series>, Failure> {
+    let bad = |e: &dyn std::fmt::Display| Failure::BadInput(format!("{}: {e}", path.display()));
+    let mut reader = csv::Reader::from_path(path).map_err(|e| bad(&e))?;
+    let headers = reader.headers().map_err(|e| bad(&e))?.clone();
+    let column = |name: &str| headers.iter().position(|h| h.trim() == name);
+    let xi = column(x).ok_or_else(|| {
+        bad(&format!(
+            "no `{x}` column (columns: {})",
+            headers.iter().collect::<Vec<_>>().join(",")
+        ))
+    })?;
+    let present: Vec<(usize, &str)> = ys
+        .iter()
+        .filter_map(|y| column(y).map(|i| (i, *y)))
+        .collect();
+    if present.is_empty() {
+        return Err(bad(&format!(
+            "none of the columns {} for this figure",
+            ys.join(", ")
+        )));
+    }
+    let mut series: Vec<Series> = present
+        .iter()
+        .map(|(_, y)| Series {
+            label: format!("data: {y}"),
+            points: Vec::new(),
+            markers_only: true,
+        })
+        .collect();
+    for (row, record) in reader.records().enumerate() {
+        let record = record.map_err(|e| bad(&e))?;
+        let number = |i: usize| -> Result<f64, Failure> {
+            record
+                .get(i)
+                .and_then(|v| v.trim().parse::<f64>().ok())
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    bad(&format!(
+                        "row {}: column {} is not a finite number",
+                        row + 2,
+                        i + 1
+                    ))
+                })
+        };
+        let xv = number(xi)?;
+        for (s, (i, _)) in series.iter_mut().zip(&present) {
+            s.points.push((xv, number(*i)? / y_scale));
+        }
+    }
+    Ok(series)
+}
+
+/// Draw `figure` for `drawn` scenes, with optional measured `data`, to `out`.
+pub fn plot(
+    figure: Figure,
+    drawn: &[Drawn],
+    data: Option<&Path>,
+    out: &Path,
+) -> Result<(), Failure> {
+    let beverloo = drawn[0].model.beverloo_flow_rate();
+    let ratio =
+        figure == Figure::FlowVsMass && drawn.iter().all(|d| d.model.beverloo_flow_rate() > 0.0);
+    let mut all = Vec::new();
+    for d in drawn {
+        all.extend(series(figure, d, drawn.len() > 1)?);
+    }
+    let (title, x_label, y_label, x_column, y_columns) = layout(figure, ratio);
+    if let Some(path) = data {
+        let scale = if ratio { beverloo } else { 1.0 };
+        all.extend(data_series(path, x_column, y_columns, scale)?);
+    }
+    let axes = Axes {
+        title,
+        x_label,
+        y_label,
+        log_x: false,
+        log_y: false,
+    };
+    plot::write(out, &axes, &all)
+}

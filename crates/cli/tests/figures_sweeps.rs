@@ -1,0 +1,306 @@
+//! Figures, sweeps, shards and merges through the command line.
+
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+fn siloflow() -> Command {
+    Command::cargo_bin("siloflow").unwrap()
+}
+
+struct Dir(PathBuf);
+
+impl Dir {
+    fn new(name: &str) -> Self {
+        let path = std::env::temp_dir().join(format!("siloflow-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&path).unwrap();
+        Self(path)
+    }
+    fn file(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+}
+
+impl Drop for Dir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn ok<S: AsRef<std::ffi::OsStr> + std::fmt::Debug>(args: &[S]) -> Vec<u8> {
+    let out = siloflow().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out.stdout
+}
+
+fn path(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// The SVG parses as XML; returns its polylines (model curves) and its text.
+fn svg(file: &Path) -> (usize, String) {
+    let text = std::fs::read_to_string(file).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    // Series are drawn 2 px wide, the mesh 1 px.
+    let lines = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("polyline") && n.attribute("stroke-width") == Some("2"))
+        .count();
+    let words: Vec<&str> = doc.descendants().filter_map(|n| n.text()).collect();
+    (lines, words.join(" | "))
+}
+
+#[test]
+fn every_figure_parses_and_holds_its_series() {
+    let dir = Dir::new("figures");
+    for (figure, series, labels) in [
+        (
+            "flow-vs-mass",
+            1,
+            vec![
+                "default scene",
+                "Q / Q_Beverloo (-)",
+                "mass in the silo M (kg)",
+            ],
+        ),
+        ("mass-vs-time", 1, vec!["time t (s)"]),
+        (
+            "pressures-vs-mass",
+            2,
+            vec!["sigma_zz_bottom", "sigma_rr_mean", "stress (Pa)"],
+        ),
+        (
+            "budget",
+            6,
+            vec![
+                "gravity",
+                "outflow",
+                "dissipated, converging zone",
+                "power / Q (J/kg)",
+            ],
+        ),
+        (
+            "pressure-profile",
+            2,
+            vec!["sigma_zz", "sigma_rr", "depth below the free surface (m)"],
+        ),
+    ] {
+        let out = dir.file(&format!("{figure}.svg"));
+        ok(&["plot", "--figure", figure, "--out", path(&out)]);
+        let (lines, text) = svg(&out);
+        // One polyline per series plus one per legend entry.
+        assert_eq!(lines, 2 * series, "{figure}");
+        for label in labels {
+            assert!(text.contains(label), "{figure}: no `{label}` in {text}");
+        }
+    }
+}
+
+#[test]
+fn compare_and_data_overlays() {
+    let dir = Dir::new("overlays");
+    let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenes");
+    let data = dir.file("measured.csv");
+    std::fs::write(&data, "time,mass\n0,0.31\n50,0.16\n100,0.02\n").unwrap();
+    let out = dir.file("m.svg");
+    ok(&[
+        "plot",
+        "--figure",
+        "mass-vs-time",
+        "--compare",
+        path(&scenes.join("walker.toml")),
+        path(&scenes.join("overweight.toml")),
+        "--data",
+        path(&data),
+        "--out",
+        path(&out),
+    ]);
+    let (lines, text) = svg(&out);
+    assert_eq!(lines, 6, "three scenes, each a curve and a legend line");
+    for label in ["default scene", "walker", "overweight", "data: mass"] {
+        assert!(text.contains(label), "{label}");
+    }
+    std::fs::write(&data, "time,mass\n0,abc\n").unwrap();
+    let bad = siloflow()
+        .args([
+            "plot",
+            "--figure",
+            "mass-vs-time",
+            "--data",
+            path(&data),
+            "--out",
+            path(&out),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+}
+
+fn rows(csv_text: &str) -> Vec<Vec<String>> {
+    csv::Reader::from_reader(csv_text.as_bytes())
+        .records()
+        .map(|r| r.unwrap().iter().map(str::to_owned).collect())
+        .collect()
+}
+
+#[test]
+fn sweep_rows_equal_individual_runs() {
+    let dir = Dir::new("sweep");
+    let out = dir.file("sweep.json");
+    ok(&[
+        "sweep",
+        "--vary",
+        "orifice.diameter=0.005,0.008",
+        "--vary",
+        "dissipation.mu=0.15,0.2",
+        "--format",
+        "json",
+        "--out",
+        path(&out),
+    ]);
+    let sweep: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let sweep = sweep.as_array().unwrap();
+    assert_eq!(sweep.len(), 4);
+    let example = String::from_utf8(ok(&["example"])).unwrap();
+    for (i, row) in sweep.iter().enumerate() {
+        assert_eq!(row["grid_index"], i);
+        let (d, mu) = (
+            row["orifice.diameter"].as_f64().unwrap(),
+            row["dissipation.mu"].as_f64().unwrap(),
+        );
+        // The last variation varies fastest.
+        assert_eq!((d, mu), ([0.005, 0.008][i / 2], [0.15, 0.2][i % 2]));
+        let scene = dir.file(&format!("scene{i}.toml"));
+        std::fs::write(
+            &scene,
+            example
+                .replace("diameter = 0.006 ", &format!("diameter = {d} "))
+                .replace("mu = 0.2 ", &format!("mu = {mu} ")),
+        )
+        .unwrap();
+        let run: Value =
+            serde_json::from_slice(&ok(&["run", path(&scene), "--format", "json"])).unwrap();
+        for (key, value) in run.as_object().unwrap() {
+            assert_eq!(&row[key], value, "row {i}, {key}");
+        }
+    }
+}
+
+#[test]
+fn shards_partition_the_grid_and_merge_back() {
+    let dir = Dir::new("shards");
+    let whole = dir.file("whole.csv");
+    let grid = [
+        "--vary",
+        "orifice.diameter=0.004:0.012:7",
+        "--vary",
+        "silo.fill_height=0.1,1.0",
+    ];
+    let with = |extra: &[&str]| -> Vec<String> {
+        ["sweep"]
+            .iter()
+            .chain(&grid)
+            .chain(extra)
+            .map(|s| (*s).to_owned())
+            .collect()
+    };
+    ok(&with(&["--out", path(&whole)]));
+    let mut parts = Vec::new();
+    for k in 1..=3 {
+        let part = dir.file(&format!("part{k}.csv"));
+        ok(&with(&["--shard", &format!("{k}/3"), "--out", path(&part)]));
+        parts.push(part);
+    }
+    let counts: Vec<usize> = parts
+        .iter()
+        .map(|p| rows(&std::fs::read_to_string(p).unwrap()).len())
+        .collect();
+    assert_eq!(counts.iter().sum::<usize>(), 14);
+    let merged = dir.file("merged.csv");
+    ok(&[
+        "merge",
+        path(&parts[2]),
+        path(&parts[0]),
+        path(&parts[1]),
+        "--out",
+        path(&merged),
+    ]);
+    assert_eq!(
+        std::fs::read_to_string(&merged).unwrap(),
+        std::fs::read_to_string(&whole).unwrap()
+    );
+    // A gap and an overlap are refused, and leave no output behind.
+    let refused = dir.file("refused.csv");
+    for inputs in [
+        vec![&parts[0], &parts[2]],
+        vec![&parts[0], &parts[0], &parts[1], &parts[2]],
+    ] {
+        let mut args = vec!["merge".to_owned()];
+        args.extend(inputs.iter().map(|p| path(p).to_owned()));
+        args.extend(["--out".to_owned(), path(&refused).to_owned()]);
+        let out = siloflow().args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2));
+        assert!(!refused.exists());
+    }
+}
+
+#[test]
+fn bad_vary_specs_are_clear_errors() {
+    let dir = Dir::new("badvary");
+    let out = dir.file("x.csv");
+    for (spec, message) in [
+        ("orifice.diamter=1,2", "no such field"),
+        ("orifice.type=1,2", "not a number"),
+        ("orifice.diameter=0.004:0.01:0", "empty"),
+        ("orifice.diameter=abc", "not a finite number"),
+        ("orifice.diameter", "FIELD=SPEC"),
+    ] {
+        let result = siloflow()
+            .args(["sweep", "--vary", spec, "--out", path(&out)])
+            .output()
+            .unwrap();
+        assert_eq!(result.status.code(), Some(2), "{spec}");
+        let stderr = String::from_utf8(result.stderr).unwrap();
+        assert!(stderr.contains(message), "{spec}: {stderr}");
+        assert!(!out.exists());
+    }
+    let result = siloflow()
+        .args([
+            "sweep",
+            "--vary",
+            "orifice.diameter=1,2",
+            "--shard",
+            "4/3",
+            "--out",
+            path(&out),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(result.status.code(), Some(2));
+}
+
+#[test]
+fn completions_and_help_examples() {
+    let bash = String::from_utf8(ok(&["completions", "bash"])).unwrap();
+    assert!(bash.contains("siloflow") && bash.contains("sweep"));
+    for command in [
+        "run",
+        "curve",
+        "discharge",
+        "budget",
+        "pressure",
+        "plot",
+        "sweep",
+        "merge",
+        "accuracy",
+        "completions",
+    ] {
+        let help = String::from_utf8(ok(&[command, "--help"])).unwrap();
+        assert!(help.contains("Example"), "{command} --help has no example");
+    }
+}
