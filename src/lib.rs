@@ -2,4 +2,5 @@
 
 pub use siloflow_core as core;
 pub use siloflow_dissipation as dissipation;
+pub use siloflow_fit as fit;
 pub use siloflow_pressure as pressure;

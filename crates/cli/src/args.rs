@@ -180,6 +180,10 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Calibrate the model against measurements or DEM runs (Levenberg-Marquardt): fitted values
+    /// with standard errors and the RMS residual.
+    #[command(subcommand)]
+    Fit(FitCommand),
     /// Print a shell completion script.
     #[command(
         after_help = "Example:\n  siloflow completions bash > /etc/bash_completion.d/siloflow"
@@ -219,6 +223,81 @@ pub enum Command {
         #[arg(long)]
         no_inertial: bool,
     },
+}
+
+/// The fits.
+#[derive(Debug, Subcommand)]
+pub enum FitCommand {
+    /// k (and C with --free k,C) from flow rates against orifice size (Fig. 5): CSV columns
+    /// orifice_size [m], flow_rate [kg/s]; or --dem runs named ...Do<N>mm..., whose steady flow
+    /// rate (between 80 % and 20 % of the initial mass) is used.
+    #[command(
+        after_help = "Examples:\n  siloflow fit orifice rates.csv\n  siloflow fit orifice rates.csv --free k,C --format json\n  siloflow fit orifice --scene examples/scenes/dem_16mm.toml --dem a_Do6mm.txt --dem b_Do8mm.txt --model eq8"
+    )]
+    Orifice {
+        #[command(flatten)]
+        common: FitArgs,
+        /// Parameters to fit: k, or k,C (C only with --model beverloo).
+        #[arg(long, value_delimiter = ',', default_value = "k")]
+        free: Vec<String>,
+        /// Beverloo's Eq. (1) with the theory's C, or Eq. (8) at the scene's fill.
+        #[arg(long, value_enum, default_value_t = OrificeModelArg::Beverloo)]
+        model: OrificeModelArg,
+    },
+    /// tan_delta (Jenike's rule applied) from stresses against mass (Fig. 3): CSV columns
+    /// mass [kg], sigma_zz_bottom and/or sigma_rr_mean [Pa]; or --dem runs, whose base stress is
+    /// -base_force_z/(A_s - pi D_o^2/4), a proxy for the paper's averaged sigma_zz_bott.
+    #[command(
+        after_help = "Examples:\n  siloflow fit pressure stresses.csv --scene my_silo.toml\n  siloflow fit pressure --scene examples/scenes/dem_16mm.toml --dem run_Do6mm.txt"
+    )]
+    Pressure {
+        #[command(flatten)]
+        common: FitArgs,
+    },
+    /// mu, alpha and/or k from discharge curves M(t) (Fig. 7b), with a free time offset per data
+    /// set: CSV columns time [s], mass [kg] (several files share the parameters); or --dem runs,
+    /// whose fill and bulk density replace the scene's.
+    #[command(
+        after_help = "Examples:\n  siloflow fit discharge run1.csv run2.csv --scene my_silo.toml --free mu\n  siloflow fit discharge --scene examples/scenes/dem_16mm.toml --dem ../shared/data/dem/liggghts_mu0.5_Do6mm.txt --free mu,k --plot fit.svg"
+    )]
+    Discharge {
+        #[command(flatten)]
+        common: FitArgs,
+        /// Parameters to fit: some of mu, alpha, k.
+        #[arg(long, value_delimiter = ',', default_value = "mu")]
+        free: Vec<String>,
+        /// The window, as fractions of each data set's initial mass: HIGH,LOW.
+        #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [0.95, 0.05])]
+        window: Vec<f64>,
+    },
+}
+
+/// Options every fit takes.
+#[derive(Debug, Args)]
+pub struct FitArgs {
+    /// Data files (CSV with a header row, SI units).
+    pub data: Vec<PathBuf>,
+    /// LIGGGHTS time series (`fix print`: t, grains_inside, base_force_z, ke_trans, ke_rot, pe_grav).
+    #[arg(long)]
+    pub dem: Vec<PathBuf>,
+    /// The scene whose other parameters the fit keeps; default: the embedded default scene.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
+    pub format: SummaryFormat,
+    /// Write a data-against-fit plot (SVG).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+}
+
+/// The models of `fit orifice`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum OrificeModelArg {
+    /// Beverloo's Eq. (1).
+    Beverloo,
+    /// Eq. (8) at the scene's fill.
+    Eq8,
 }
 
 /// The scene to use.

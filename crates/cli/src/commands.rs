@@ -5,9 +5,9 @@ use siloflow::core::{
     CurvePoint, DEFAULT_SCENE, Discharge, EndPoint, Model, PowerBudget, Summary, evenly_spaced,
 };
 
-use crate::args::{Cli, Command, SceneArg, SolverArgs, SummaryFormat};
+use crate::args::{Cli, Command, FitCommand, OrificeModelArg, SceneArg, SolverArgs, SummaryFormat};
 use crate::failure::Failure;
-use crate::{accuracy, figures, input, output, sweep};
+use crate::{accuracy, figures, fit, input, output, sweep};
 
 /// One row of `siloflow discharge`.
 #[derive(Debug, Serialize)]
@@ -57,6 +57,53 @@ fn scene_name(scene: &SceneArg) -> String {
         .map_or_else(|| "<default scene>".to_owned(), |p| p.display().to_string())
 }
 
+fn common(args: crate::args::FitArgs) -> fit::Common {
+    fit::Common {
+        data: args.data,
+        dem: args.dem,
+        scene: args.scene,
+        format: args.format,
+        plot: args.plot,
+    }
+}
+
+fn run_fit(command: FitCommand) -> Result<(), Failure> {
+    match command {
+        FitCommand::Orifice {
+            common: args,
+            free,
+            model,
+        } => {
+            let free_c = match free
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>()
+                .as_slice()
+            {
+                ["k"] => false,
+                ["k", "C"] | ["C", "k"] => true,
+                other => {
+                    return Err(Failure::BadInput(format!(
+                        "--free {}: expected k or k,C",
+                        other.join(",")
+                    )));
+                }
+            };
+            let model = match model {
+                OrificeModelArg::Beverloo => siloflow::fit::orifice::OrificeModel::Beverloo,
+                OrificeModelArg::Eq8 => siloflow::fit::orifice::OrificeModel::Eq8,
+            };
+            fit::orifice(&common(args), model, free_c)
+        }
+        FitCommand::Pressure { common: args } => fit::pressure(&common(args)),
+        FitCommand::Discharge {
+            common: args,
+            free,
+            window,
+        } => fit::discharge(&common(args), &free, (window[0], window[1])),
+    }
+}
+
 /// Run the command line.
 pub fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
@@ -84,6 +131,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
             shard,
         }),
         Command::Merge { files, out } => sweep::merge(&files, &out),
+        Command::Fit(command) => run_fit(command),
         Command::Completions { shell } => {
             let mut command = <Cli as clap::CommandFactory>::command();
             clap_complete::generate(shell, &mut command, "siloflow", &mut std::io::stdout());

@@ -6,6 +6,7 @@ mod commands;
 mod failure;
 mod figures;
 mod files;
+mod fit;
 mod input;
 mod output;
 mod plot;

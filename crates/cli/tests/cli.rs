@@ -222,3 +222,78 @@ fn methods_and_the_accuracy_report() {
     assert_eq!(out.status.code(), Some(2));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn fits_report_json_and_refuse_bad_data() {
+    let dir = std::env::temp_dir().join(format!("siloflow-cli-fit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let write = |name: &str, text: &str| {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path.to_str().unwrap().to_owned()
+    };
+    // Beverloo with C = pi sqrt(2)/8, k = 1.6, rho_b = 1475, d = 1 mm, at 5, 7 and 9 mm.
+    let rate = |size: f64| {
+        std::f64::consts::PI * 2f64.sqrt() / 8.0
+            * 1475.0
+            * 9.81f64.sqrt()
+            * (size - 0.0016f64).powf(2.5)
+    };
+    let good = write(
+        "good.csv",
+        &format!(
+            "orifice_size,flow_rate\n0.005,{}\n0.007,{}\n0.009,{}\n",
+            rate(0.005),
+            rate(0.007),
+            rate(0.009)
+        ),
+    );
+    let v = run_json(&["fit", "orifice", &good, "--format", "json"]);
+    assert!((v["parameters"]["k"]["value"].as_f64().unwrap() - 1.6).abs() < 1e-8);
+    assert!(v["parameters"]["k"]["stderr"].is_number());
+    assert_eq!(v["n_points"], 3);
+    assert!(v["rms_residual"].as_f64().unwrap() < 1e-9);
+
+    for (name, text, args, message) in [
+        (
+            "one.csv",
+            "orifice_size,flow_rate\n0.006,0.003\n",
+            vec!["fit", "orifice"],
+            "more points than parameters",
+        ),
+        (
+            "nan.csv",
+            "orifice_size,flow_rate\n0.006,NaN\n0.008,0.008\n",
+            vec!["fit", "orifice"],
+            "not a finite number",
+        ),
+        (
+            "unsorted.csv",
+            "time,mass\n0,0.3\n2,0.2\n1,0.25\n",
+            vec!["fit", "discharge"],
+            "sorted",
+        ),
+        (
+            "negative.csv",
+            "time,mass\n0,0.3\n1,-0.2\n2,0.1\n",
+            vec!["fit", "discharge"],
+            "negative",
+        ),
+        (
+            "columns.csv",
+            "size,rate\n0.006,0.003\n",
+            vec!["fit", "orifice"],
+            "no `orifice_size` column",
+        ),
+    ] {
+        let path = write(name, text);
+        let out = siloflow()
+            .args(args.iter().copied().chain([path.as_str()]))
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{name}");
+        let stderr = String::from_utf8(out.stderr).unwrap();
+        assert!(stderr.contains(message), "{name}: {stderr}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -231,19 +231,8 @@ impl Grid {
 
     /// The scene at grid point `index`.
     pub fn scene(&self, index: usize) -> Result<Scene, String> {
-        let mut table = self.base.clone();
-        for (variation, value) in self.variations.iter().zip(self.point(index)) {
-            let mut inner = &mut table;
-            let keys: Vec<&str> = variation.field.split('.').collect();
-            for key in &keys[..keys.len() - 1] {
-                match inner.get_mut(*key) {
-                    Some(toml::Value::Table(t)) => inner = t,
-                    _ => return Err(format!("{}: not a table", variation.field)),
-                }
-            }
-            inner.insert(keys[keys.len() - 1].to_owned(), toml::Value::Float(value));
-        }
-        table.try_into::<Scene>().map_err(|e| e.to_string())
+        let fields: Vec<&str> = self.variations.iter().map(|v| v.field.as_str()).collect();
+        scene_with(&self.base, &fields, &self.point(index))
     }
 
     /// The summary of grid point `index`, or why the scene there cannot be solved.
@@ -253,6 +242,39 @@ impl Grid {
         let discharge = Discharge::solve_with(&model, scene.solver).map_err(|e| e.to_string())?;
         Ok(Summary::new(&discharge))
     }
+}
+
+/// A scene as a TOML table with every field written out, defaults included: the base that
+/// [`scene_with`] edits.
+pub fn scene_table(scene: &Scene) -> Result<toml::Table, SweepError> {
+    toml::Table::try_from(scene).map_err(|e| SweepError::BadSpec {
+        spec: "scene".into(),
+        reason: e.to_string(),
+    })
+}
+
+/// Check that every dotted field exists in `base` and holds a number.
+pub fn check_fields(base: &toml::Table, fields: &[&str]) -> Result<(), SweepError> {
+    fields
+        .iter()
+        .try_for_each(|field| Grid::check_field(base, field))
+}
+
+/// The scene `base` with each dotted field of `fields` set to the matching value of `values`.
+pub fn scene_with(base: &toml::Table, fields: &[&str], values: &[f64]) -> Result<Scene, String> {
+    let mut table = base.clone();
+    for (field, value) in fields.iter().zip(values) {
+        let mut inner = &mut table;
+        let keys: Vec<&str> = field.split('.').collect();
+        for key in &keys[..keys.len() - 1] {
+            match inner.get_mut(*key) {
+                Some(toml::Value::Table(t)) => inner = t,
+                _ => return Err(format!("{field}: not a table")),
+            }
+        }
+        inner.insert(keys[keys.len() - 1].to_owned(), toml::Value::Float(*value));
+    }
+    table.try_into::<Scene>().map_err(|e| e.to_string())
 }
 
 /// The `k`-th (from 1) of `n` contiguous blocks of `0..len`: block sizes differ by at most one.

@@ -1,0 +1,220 @@
+//! Reading data: CSV tables with named columns, and LIGGGHTS `fix print` time series.
+
+use std::path::Path;
+
+use crate::FitError;
+
+/// Rows one data file may hold.
+pub const MAX_ROWS: usize = 10_000_000;
+
+/// Columns of numbers read from a CSV file with a header row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    /// Where it came from, for messages.
+    pub source: String,
+    /// Column names.
+    pub columns: Vec<String>,
+    /// Rows of finite numbers.
+    pub rows: Vec<Vec<f64>>,
+}
+
+fn bad(message: String) -> FitError {
+    FitError::BadData(message)
+}
+
+impl Table {
+    /// Read `path`: a header row, then rows of finite numbers (SI units).
+    pub fn read(path: &Path) -> Result<Self, FitError> {
+        let source = path.display().to_string();
+        let mut reader = csv::Reader::from_path(path).map_err(|e| bad(format!("{source}: {e}")))?;
+        let columns: Vec<String> = reader
+            .headers()
+            .map_err(|e| bad(format!("{source}: {e}")))?
+            .iter()
+            .map(|h| h.trim().to_owned())
+            .collect();
+        let mut rows = Vec::new();
+        for (i, record) in reader.records().enumerate() {
+            if i >= MAX_ROWS {
+                return Err(bad(format!("{source}: more than {MAX_ROWS} rows")));
+            }
+            let record = record.map_err(|e| bad(format!("{source}: row {}: {e}", i + 2)))?;
+            let row = record
+                .iter()
+                .enumerate()
+                .map(|(j, cell)| {
+                    cell.trim()
+                        .parse::<f64>()
+                        .ok()
+                        .filter(|v| v.is_finite())
+                        .ok_or_else(|| {
+                            bad(format!(
+                                "{source}: row {}, column `{}`: `{cell}` is not a finite number",
+                                i + 2,
+                                columns.get(j).map_or("?", String::as_str)
+                            ))
+                        })
+                })
+                .collect::<Result<Vec<f64>, _>>()?;
+            rows.push(row);
+        }
+        Ok(Self {
+            source,
+            columns,
+            rows,
+        })
+    }
+
+    /// The values of column `name`, if present.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let j = self.columns.iter().position(|c| c == name)?;
+        Some(self.rows.iter().map(|r| r[j]).collect())
+    }
+
+    /// The values of column `name`, or an error naming the columns there are.
+    pub fn require(&self, name: &str) -> Result<Vec<f64>, FitError> {
+        self.column(name).ok_or_else(|| {
+            bad(format!(
+                "{}: no `{name}` column (columns: {})",
+                self.source,
+                self.columns.join(",")
+            ))
+        })
+    }
+}
+
+/// An error unless `values` (column `name` of `source`) are all >= 0.
+pub fn non_negative(source: &str, name: &str, values: &[f64]) -> Result<(), FitError> {
+    match values.iter().position(|v| *v < 0.0) {
+        Some(i) => Err(bad(format!(
+            "{source}: row {}, column `{name}`: {} is negative",
+            i + 2,
+            values[i]
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// An error unless `values` strictly increase.
+pub fn increasing(source: &str, name: &str, values: &[f64]) -> Result<(), FitError> {
+    match values.windows(2).position(|w| w[1] <= w[0]) {
+        Some(i) => Err(bad(format!(
+            "{source}: row {}, column `{name}`: {} does not come after {}: the rows must be sorted",
+            i + 3,
+            values[i + 1],
+            values[i]
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// A LIGGGHTS discharge: columns t, grains_inside, base_force_z, ke_trans, ke_rot, pe_grav
+/// (`../shared/data/dem/README.md`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DemRun {
+    /// Where it came from.
+    pub source: String,
+    /// t (s), from the opening of the orifice.
+    pub times: Vec<f64>,
+    /// M = grains_inside x grain mass (kg).
+    pub masses: Vec<f64>,
+    /// -base_force_z (N), the weight on the base.
+    pub base_force: Vec<f64>,
+    /// rho_b of the settled column (kg/m^3): M/(A_s H) with H = 2 pe/(M g) from the first row.
+    pub bulk_density: f64,
+}
+
+impl DemRun {
+    /// Read `path` for grains of `grain_mass` (kg) in a silo of cross-section `silo_area` (m^2)
+    /// under gravity `gravity` (m/s^2).
+    pub fn read(
+        path: &Path,
+        grain_mass: f64,
+        silo_area: f64,
+        gravity: f64,
+    ) -> Result<Self, FitError> {
+        let source = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| bad(format!("{source}: {e}")))?;
+        let (mut times, mut masses, mut base_force) = (Vec::new(), Vec::new(), Vec::new());
+        let mut first_pe = None;
+        for (i, line) in text.lines().enumerate() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            if times.len() >= MAX_ROWS {
+                return Err(bad(format!("{source}: more than {MAX_ROWS} rows")));
+            }
+            let fields: Vec<f64> = line
+                .split_whitespace()
+                .map(|f| f.parse::<f64>().ok().filter(|v| v.is_finite()))
+                .collect::<Option<Vec<f64>>>()
+                .ok_or_else(|| {
+                    bad(format!(
+                        "{source}: line {}: not a row of finite numbers",
+                        i + 1
+                    ))
+                })?;
+            if fields.len() < 6 {
+                return Err(bad(format!(
+                    "{source}: line {}: {} columns, expected 6 (t, grains_inside, base_force_z, ke_trans, ke_rot, pe_grav)",
+                    i + 1,
+                    fields.len()
+                )));
+            }
+            first_pe.get_or_insert(fields[5]);
+            times.push(fields[0]);
+            masses.push(fields[1] * grain_mass);
+            base_force.push(-fields[2]);
+        }
+        if times.len() < 3 {
+            return Err(bad(format!(
+                "{source}: {} rows, need at least 3",
+                times.len()
+            )));
+        }
+        increasing(&source, "t", &times)?;
+        non_negative(&source, "grains_inside", &masses)?;
+        let t0 = times[0];
+        times.iter_mut().for_each(|t| *t -= t0);
+        let m0 = masses[0];
+        let height = 2.0 * first_pe.unwrap_or(0.0) / (m0 * gravity);
+        let bulk_density = m0 / (silo_area * height);
+        if !(bulk_density.is_finite() && bulk_density > 0.0) {
+            return Err(bad(format!(
+                "{source}: the first row gives no positive column height"
+            )));
+        }
+        Ok(Self {
+            source,
+            times,
+            masses,
+            base_force,
+            bulk_density,
+        })
+    }
+
+    /// The orifice size written in the file name as `Do<number>mm` (m), if any.
+    pub fn orifice_size_from_name(&self) -> Option<f64> {
+        let name = Path::new(&self.source).file_name()?.to_str()?;
+        let start = name.find("Do")? + 2;
+        let rest = &name[start..];
+        let end = rest.find("mm")?;
+        rest[..end].parse::<f64>().ok().map(|mm| mm * 1e-3)
+    }
+
+    /// The mean flow rate between 80 % and 20 % of the initial mass (kg/s): the steady part.
+    pub fn steady_flow_rate(&self) -> Result<f64, FitError> {
+        let m0 = self.masses[0];
+        let at = |fraction: f64| self.masses.iter().position(|m| *m <= fraction * m0);
+        match (at(0.8), at(0.2)) {
+            (Some(i), Some(j)) if j > i => {
+                Ok((self.masses[i] - self.masses[j]) / (self.times[j] - self.times[i]))
+            }
+            _ => Err(bad(format!(
+                "{}: the mass never falls from 80 % to 20 % of its initial value",
+                self.source
+            ))),
+        }
+    }
+}

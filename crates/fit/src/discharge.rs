@@ -1,0 +1,125 @@
+//! mu, alpha and/or k from discharge curves M(t), with a free time offset per data set.
+
+use siloflow_core::sweep::scene_with;
+use siloflow_core::{DEFAULT_TOLERANCE, Discharge};
+
+use crate::least_squares::{Parameter, Transform, fit};
+use crate::{Fit, FitError};
+
+/// One measured discharge and the scene (as a TOML table) that describes it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Curve {
+    /// Label for messages and offsets.
+    pub name: String,
+    /// The scene, every field written out (see `siloflow_core::sweep::scene_table`).
+    pub scene: toml::Table,
+    /// t (s).
+    pub times: Vec<f64>,
+    /// M (kg).
+    pub masses: Vec<f64>,
+}
+
+/// A fitted parameter: its name and dotted scene field.
+pub const FREE_PARAMETERS: [(&str, &str); 3] = [
+    ("mu", "dissipation.mu"),
+    ("alpha", "dissipation.alpha"),
+    ("k", "orifice.k"),
+];
+
+/// Fit the named `free` parameters (of `mu`, `alpha`, `k`) shared by every curve, and one time
+/// offset per curve, to the points between `window.0` and `window.1` of each curve's initial
+/// mass; residuals (M_model(t - t0) - M_data)/M_data(0).
+pub fn fit_discharge(curves: &[Curve], free: &[&str], window: (f64, f64)) -> Result<Fit, FitError> {
+    let fields: Vec<&str> = free
+        .iter()
+        .map(|name| {
+            FREE_PARAMETERS
+                .iter()
+                .find(|(n, _)| n == name)
+                .map(|(_, f)| *f)
+                .ok_or_else(|| {
+                    FitError::BadData(format!("--free {name}: expected some of mu, alpha, k"))
+                })
+        })
+        .collect::<Result<_, _>>()?;
+    let (hi, lo) = window;
+    if !(0.0 < lo && lo < hi && hi <= 1.0) {
+        return Err(FitError::BadData(format!(
+            "the window {hi},{lo} must satisfy 1 >= high > low > 0 (fractions of the initial mass)"
+        )));
+    }
+    let mut windows = Vec::new();
+    for curve in curves {
+        let m0 = *curve
+            .masses
+            .first()
+            .ok_or_else(|| FitError::BadData(format!("{}: no rows", curve.name)))?;
+        let points: Vec<(f64, f64)> = curve
+            .times
+            .iter()
+            .zip(&curve.masses)
+            .filter(|(_, m)| **m <= hi * m0 && **m >= lo * m0)
+            .map(|(t, m)| (*t, *m))
+            .collect();
+        if points.len() < 3 {
+            return Err(FitError::BadData(format!(
+                "{}: only {} points between {hi} and {lo} of the initial mass",
+                curve.name,
+                points.len()
+            )));
+        }
+        windows.push((m0, points));
+    }
+    let start_values: Vec<f64> = fields
+        .iter()
+        .map(|f| {
+            let (table, key) = f.split_once('.').unwrap_or(("", f));
+            curves[0]
+                .scene
+                .get(table)
+                .and_then(|t| t.get(key))
+                .and_then(|v| v.as_float().or(v.as_integer().map(|i| i as f64)))
+                .ok_or_else(|| FitError::Model(format!("the scene has no {f}")))
+        })
+        .collect::<Result<_, _>>()?;
+    let solve = |curve: &Curve, values: &[f64]| -> Result<Discharge, String> {
+        let model = scene_with(&curve.scene, &fields, values)?
+            .resolve()
+            .map_err(|e| e.to_string())?;
+        Discharge::solve(&model, DEFAULT_TOLERANCE).map_err(|e| e.to_string())
+    };
+    let mut parameters: Vec<Parameter> = free
+        .iter()
+        .zip(&start_values)
+        .map(|(name, start)| Parameter {
+            name: (*name).to_owned(),
+            start: start.max(1e-3),
+            transform: Transform::Positive,
+        })
+        .collect();
+    for (curve, (_, points)) in curves.iter().zip(&windows) {
+        // Start the offset where the data and the starting model cross the window's top.
+        let discharge = solve(curve, &start_values).map_err(FitError::Model)?;
+        let offset = points[0].0 - discharge.time_to_reach(points[0].1);
+        parameters.push(Parameter {
+            name: format!("offset[{}]", curve.name),
+            start: offset,
+            transform: Transform::Free,
+        });
+    }
+    let n_shared = fields.len();
+    let residuals = |p: &[f64]| -> Result<Vec<f64>, String> {
+        let mut r = Vec::new();
+        for (c, (curve, (m0, points))) in curves.iter().zip(&windows).enumerate() {
+            let discharge = solve(curve, &p[..n_shared])?;
+            let offset = p[n_shared + c];
+            r.extend(
+                points
+                    .iter()
+                    .map(|(t, m)| (discharge.mass_at(t - offset) - m) / m0),
+            );
+        }
+        Ok(r)
+    };
+    fit(&parameters, &residuals)
+}

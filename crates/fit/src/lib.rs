@@ -1,0 +1,20 @@
+//! Calibration of the silo discharge model against measurements and DEM simulations.
+//!
+//! Three fits, each by Levenberg-Marquardt ([`least_squares`]) with the parameters kept physical
+//! by reparameterisation (log of positive parameters) and standard errors from s^2 (J^T J)^-1
+//! carried to the physical parameters by the delta method:
+//!
+//! - [`orifice`]: k (and optionally C) from flow rates against orifice size (the paper's Fig. 5);
+//! - [`pressure`]: tan(delta) from base or wall stresses against mass (Fig. 3);
+//! - [`discharge`]: mu, alpha and/or k from discharge curves M(t), one time offset per data set
+//!   (Fig. 7b).
+//!
+//! [`data`] reads the CSV files and LIGGGHTS time series.
+
+pub mod data;
+pub mod discharge;
+pub mod least_squares;
+pub mod orifice;
+pub mod pressure;
+
+pub use least_squares::{Fit, FitError, FittedParameter};

@@ -1,0 +1,69 @@
+//! tan(delta) from stresses against mass (the paper's Fig. 3), Jenike's rule applied by the law.
+
+use siloflow_core::Scene;
+use siloflow_core::sweep::{scene_table, scene_with};
+
+use crate::least_squares::{Parameter, Transform, fit};
+use crate::{Fit, FitError};
+
+/// Measured stresses at given masses (kg): either column may be absent.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct StressData {
+    /// M (kg).
+    pub masses: Vec<f64>,
+    /// sigma_zz on the base (Pa).
+    pub sigma_zz_bottom: Option<Vec<f64>>,
+    /// <sigma_rr> over the column (Pa).
+    pub sigma_rr_mean: Option<Vec<f64>>,
+}
+
+/// Fit `pressure.tan_delta` of `scene` to `data`, with relative residuals.
+pub fn fit_pressure(scene: &Scene, data: &StressData) -> Result<Fit, FitError> {
+    if data.sigma_zz_bottom.is_none() && data.sigma_rr_mean.is_none() {
+        return Err(FitError::BadData(
+            "give sigma_zz_bottom and/or sigma_rr_mean columns".into(),
+        ));
+    }
+    for values in [&data.sigma_zz_bottom, &data.sigma_rr_mean]
+        .into_iter()
+        .flatten()
+    {
+        if let Some(i) = values.iter().position(|s| *s <= 0.0) {
+            return Err(FitError::BadData(format!(
+                "row {}: a stress of {} is not positive",
+                i + 2,
+                values[i]
+            )));
+        }
+    }
+    let base = scene_table(scene).map_err(|e| FitError::Model(e.to_string()))?;
+    let start = base
+        .get("pressure")
+        .and_then(|p| p.get("tan_delta"))
+        .and_then(|t| t.as_float())
+        .ok_or_else(|| FitError::Model("the scene's pressure law has no tan_delta".into()))?;
+    let residuals = |p: &[f64]| -> Result<Vec<f64>, String> {
+        let model = scene_with(&base, &["pressure.tan_delta"], p)?
+            .resolve()
+            .map_err(|e| e.to_string())?;
+        let mut r = Vec::new();
+        for (i, &mass) in data.masses.iter().enumerate() {
+            let z = model.height_of_mass(mass);
+            if let Some(s) = &data.sigma_zz_bottom {
+                r.push(model.stresses.sigma_zz_bottom(z) / s[i] - 1.0);
+            }
+            if let Some(s) = &data.sigma_rr_mean {
+                r.push(model.stresses.sigma_rr_mean(z) / s[i] - 1.0);
+            }
+        }
+        Ok(r)
+    };
+    fit(
+        &[Parameter {
+            name: "tan_delta".into(),
+            start,
+            transform: Transform::Positive,
+        }],
+        &residuals,
+    )
+}
