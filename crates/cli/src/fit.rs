@@ -31,6 +31,16 @@ fn failure(error: FitError) -> Failure {
     }
 }
 
+/// A fit's bad-data error, naming the file it came from.
+fn failure_in(source: &str) -> impl Fn(FitError) -> Failure + '_ {
+    move |error| match error {
+        FitError::BadData(message) if !message.starts_with(source) => {
+            Failure::BadInput(format!("{source}: {message}"))
+        }
+        other => failure(other),
+    }
+}
+
 fn model_failure(e: String) -> Failure {
     Failure::BadInput(e)
 }
@@ -142,7 +152,14 @@ pub fn orifice(common: &Common, model: OrificeModel, free_c: bool) -> Result<(),
     if sizes.is_empty() {
         return Err(Failure::BadInput("give DATA.csv or --dem files".into()));
     }
-    let fit = fit_orifice(&scene, &sizes, &rates, model, free_c).map_err(failure)?;
+    let sources: Vec<String> = common
+        .data
+        .iter()
+        .chain(&common.dem)
+        .map(|p| p.display().to_string())
+        .collect();
+    let fit = fit_orifice(&scene, &sizes, &rates, model, free_c)
+        .map_err(failure_in(&sources.join(", ")))?;
     if let Some(path) = &common.plot {
         let k = fit.parameter("k").map_or(0.0, |p| p.value);
         let base = scene_table(&scene).map_err(|e| Failure::Internal(e.to_string()))?;
@@ -218,7 +235,13 @@ pub fn pressure(common: &Common) -> Result<(), Failure> {
     if data.masses.is_empty() {
         return Err(Failure::BadInput("give DATA.csv or --dem files".into()));
     }
-    let fit = fit_pressure(&scene, &data).map_err(failure)?;
+    let sources: Vec<String> = common
+        .data
+        .iter()
+        .chain(&common.dem)
+        .map(|p| p.display().to_string())
+        .collect();
+    let fit = fit_pressure(&scene, &data).map_err(failure_in(&sources.join(", ")))?;
     if let Some(path) = &common.plot {
         let tan_delta = fit.parameter("tan_delta").map_or(0.0, |p| p.value);
         let base = scene_table(&scene).map_err(|e| Failure::Internal(e.to_string()))?;

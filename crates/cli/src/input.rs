@@ -7,11 +7,23 @@ use siloflow::core::{DEFAULT_SCENE, Model, Scene, SceneError, SolverOptions, TOL
 use crate::args::SolverArgs;
 use crate::failure::Failure;
 
+/// The largest scene file read (bytes): a scene is a few hundred.
+const MAX_SCENE_BYTES: u64 = 1 << 20;
+
 /// The scene at `path`, or the embedded default scene, resolved.
 pub fn load_scene(path: Option<&Path>) -> Result<(Scene, Model), Failure> {
     let (name, text) = match path {
         None => ("<default scene>".to_owned(), DEFAULT_SCENE.to_owned()),
         Some(path) => {
+            if let Ok(meta) = std::fs::metadata(path) {
+                if meta.len() > MAX_SCENE_BYTES {
+                    return Err(Failure::BadInput(format!(
+                        "{}: {} bytes is too large for a scene (at most {MAX_SCENE_BYTES})",
+                        path.display(),
+                        meta.len()
+                    )));
+                }
+            }
             let text = std::fs::read_to_string(path).map_err(|e| {
                 Failure::BadInput(format!("{}: cannot read the scene: {e}", path.display()))
             })?;

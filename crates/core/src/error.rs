@@ -37,12 +37,14 @@ impl std::fmt::Display for Location {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SceneError {
     /// The text is not valid TOML or does not have the scene's shape.
-    #[error("{message}")]
+    #[error("{}{message}", field.as_ref().map(|f| format!("`{f}`: ")).unwrap_or_default())]
     Syntax {
-        /// What the parser found.
+        /// What the parser found, with the closest valid name for a misspelled key or type.
         message: String,
         /// Where, when known.
         location: Option<Location>,
+        /// The dotted path of the key or value at that place, when known.
+        field: Option<String>,
     },
     /// A field is out of its physical range.
     #[error("{error}")]

@@ -25,7 +25,7 @@ pub struct Overweight {
 #[typetag::serde(name = "overweight")]
 impl Load for Overweight {
     fn top_pressure(&self, silo_area: f64, gravity: f64) -> Result<f64, FieldError> {
-        Ok(check::non_negative("mass", self.mass, "kg")? * gravity / silo_area)
+        Ok(check::non_negative_at_most("mass", self.mass, 1e15, "kg")? * gravity / silo_area)
     }
 
     fn moving_mass(&self) -> f64 {
@@ -44,7 +44,7 @@ pub struct AppliedPressure {
 #[typetag::serde(name = "pressure")]
 impl Load for AppliedPressure {
     fn top_pressure(&self, _silo_area: f64, _gravity: f64) -> Result<f64, FieldError> {
-        check::non_negative("pressure", self.pressure, "Pa")
+        check::non_negative_at_most("pressure", self.pressure, 1e12, "Pa")
     }
 
     fn moving_mass(&self) -> f64 {

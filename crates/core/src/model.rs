@@ -44,17 +44,27 @@ pub struct Model {
 impl Model {
     /// Check `scene` and resolve its laws.
     pub fn new(scene: &Scene) -> Result<Self, FieldError> {
-        let silo_diameter = check::positive("silo.diameter", scene.silo.diameter, "m")?;
+        let silo_diameter = check::in_range("silo.diameter", scene.silo.diameter, 1e-6, 1e4, "m")?;
         let material = &scene.material;
-        let grain_diameter =
-            check::positive("material.grain_diameter", material.grain_diameter, "m")?;
-        let bulk_density =
-            check::positive("material.bulk_density", material.bulk_density, "kg/m^3")?;
-        let gravity = check::positive("material.gravity", material.gravity, "m/s^2")?;
+        let grain_diameter = check::in_range(
+            "material.grain_diameter",
+            material.grain_diameter,
+            1e-9,
+            10.0,
+            "m",
+        )?;
+        let bulk_density = check::in_range(
+            "material.bulk_density",
+            material.bulk_density,
+            1e-3,
+            1e5,
+            "kg/m^3",
+        )?;
+        let gravity = check::in_range("material.gravity", material.gravity, 1e-6, 1e4, "m/s^2")?;
         let particle_density = match material.particle_density {
             None => None,
             Some(rho) => {
-                let rho = check::positive("material.particle_density", rho, "kg/m^3")?;
+                let rho = check::in_range("material.particle_density", rho, 1e-3, 1e5, "kg/m^3")?;
                 if rho < bulk_density {
                     return Err(FieldError::new(
                         "material.particle_density",
@@ -106,7 +116,7 @@ impl Model {
             let particle_density = particle_density.ok_or_else(|| {
                 FieldError::new(
                     "material.particle_density",
-                    "missing",
+                    siloflow_pressure::error::MISSING,
                     "given (kg/m^3): dissipation type mu_i needs it for the inertial number",
                 )
             })?;

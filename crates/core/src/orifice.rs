@@ -27,6 +27,8 @@ pub struct EffectiveOrifice {
     pub area: f64,
     /// r = rho_o/rho_b.
     pub density_ratio: f64,
+    /// A_o/h^2: pi/4 for a circle, 1 for a square.
+    pub area_factor: f64,
 }
 
 impl EffectiveOrifice {
@@ -55,8 +57,14 @@ fn corrected_size(
     density_ratio: f64,
     grain_diameter: f64,
 ) -> Result<(f64, f64), FieldError> {
-    check::non_negative("k", k, "dimensionless")?;
-    check::unit_fraction("density_ratio", density_ratio)?;
+    check::non_negative_at_most("k", k, 1e3, "dimensionless")?;
+    check::in_range(
+        "density_ratio",
+        density_ratio,
+        1e-6,
+        1.0,
+        "rho_o/rho_b, dimensionless",
+    )?;
     Ok((k.mul_add(-grain_diameter, size), density_ratio))
 }
 
@@ -92,7 +100,7 @@ impl Orifice for Circle {
         grain_diameter: f64,
         silo_diameter: f64,
     ) -> Result<EffectiveOrifice, FieldError> {
-        check::positive("diameter", self.diameter, "m")?;
+        check::in_range("diameter", self.diameter, 1e-9, 1e4, "m")?;
         if self.diameter >= silo_diameter {
             return Err(FieldError::new(
                 "diameter",
@@ -106,6 +114,7 @@ impl Orifice for Circle {
             effective_size: h,
             area: if h > 0.0 { PI * h * h / 4.0 } else { 0.0 },
             density_ratio,
+            area_factor: PI / 4.0,
         })
     }
 }
@@ -142,7 +151,7 @@ impl Orifice for Square {
         grain_diameter: f64,
         silo_diameter: f64,
     ) -> Result<EffectiveOrifice, FieldError> {
-        check::positive("side", self.side, "m")?;
+        check::in_range("side", self.side, 1e-9, 1e4, "m")?;
         if self.side * std::f64::consts::SQRT_2 >= silo_diameter {
             return Err(FieldError::new(
                 "side",
@@ -159,6 +168,7 @@ impl Orifice for Square {
             effective_size: h,
             area: if h > 0.0 { h * h } else { 0.0 },
             density_ratio,
+            area_factor: 1.0,
         })
     }
 }

@@ -8,11 +8,10 @@ impl Model {
     /// C of Beverloo's rule as the theory sets it (model notes §8): sqrt(2) r A_o/h^2, i.e.
     /// sqrt(2) r pi/4 (= pi sqrt(2)/8 for r = 0.5) for a circle and sqrt(2) r for a square.
     pub fn beverloo_prefactor(&self) -> f64 {
-        let h = self.orifice.effective_size;
         if self.orifice.is_blocked() {
             0.0
         } else {
-            SQRT_2 * self.orifice.density_ratio * self.orifice.area / (h * h)
+            SQRT_2 * self.orifice.density_ratio * self.orifice.area_factor
         }
     }
 
@@ -40,7 +39,8 @@ impl Model {
 
     /// The tall-column limit of Eq. (8) at height `height`, Eq. (17) (kg/s):
     /// beta -> (1 - mu K_w/B) z + (mu K_w/B - q)/b + p (1 - mu K_w/B) (model notes §6).
-    /// `None` for a frictionless wall (B = 0), where the stresses never saturate.
+    /// `None` for a frictionless wall (B = 0), where the stresses never saturate, and where B is
+    /// so small that the limit overflows.
     pub fn tall_column_flow_rate(&self, height: f64) -> Option<f64> {
         let balance = &self.balance;
         let b = balance.decay_rate;
@@ -51,6 +51,7 @@ impl Model {
         // mu K_w/B - q = kappa/b = (1 - q) - s.
         let excess = balance.one_minus_q - slope;
         let head = slope.mul_add(height, excess / b) + balance.load_head * slope;
-        Some(balance.flow_rate_for_head(head))
+        // A nearly frictionless wall (B -> 0) puts the limit beyond floating point: none.
+        head.is_finite().then(|| balance.flow_rate_for_head(head))
     }
 }

@@ -6,6 +6,7 @@ use siloflow_pressure::{FieldError, PressureLaw, Walters, check};
 
 use crate::inertia::BalanceOptions;
 use crate::load::Load;
+use crate::locate::{closest_name, path_at};
 use crate::orifice::{Circle, Orifice};
 use crate::{Location, Model, SceneError, SolverOptions, locate};
 
@@ -80,17 +81,17 @@ impl Silo {
     pub fn initial_height(&self, bulk_density: f64) -> Result<f64, FieldError> {
         let area = std::f64::consts::PI * self.diameter * self.diameter / 4.0;
         match (self.fill_height, self.initial_mass) {
-            (Some(height), None) => check::positive("silo.fill_height", height, "m"),
+            (Some(height), None) => check::in_range("silo.fill_height", height, 1e-12, 1e5, "m"),
             (None, Some(mass)) => {
-                let mass = check::positive("silo.initial_mass", mass, "kg")?;
+                let mass = check::positive_at_most("silo.initial_mass", mass, 1e15, "kg")?;
                 let height = mass / (bulk_density * area);
-                if height.is_finite() && height > 0.0 {
+                if (1e-12..=1e5).contains(&height) {
                     Ok(height)
                 } else {
                     Err(FieldError::new(
                         "silo.initial_mass",
                         mass,
-                        "a mass whose column height M/(rho_b A_s) is finite and > 0 (kg)",
+                        "a mass whose column height M/(rho_b A_s) is in [1e-12, 1e5] m (kg)",
                     ))
                 }
             }
@@ -101,7 +102,7 @@ impl Silo {
             )),
             (None, None) => Err(FieldError::new(
                 "silo.fill_height",
-                "missing",
+                siloflow_pressure::error::MISSING,
                 "given (m), or silo.initial_mass (kg): exactly one of the two",
             )),
         }
@@ -137,11 +138,17 @@ impl Scene {
 
     /// Parse a scene from TOML text (shape only: ranges are checked by [`Scene::resolve`]).
     pub fn from_toml(text: &str) -> Result<Self, SceneError> {
-        toml::from_str(text).map_err(|error| SceneError::Syntax {
-            message: error.message().to_owned(),
-            location: error
-                .span()
-                .map(|span| Location::of_offset(text, span.start)),
+        toml::from_str(text).map_err(|error| {
+            let mut message = error.message().to_owned();
+            if let Some(name) = closest_name(&message) {
+                message.push_str(&format!(" (did you mean `{name}`?)"));
+            }
+            let start = error.span().map(|span| span.start);
+            SceneError::Syntax {
+                message,
+                location: start.map(|offset| Location::of_offset(text, offset)),
+                field: start.and_then(|offset| path_at(text, offset)),
+            }
         })
     }
 
@@ -179,7 +186,10 @@ mod tests {
     #[test]
     fn unknown_fields_and_types_are_errors() {
         let text = DEFAULT_SCENE.replace("grain_diameter", "grain_diamter");
-        let SceneError::Syntax { message, location } = Scene::from_toml(&text).unwrap_err() else {
+        let SceneError::Syntax {
+            message, location, ..
+        } = Scene::from_toml(&text).unwrap_err()
+        else {
             panic!("expected a syntax error")
         };
         assert!(message.contains("grain_diamter"), "{message}");

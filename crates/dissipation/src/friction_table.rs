@@ -29,8 +29,8 @@ impl FrictionTable {
             ));
         }
         for (i, [mu_p, mu_eff]) in self.table.iter().enumerate() {
-            check::non_negative(&format!("table[{i}][0]"), *mu_p, "dimensionless")?;
-            check::non_negative(&format!("table[{i}][1]"), *mu_eff, "dimensionless")?;
+            check::non_negative_at_most(&format!("table[{i}][0]"), *mu_p, 1e3, "dimensionless")?;
+            check::non_negative_at_most(&format!("table[{i}][1]"), *mu_eff, 1e3, "dimensionless")?;
             if i > 0 && *mu_p <= self.table[i - 1][0] {
                 return Err(FieldError::new(
                     &format!("table[{i}][0]"),
@@ -67,7 +67,7 @@ impl FrictionTable {
 #[typetag::serde(name = "friction_table")]
 impl DissipationLaw for FrictionTable {
     fn friction(&self) -> Result<Friction, FieldError> {
-        let alpha = check::non_negative("alpha", self.alpha, "dimensionless")?;
+        let alpha = check::non_negative_at_most("alpha", self.alpha, 1e6, "dimensionless")?;
         Ok(Friction::constant(
             self.interpolate(self.particle_friction)?,
             alpha,

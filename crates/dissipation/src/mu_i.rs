@@ -53,7 +53,7 @@ pub struct MuI {
 #[typetag::serde(name = "mu_i")]
 impl DissipationLaw for MuI {
     fn friction(&self) -> Result<Friction, FieldError> {
-        let alpha = check::non_negative("alpha", self.alpha, "dimensionless")?;
+        let alpha = check::non_negative_at_most("alpha", self.alpha, 1e6, "dimensionless")?;
         let (mu_s, mu_2, i0) = match (self.preset, self.mu_s, self.mu_2, self.i0) {
             (Some(preset), None, None, None) => preset.parameters(),
             (Some(_), given_s, given_2, _) => {
@@ -72,7 +72,7 @@ impl DissipationLaw for MuI {
                 let missing = |field: &str| {
                     FieldError::new(
                         field,
-                        "missing",
+                        siloflow_pressure::error::MISSING,
                         "given, or a preset such as \"glass_beads\"",
                     )
                 };
@@ -83,12 +83,12 @@ impl DissipationLaw for MuI {
                 )
             }
         };
-        let mu_s = check::non_negative("mu_s", mu_s, "dimensionless")?;
-        let mu_2 = check::non_negative("mu_2", mu_2, "dimensionless")?;
+        let mu_s = check::non_negative_at_most("mu_s", mu_s, 1e3, "dimensionless")?;
+        let mu_2 = check::non_negative_at_most("mu_2", mu_2, 1e3, "dimensionless")?;
         if mu_2 < mu_s {
             return Err(FieldError::new("mu_2", mu_2, &format!(">= mu_s = {mu_s}")));
         }
-        let i0 = check::positive("i0", i0, "dimensionless")?;
+        let i0 = check::positive_at_most("i0", i0, 1e6, "dimensionless")?;
         Ok(Friction {
             mu: mu_s,
             alpha,

@@ -29,8 +29,8 @@ fn default_alpha() -> f64 {
 impl DissipationLaw for QuasiStatic {
     fn friction(&self) -> Result<Friction, FieldError> {
         Ok(Friction::constant(
-            check::non_negative("mu", self.mu, "dimensionless")?,
-            check::non_negative("alpha", self.alpha, "dimensionless")?,
+            check::non_negative_at_most("mu", self.mu, 1e3, "dimensionless")?,
+            check::non_negative_at_most("alpha", self.alpha, 1e6, "dimensionless")?,
         ))
     }
 }

@@ -28,12 +28,48 @@ pub fn non_negative(field: &str, value: f64, unit: &str) -> Result<f64, FieldErr
     }
 }
 
-/// `value` if it lies in `(0, 1]`.
-pub fn unit_fraction(field: &str, value: f64) -> Result<f64, FieldError> {
-    if value > 0.0 && value <= 1.0 {
+/// `value` if it lies in `[lo, hi]`: the physically meaningful range of a quantity, which also
+/// keeps every product of the model within floating point.
+pub fn in_range(field: &str, value: f64, lo: f64, hi: f64, unit: &str) -> Result<f64, FieldError> {
+    if value >= lo && value <= hi {
         Ok(value)
     } else {
-        Err(FieldError::new(field, value, "in (0, 1] (dimensionless)"))
+        Err(FieldError::new(
+            field,
+            format!("{value:?}"),
+            &format!("in [{lo:e}, {hi:e}] ({unit})"),
+        ))
+    }
+}
+
+/// `value` if it is finite, `>= 0` and `<= hi`.
+pub fn non_negative_at_most(
+    field: &str,
+    value: f64,
+    hi: f64,
+    unit: &str,
+) -> Result<f64, FieldError> {
+    if value >= 0.0 && value <= hi {
+        Ok(value)
+    } else {
+        Err(FieldError::new(
+            field,
+            format!("{value:?}"),
+            &format!("finite, >= 0 and <= {hi:e} ({unit})"),
+        ))
+    }
+}
+
+/// `value` if it is finite, `> 0` and `<= hi`.
+pub fn positive_at_most(field: &str, value: f64, hi: f64, unit: &str) -> Result<f64, FieldError> {
+    if value > 0.0 && value <= hi {
+        Ok(value)
+    } else {
+        Err(FieldError::new(
+            field,
+            format!("{value:?}"),
+            &format!("finite, > 0 and <= {hi:e} ({unit})"),
+        ))
     }
 }
 
@@ -49,9 +85,12 @@ mod tests {
         assert_eq!(positive("a", 1e-300, "m"), Ok(1e-300));
         assert_eq!(non_negative("a", 0.0, "-"), Ok(0.0));
         assert!(non_negative("a", -1e-300, "-").is_err());
-        assert!(unit_fraction("r", 0.0).is_err());
-        assert!(unit_fraction("r", 1.0 + f64::EPSILON).is_err());
-        assert_eq!(unit_fraction("r", 1.0), Ok(1.0));
+        assert!(in_range("r", 0.0, 1e-6, 1.0, "-").is_err());
+        assert!(in_range("r", 1.0 + f64::EPSILON, 1e-6, 1.0, "-").is_err());
+        assert_eq!(in_range("r", 1.0, 1e-6, 1.0, "-"), Ok(1.0));
+        assert!(in_range("r", f64::NAN, 1e-6, 1.0, "-").is_err());
+        assert!(positive_at_most("a", 2.0, 1.0, "m").is_err());
+        assert_eq!(non_negative_at_most("a", 0.0, 1.0, "m"), Ok(0.0));
         let err = positive("silo.diameter", -2.0, "m").unwrap_err();
         assert_eq!(err.field, "silo.diameter");
         assert_eq!(err.value, "-2");

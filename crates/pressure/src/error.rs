@@ -2,6 +2,9 @@
 
 use std::fmt;
 
+/// The value of a [`FieldError`] for a field that is not given at all.
+pub const MISSING: &str = "missing";
+
 /// A parameter outside its physical range: its dotted path, its value and the allowed range.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub struct FieldError {
@@ -33,6 +36,13 @@ impl FieldError {
 
 impl fmt::Display for FieldError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.value == MISSING {
+            return write!(
+                f,
+                "`{}` is missing: it must be {}",
+                self.field, self.allowed
+            );
+        }
         write!(
             f,
             "`{}` = {} is out of range: it must be {}",

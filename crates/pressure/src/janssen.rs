@@ -38,12 +38,12 @@ pub struct Janssen {
 #[typetag::serde(name = "janssen")]
 impl PressureLaw for Janssen {
     fn coefficients(&self) -> Result<SliceCoefficients, FieldError> {
-        check::positive("tan_delta", self.tan_delta, "dimensionless")?;
-        check::non_negative("wall_friction", self.wall_friction, "dimensionless")?;
+        check::positive_at_most("tan_delta", self.tan_delta, 1e6, "dimensionless")?;
+        check::non_negative_at_most("wall_friction", self.wall_friction, 1e3, "dimensionless")?;
         let friction = InternalFriction::new(self.tan_delta);
         let k = match self.lateral_ratio {
             LateralRatio::Value(k) => {
-                check::positive("lateral_ratio", k, "dimensionless, or \"jaky\"")?
+                check::positive_at_most("lateral_ratio", k, 1e6, "dimensionless, or \"jaky\"")?
             }
             LateralRatio::Rule(LateralRule::Jaky) => friction.one_minus_sin,
         };

@@ -34,8 +34,8 @@ impl Walker {
 #[typetag::serde(name = "walker")]
 impl PressureLaw for Walker {
     fn coefficients(&self) -> Result<SliceCoefficients, FieldError> {
-        check::positive("tan_delta", self.tan_delta, "dimensionless")?;
-        check::non_negative("wall_friction", self.wall_friction, "dimensionless")?;
+        check::positive_at_most("tan_delta", self.tan_delta, 1e6, "dimensionless")?;
+        check::non_negative_at_most("wall_friction", self.wall_friction, 1e3, "dimensionless")?;
         let friction = InternalFriction::new(self.tan_delta);
         let tan_phi = friction.wall_yield_tan_phi(self.wall_friction);
         let s = friction.sin_delta;

@@ -65,8 +65,8 @@ impl Walters {
 #[typetag::serde(name = "walters")]
 impl PressureLaw for Walters {
     fn coefficients(&self) -> Result<SliceCoefficients, FieldError> {
-        check::positive("tan_delta", self.tan_delta, "dimensionless")?;
-        check::non_negative("wall_friction", self.wall_friction, "dimensionless")?;
+        check::positive_at_most("tan_delta", self.tan_delta, 1e6, "dimensionless")?;
+        check::non_negative_at_most("wall_friction", self.wall_friction, 1e3, "dimensionless")?;
         let friction = InternalFriction::new(self.tan_delta);
         let tan_phi = friction.wall_yield_tan_phi(self.wall_friction);
         Ok(Self::slice_coefficients(&friction, tan_phi, self.state))
