@@ -178,7 +178,7 @@ fn shared_dem_runs_give_plausible_parameters() {
         .0;
     let area = std::f64::consts::PI * 0.016f64.powi(2) / 4.0;
     let grain = std::f64::consts::PI * 1e-9 / 6.0 * 2500.0;
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/dem");
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/dem");
     let runs: Vec<DemRun> = ["liggghts_mu0.5_Do6mm.txt", "liggghts_mu0.5_Do8mm.txt"]
         .iter()
         .map(|f| DemRun::read(&dir.join(f), grain, area, 9.81).unwrap())

@@ -258,7 +258,7 @@ pub enum FitCommand {
     /// set: CSV columns time [s], mass [kg] (several files share the parameters); or --dem runs,
     /// whose fill and bulk density replace the scene's.
     #[command(
-        after_help = "Examples:\n  siloflow fit discharge run1.csv run2.csv --scene my_silo.toml --free mu\n  siloflow fit discharge --scene examples/scenes/dem_16mm.toml --dem ../shared/data/dem/liggghts_mu0.5_Do6mm.txt --free mu,k --plot fit.svg"
+        after_help = "Examples:\n  siloflow fit discharge run1.csv run2.csv --scene my_silo.toml --free mu\n  siloflow fit discharge --scene examples/scenes/dem_16mm.toml --dem tests/data/dem/liggghts_mu0.5_Do6mm.txt --free mu,k --plot fit.svg"
     )]
     Discharge {
         #[command(flatten)]
