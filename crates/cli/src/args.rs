@@ -42,17 +42,8 @@ pub enum Command {
     Curve {
         #[command(flatten)]
         scene: SceneArg,
-        /// Masses to evaluate at (kg, comma-separated, each >= 0).
-        #[arg(
-            long,
-            value_delimiter = ',',
-            conflicts_with = "points",
-            required_unless_present = "points"
-        )]
-        masses: Vec<f64>,
-        /// Number of masses evenly spaced from M0 down to the end mass (kg), both included.
-        #[arg(long)]
-        points: Option<usize>,
+        #[command(flatten)]
+        masses: MassSelection,
         /// Output format.
         #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
         format: TableFormat,
@@ -91,17 +82,8 @@ pub enum Command {
     Budget {
         #[command(flatten)]
         scene: SceneArg,
-        /// Masses to evaluate at (kg, comma-separated, each >= 0).
-        #[arg(
-            long,
-            value_delimiter = ',',
-            conflicts_with = "points",
-            required_unless_present = "points"
-        )]
-        masses: Vec<f64>,
-        /// Number of masses evenly spaced from M0 down to the end mass (kg), both included.
-        #[arg(long)]
-        points: Option<usize>,
+        #[command(flatten)]
+        masses: MassSelection,
         /// Output format.
         #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
         format: TableFormat,
@@ -298,6 +280,22 @@ pub enum OrificeModelArg {
     Beverloo,
     /// Eq. (8) at the scene's fill.
     Eq8,
+}
+
+/// Which masses a table is evaluated at.
+#[derive(Debug, Args)]
+pub struct MassSelection {
+    /// Masses to evaluate at (kg, comma-separated, each >= 0).
+    #[arg(
+        long = "masses",
+        value_delimiter = ',',
+        conflicts_with = "points",
+        required_unless_present = "points"
+    )]
+    pub given: Vec<f64>,
+    /// Number of masses evenly spaced from M0 down to the end mass (kg), both included.
+    #[arg(long)]
+    pub points: Option<usize>,
 }
 
 /// The scene to use.

@@ -5,7 +5,9 @@ use siloflow::core::{
     CurvePoint, DEFAULT_SCENE, Discharge, EndPoint, Model, PowerBudget, Summary, evenly_spaced,
 };
 
-use crate::args::{Cli, Command, FitCommand, OrificeModelArg, SceneArg, SolverArgs, SummaryFormat};
+use crate::args::{
+    Cli, Command, FitCommand, MassSelection, OrificeModelArg, SceneArg, SolverArgs, SummaryFormat,
+};
 use crate::failure::Failure;
 use crate::{accuracy, figures, fit, input, output, sweep};
 
@@ -26,7 +28,11 @@ struct StressRow {
 }
 
 /// The masses of `--masses`, or `--points` masses from M0 down to the end mass.
-fn masses(model: &Model, masses: Vec<f64>, points: Option<usize>) -> Result<Vec<f64>, Failure> {
+fn masses(model: &Model, selection: MassSelection) -> Result<Vec<f64>, Failure> {
+    let MassSelection {
+        given: masses,
+        points,
+    } = selection;
     match points {
         Some(count) => {
             let end = model.mass_at_height(EndPoint::of(model).height);
@@ -176,12 +182,11 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         }
         Command::Curve {
             scene,
-            masses: given,
-            points,
+            masses: selection,
             format,
         } => {
             let (_, model) = input::load_scene(scene.scene.as_deref())?;
-            let rows: Vec<CurvePoint> = masses(&model, given, points)?
+            let rows: Vec<CurvePoint> = masses(&model, selection)?
                 .iter()
                 .map(|&m| CurvePoint::at(&model, m))
                 .collect();
@@ -189,12 +194,11 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         }
         Command::Budget {
             scene,
-            masses: given,
-            points,
+            masses: selection,
             format,
         } => {
             let (_, model) = input::load_scene(scene.scene.as_deref())?;
-            let rows: Vec<PowerBudget> = masses(&model, given, points)?
+            let rows: Vec<PowerBudget> = masses(&model, selection)?
                 .iter()
                 .map(|&m| PowerBudget::at(&model, m))
                 .collect();

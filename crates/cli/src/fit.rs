@@ -24,6 +24,19 @@ pub struct Common {
     pub plot: Option<PathBuf>,
 }
 
+impl Common {
+    /// The data files, for messages.
+    fn sources(&self) -> String {
+        let names: Vec<String> = self
+            .data
+            .iter()
+            .chain(&self.dem)
+            .map(|p| p.display().to_string())
+            .collect();
+        names.join(", ")
+    }
+}
+
 fn failure(error: FitError) -> Failure {
     match error {
         FitError::BadData(_) => Failure::BadInput(error.to_string()),
@@ -152,14 +165,8 @@ pub fn orifice(common: &Common, model: OrificeModel, free_c: bool) -> Result<(),
     if sizes.is_empty() {
         return Err(Failure::BadInput("give DATA.csv or --dem files".into()));
     }
-    let sources: Vec<String> = common
-        .data
-        .iter()
-        .chain(&common.dem)
-        .map(|p| p.display().to_string())
-        .collect();
-    let fit = fit_orifice(&scene, &sizes, &rates, model, free_c)
-        .map_err(failure_in(&sources.join(", ")))?;
+    let sources = common.sources();
+    let fit = fit_orifice(&scene, &sizes, &rates, model, free_c).map_err(failure_in(&sources))?;
     if let Some(path) = &common.plot {
         let k = fit.parameter("k").map_or(0.0, |p| p.value);
         let base = scene_table(&scene).map_err(|e| Failure::Internal(e.to_string()))?;
@@ -235,13 +242,8 @@ pub fn pressure(common: &Common) -> Result<(), Failure> {
     if data.masses.is_empty() {
         return Err(Failure::BadInput("give DATA.csv or --dem files".into()));
     }
-    let sources: Vec<String> = common
-        .data
-        .iter()
-        .chain(&common.dem)
-        .map(|p| p.display().to_string())
-        .collect();
-    let fit = fit_pressure(&scene, &data).map_err(failure_in(&sources.join(", ")))?;
+    let sources = common.sources();
+    let fit = fit_pressure(&scene, &data).map_err(failure_in(&sources))?;
     if let Some(path) = &common.plot {
         let tan_delta = fit.parameter("tan_delta").map_or(0.0, |p| p.value);
         let base = scene_table(&scene).map_err(|e| Failure::Internal(e.to_string()))?;

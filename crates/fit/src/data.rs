@@ -109,7 +109,7 @@ pub fn increasing(source: &str, name: &str, values: &[f64]) -> Result<(), FitErr
 }
 
 /// A LIGGGHTS discharge: columns t, grains_inside, base_force_z, ke_trans, ke_rot, pe_grav
-/// (`../shared/data/dem/README.md`).
+/// (`tests/data/dem/README.md`, a copy of the shared runs).
 #[derive(Debug, Clone, PartialEq)]
 pub struct DemRun {
     /// Where it came from.
