@@ -164,7 +164,10 @@ pub enum Command {
     },
     /// Calibrate the model against measurements or DEM runs (Levenberg-Marquardt): fitted values
     /// with standard errors and the RMS residual.
-    #[command(subcommand)]
+    #[command(
+        subcommand,
+        after_help = "Examples:\n  siloflow fit orifice rates.csv --free k,C\n  siloflow fit discharge --scene examples/scenes/dem_16mm.toml --dem tests/data/dem/liggghts_mu0.5_Do6mm.txt --free mu"
+    )]
     Fit(FitCommand),
     /// Print a shell completion script.
     #[command(
@@ -175,6 +178,9 @@ pub enum Command {
         shell: clap_complete::Shell,
     },
     /// Print the default scene (the paper's silo) as commented TOML: a template to edit.
+    #[command(
+        after_help = "Example:\n  siloflow example > my_silo.toml && siloflow run my_silo.toml"
+    )]
     Example,
     /// Speed against error of every discharge method on the reference scenes (the hard cases),
     /// against 40-digit mpmath references: a markdown table (times in us, errors relative), and

@@ -4,6 +4,9 @@ use std::path::Path;
 
 use crate::FitError;
 
+/// The largest LIGGGHTS file read (bytes).
+pub const MAX_DEM_BYTES: u64 = 1 << 30;
+
 /// Rows one data file may hold.
 pub const MAX_ROWS: usize = 10_000_000;
 
