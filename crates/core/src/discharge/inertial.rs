@@ -8,6 +8,12 @@ use super::{Discharge, Method, SolverOptions};
 use crate::inertia::{Inertia, InertialSystem};
 use crate::{ASYMPTOTIC_RESIDUAL_FRACTION, EndPoint, Model, Outcome, SolveError};
 
+/// The local error bound per step as a fraction of the tolerance: the Rosenbrock pair is second
+/// order, and its local errors accumulate to about 13 times the local bound at 1e-10 on the
+/// inertial comparison of `siloflow accuracy`; this fraction keeps the global error of T below
+/// the tolerance there.
+pub const INERTIAL_LOCAL_FRACTION: f64 = 0.03;
+
 /// Start-up ends when Q first reaches this fraction of the quasi-static Q(M).
 pub const STARTUP_FRACTION: f64 = 0.99;
 
@@ -65,9 +71,10 @@ impl InertialSolution {
                 }
             }),
         };
+        let local = INERTIAL_LOCAL_FRACTION * tolerance;
         let error_ratio = move |y0: Vector2<f64>, y1: Vector2<f64>, e: Vector2<f64>| {
-            let mass = e[0].abs() / (tolerance * (m0 + y0[0].abs().max(y1[0].abs())));
-            let flow = e[1].abs() / (tolerance * (q_scale + y0[1].abs().max(y1[1].abs())));
+            let mass = e[0].abs() / (local * (m0 + y0[0].abs().max(y1[0].abs())));
+            let flow = e[1].abs() / (local * (q_scale + y0[1].abs().max(y1[1].abs())));
             mass.max(flow)
         };
         let y0 = Vector2::new(m0, 0.0);
