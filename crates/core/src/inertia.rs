@@ -109,7 +109,8 @@ impl<'a> InertialSystem<'a> {
         match &balance.rate_dependence {
             None => head,
             Some(rate) => {
-                head - (rate.friction_at(z, q.max(0.0)) - rate.mu_s) * rate.dissipation_head(z)
+                head - (rate.friction_at(z, q.max(0.0)) - rate.friction_at_rest())
+                    * rate.dissipation_head(z)
             }
         }
     }

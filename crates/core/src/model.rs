@@ -112,7 +112,7 @@ impl Model {
             &stresses,
             &friction,
         );
-        if let Some(rheology) = friction.rheology {
+        if friction.rheology.is_some() {
             let particle_density = particle_density.ok_or_else(|| {
                 FieldError::new(
                     "material.particle_density",
@@ -121,8 +121,7 @@ impl Model {
                 )
             })?;
             balance.rate_dependence = Some(RateDependence {
-                mu_s: friction.mu,
-                rheology,
+                friction,
                 wall_weight: 4.0 / silo_diameter * stresses.coefficients.wall_stress_ratio,
                 converging_weight: 2.0
                     * friction.alpha

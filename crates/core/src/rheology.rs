@@ -11,7 +11,7 @@
 //! where beta_s is the head at mu_s. g is increasing in Q (mu(I) grows with I), g(0) = -K^2 beta_s
 //! and g(K sqrt(beta_s)) >= 0, so the root is bracketed by [0, K sqrt(beta_s)].
 
-use siloflow_dissipation::Rheology;
+use siloflow_dissipation::Friction;
 use siloflow_pressure::{SliceSolution, phi1, phi2};
 
 use crate::bracket;
@@ -19,10 +19,8 @@ use crate::bracket;
 /// What the implicit flow rate needs, in plain numbers.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RateDependence {
-    /// mu_s, the friction at rest.
-    pub mu_s: f64,
-    /// mu_2 and I_0.
-    pub rheology: Rheology,
+    /// mu(I): mu_s (`friction.mu`), mu_2 and I_0.
+    pub friction: Friction,
     /// (4/D_s) K_w (1/m).
     pub wall_weight: f64,
     /// 2 alpha (1 - h/D_s).
@@ -48,23 +46,24 @@ impl RateDependence {
 
     /// mu(I) - mu_s for a flow rate `q` where `<sigma_rr>` is `sigma`, and its derivative in q.
     fn friction_excess(&self, q: f64, sigma: f64) -> (f64, f64) {
-        let Rheology { mu_2, i0 } = self.rheology;
-        let span = mu_2 - self.mu_s;
+        let f = &self.friction;
         if sigma <= 0.0 {
             // An empty column: I -> infinity.
-            return (span, 0.0);
+            return (f.saturated() - f.mu, 0.0);
         }
         let per_flow = self.inertial_scale / sigma.sqrt();
         let i = per_flow * q;
-        (
-            span * i / (i + i0),
-            span * i0 / ((i + i0) * (i + i0)) * per_flow,
-        )
+        (f.excess(i), f.effective_slope(i) * per_flow)
     }
 
     /// mu(I) at height `z` (m) for the flow rate `q` (kg/s).
     pub fn friction_at(&self, z: f64, q: f64) -> f64 {
-        self.mu_s + self.friction_excess(q, self.stresses.sigma_rr_mean(z)).0
+        self.friction.mu + self.friction_excess(q, self.stresses.sigma_rr_mean(z)).0
+    }
+
+    /// mu_s, the friction at rest.
+    pub fn friction_at_rest(&self) -> f64 {
+        self.friction.mu
     }
 
     /// Q at height `z` (m) where the head at mu_s is `static_head` (kg/s): the root of g.

@@ -33,15 +33,36 @@ impl Friction {
         }
     }
 
-    /// mu_eff at inertial number `inertial_number` >= 0, written as
-    /// mu_s + (mu_2 - mu_s) I/(I + I_0) so that I = 0 needs no division.
+    /// mu_eff at inertial number `inertial_number` >= 0: mu_s + [`Self::excess`].
     pub fn effective(&self, inertial_number: f64) -> f64 {
+        self.mu + self.excess(inertial_number)
+    }
+
+    /// mu_eff - mu_s = (mu_2 - mu_s) I/(I + I_0), computed without subtracting mu_s back (it is
+    /// tiny in a silo, I ~ 1e-4, and would lose its digits); 0 for a constant friction.
+    pub fn excess(&self, inertial_number: f64) -> f64 {
         match self.rheology {
-            None => self.mu,
+            None => 0.0,
             Some(Rheology { mu_2, i0 }) => {
-                self.mu + (mu_2 - self.mu) * inertial_number / (inertial_number + i0)
+                (mu_2 - self.mu) * inertial_number / (inertial_number + i0)
             }
         }
+    }
+
+    /// d mu_eff/dI at `inertial_number`: (mu_2 - mu_s) I_0/(I + I_0)^2, 0 for a constant friction.
+    pub fn effective_slope(&self, inertial_number: f64) -> f64 {
+        match self.rheology {
+            None => 0.0,
+            Some(Rheology { mu_2, i0 }) => {
+                let sum = inertial_number + i0;
+                (mu_2 - self.mu) * i0 / (sum * sum)
+            }
+        }
+    }
+
+    /// mu_eff as I -> infinity: mu_2, or the constant friction.
+    pub fn saturated(&self) -> f64 {
+        self.rheology.map_or(self.mu, |r| r.mu_2)
     }
 }
 
