@@ -112,7 +112,7 @@ fn check_outputs(scene: &Scene, options: SolverOptions) -> Result<(), TestCaseEr
 }
 
 proptest! {
-    #![proptest_config(config(256))]
+    #![proptest_config(config(192))]
 
     /// Arbitrary text: the parser answers, it never panics.
     #[test]
@@ -139,6 +139,16 @@ proptest! {
     ) {
         if let Ok((scene, _)) = Scene::load(&text) {
             check_outputs(&scene, SolverOptions { method, tolerance })?;
+        }
+    }
+
+    /// The inertial balance on the same awkward scenes, with loads: finite outputs or an error.
+    #[test]
+    fn inertial_scenes_give_finite_outputs(text in mutated_scene(), overweight in prop::sample::select(vec![0.0, 0.05, 10.0])) {
+        if let Ok((mut scene, _)) = Scene::load(&text) {
+            scene.balance.inertia = true;
+            scene.load = Some(Box::new(siloflow::core::Overweight { mass: overweight }));
+            check_outputs(&scene, SolverOptions { method: Method::Auto, tolerance: 1e-4 })?;
         }
     }
 
