@@ -43,6 +43,7 @@ fn bad_scenes() -> Vec<(&'static str, String)> {
         ("unknown orifice type", edit("type = \"circle\"", "type = \"triangle\"")),
         ("unknown dissipation type", edit("type = \"quasi_static\"", "type = \"quasistatic\"")),
         ("text for a number", edit("diameter = 0.030 ", "diameter = \"wide\" ")),
+        ("text for a number in a model table", edit("tan_delta = 0.204 ", "tan_delta = \"steep\" ")),
         ("missing table", DEFAULT.replace("[pressure]\ntype = \"walters\"            # Walters' dynamic stresses (Eq. 12)\ntan_delta = 0.204           # tan of the effective internal friction angle (> 0)\nwall_friction = 0.5         # grain-wall friction coefficient (>= 0; 0 is a frictionless wall)\n", "")),
         ("not toml", "[silo\ndiameter = ".to_owned()),
         ("square too wide", edit("type = \"circle\"             # \"circle\" (diameter = ... m) or \"square\" (side = ... m)\ndiameter = 0.006 ", "type = \"square\"\nside = 0.025 ")),

@@ -6,7 +6,7 @@ use siloflow_pressure::{FieldError, PressureLaw, Walters, check};
 
 use crate::inertia::BalanceOptions;
 use crate::load::Load;
-use crate::locate::{closest_name, path_at};
+use crate::locate::{closest_name, key_of_invalid_string, path_at};
 use crate::orifice::{Circle, Orifice};
 use crate::{Location, Model, SceneError, SolverOptions, locate};
 
@@ -139,15 +139,22 @@ impl Scene {
     /// Parse a scene from TOML text (shape only: ranges are checked by [`Scene::resolve`]).
     pub fn from_toml(text: &str) -> Result<Self, SceneError> {
         toml::from_str(text).map_err(|error| {
-            let mut message = error.message().to_owned();
+            let mut message = error.message().trim_end().to_owned();
             if let Some(name) = closest_name(&message) {
                 message.push_str(&format!(" (did you mean `{name}`?)"));
             }
-            let start = error.span().map(|span| span.start);
+            let mut start = error.span().map(|span| span.start);
+            let mut field = start.and_then(|offset| path_at(text, offset));
+            if let Some((key, offset)) = field
+                .as_deref()
+                .and_then(|t| key_of_invalid_string(text, t, &message))
+            {
+                (field, start) = (Some(key), Some(offset));
+            }
             SceneError::Syntax {
                 message,
                 location: start.map(|offset| Location::of_offset(text, offset)),
-                field: start.and_then(|offset| path_at(text, offset)),
+                field,
             }
         })
     }
