@@ -6,7 +6,7 @@ use siloflow::core::Scene;
 use siloflow::core::sweep::{scene_table, scene_with};
 use siloflow::fit::data::{DemRun, Table, increasing, non_negative};
 use siloflow::fit::discharge::{Curve, fit_discharge};
-use siloflow::fit::orifice::{OrificeModel, fit_orifice};
+use siloflow::fit::orifice::{OrificeModel, OrificeRates, fit_orifice};
 use siloflow::fit::pressure::{StressData, fit_pressure};
 use siloflow::fit::{Fit, FitError};
 
@@ -169,30 +169,9 @@ pub fn orifice(common: &Common, model: OrificeModel, free_c: bool) -> Result<(),
     let fit = fit_orifice(&scene, &sizes, &rates, model, free_c).map_err(failure_in(&sources))?;
     if let Some(path) = &common.plot {
         let k = fit.parameter("k").map_or(0.0, |p| p.value);
-        let base = scene_table(&scene).map_err(|e| Failure::Internal(e.to_string()))?;
-        let reference = scene_with(&base, &["orifice.k"], &[k]).map_err(model_failure)?;
-        let model_at = |size: f64| -> f64 {
-            let c = fit.parameter("C").map_or(0.0, |p| p.value);
-            let m = reference.resolve();
-            match (model, m) {
-                (OrificeModel::Beverloo, Ok(m)) => {
-                    let c = if c > 0.0 { c } else { m.beverloo_prefactor() };
-                    let h = size - k * m.grain_diameter;
-                    if h > 0.0 {
-                        c * m.bulk_density * m.gravity.sqrt() * h.powf(2.5)
-                    } else {
-                        0.0
-                    }
-                }
-                (OrificeModel::Eq8, _) => {
-                    scene_with(&base, &["orifice.diameter", "orifice.k"], &[size, k])
-                        .ok()
-                        .and_then(|s| s.resolve().ok())
-                        .map_or(0.0, |m| m.flow_rate(m.initial_mass()))
-                }
-                _ => 0.0,
-            }
-        };
+        let predictor = OrificeRates::new(&scene, model).map_err(failure)?;
+        let c = fit.parameter("C").map_or(predictor.prefactor, |p| p.value);
+        let model_at = |size: f64| predictor.rate(size, k, c).unwrap_or(0.0);
         let (lo, hi) = sizes
             .iter()
             .fold((f64::INFINITY, 0.0f64), |(a, b), s| (a.min(*s), b.max(*s)));

@@ -117,7 +117,6 @@ pub struct PiecewiseIntegral {
     cumulative: Vec<f64>,
     total: f64,
     evaluations: usize,
-    estimated_error: f64,
 }
 
 /// Relative Chebyshev tails below this are treated as rounding noise when they stop shrinking.
@@ -141,7 +140,6 @@ impl PiecewiseIntegral {
         let mut pieces = Vec::new();
         let mut evaluations = 0;
         let mut error_sum = 0.0;
-        let mut noise_sum = 0.0;
         while let Some((a, b, parent_tail)) = pending.pop() {
             if pieces.len() + pending.len() >= MAX_PIECES {
                 let total: f64 = pieces.iter().map(|p: &Piece| p.integral).sum();
@@ -173,7 +171,6 @@ impl PiecewiseIntegral {
             let noise_limited =
                 finite && relative_tail <= NOISE_CEILING && relative_tail >= 0.25 * parent_tail;
             if noise_limited {
-                noise_sum += half * tail;
                 pieces.push(Self::piece(a, b, coefficients));
                 continue;
             }
@@ -208,13 +205,11 @@ impl PiecewiseIntegral {
                 estimate: truncation,
             });
         }
-        let estimated_error = (error_sum + noise_sum) / total.max(f64::MIN_POSITIVE);
         Ok(Self {
             pieces,
             cumulative,
             total,
             evaluations,
-            estimated_error,
         })
     }
 
@@ -261,12 +256,6 @@ impl PiecewiseIntegral {
     /// Integrand evaluations made while building.
     pub fn evaluations(&self) -> usize {
         self.evaluations
-    }
-
-    /// The estimated relative error of [`Self::total`], the integrand's rounding noise included
-    /// (it may exceed the tolerance when the integrand is noisier than the tolerance).
-    pub fn estimated_error(&self) -> f64 {
-        self.estimated_error
     }
 
     /// The running integral from the left end to `t` (clamped to the interval).
