@@ -231,11 +231,15 @@ impl Discharge {
     /// Where the classic methods on dM/dt = -Q(M) stop (kg): at a square-root end point, which
     /// they approach but never cross, 1e-12 M0 above the end mass; elsewhere the end mass.
     fn classic_event_mass(model: &Model, end: &EndPoint, map: &Regularisation) -> f64 {
-        let above = match map.variable {
-            Variable::SquareRoot | Variable::LogarithmAbove => {
-                CLASSIC_EVENT_FRACTION * model.initial_mass()
-            }
-            Variable::Height | Variable::Logarithm => 0.0,
+        let tangential = match map.variable {
+            Variable::SquareRoot => map.origin == end.height,
+            Variable::LogarithmAbove => true,
+            Variable::Height | Variable::Logarithm => false,
+        };
+        let above = if tangential {
+            CLASSIC_EVENT_FRACTION * model.initial_mass()
+        } else {
+            0.0
         };
         model.mass_at_height(end.height) + above
     }
@@ -254,7 +258,12 @@ impl Discharge {
             Outcome::Arrested if balance.rate_dependence.is_some() => {
                 (Variable::LogarithmAbove, end.height)
             }
-            _ if balance.head_at_base() > 0.0 && end.height == 0.0 => (Variable::Height, 0.0),
+            _ if balance.head_at_base() > 0.0 && end.height == 0.0 => {
+                match Self::virtual_root(balance, model.initial_height) {
+                    Some(root) => (Variable::SquareRoot, root),
+                    None => (Variable::Height, 0.0),
+                }
+            }
             _ => (Variable::SquareRoot, end.height),
         };
         let mut expansion = balance.expand(origin);
@@ -273,6 +282,39 @@ impl Discharge {
             end_height: end.height,
             time_scale: model.bulk_density * model.silo_area / balance.flow_scale,
         }
+    }
+
+    /// Under a load that leaves beta(0) > 0 small, the root z_r < 0 of beta's continuation below
+    /// the base, within one decay length 1/b and one fill height of it (docs/model.md §6): the
+    /// variable z = z_r + s^2 then removes the near-singularity 1/sqrt(z - z_r) that a vanishing
+    /// load leaves at the base. `None` when beta does not rise from below zero there.
+    fn virtual_root(balance: &crate::Balance, initial_height: f64) -> Option<f64> {
+        let base = balance.head_at_base();
+        let slope = balance.head_slope(0.0);
+        if !(slope > 0.0) {
+            return None;
+        }
+        let reach = (initial_height).min(if balance.decay_rate > 0.0 {
+            1.0 / balance.decay_rate
+        } else {
+            f64::INFINITY
+        });
+        let mut depth = 2.0 * base / slope;
+        for _ in 0..crate::bracket::MAX_ITERATIONS {
+            if depth > reach {
+                return None;
+            }
+            if balance.head(-depth) <= 0.0 {
+                let root = crate::bracket::solve(
+                    |z| (balance.head(z), balance.head_slope(z)),
+                    -depth,
+                    0.0,
+                );
+                return (root < 0.0).then_some(root);
+            }
+            depth *= 2.0;
+        }
+        None
     }
 
     /// The end point of this discharge.

@@ -17,7 +17,8 @@ use crate::{ASYMPTOTIC_RESIDUAL_FRACTION, Balance, HeadExpansion};
 /// The variable v in which the discharge is smooth.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Variable {
-    /// z = z_e + s^2; s runs from s0 down to 0 at the end.
+    /// z = z_r + s^2 about a root z_r <= z_e of beta; s runs from sqrt(z0 - z_r) down to
+    /// sqrt(z_e - z_r).
     SquareRoot,
     /// z = z_e + w; w runs from w0 down to 0 at the end.
     Height,
@@ -54,7 +55,7 @@ impl Regularisation {
     /// The variable at the start of the discharge.
     pub fn start(&self) -> f64 {
         match self.variable {
-            Variable::SquareRoot => (self.initial_height - self.end_height).sqrt(),
+            Variable::SquareRoot => (self.initial_height - self.origin).sqrt(),
             Variable::Height => self.initial_height - self.end_height,
             Variable::Logarithm | Variable::LogarithmAbove => 0.0,
         }
@@ -63,7 +64,8 @@ impl Regularisation {
     /// The variable at the end of the discharge.
     pub fn end(&self) -> f64 {
         match self.variable {
-            Variable::SquareRoot | Variable::Height => 0.0,
+            Variable::SquareRoot => (self.end_height - self.origin).sqrt(),
+            Variable::Height => 0.0,
             Variable::Logarithm => (self.initial_height / self.end_height).ln(),
             Variable::LogarithmAbove => -ASYMPTOTIC_RESIDUAL_FRACTION.ln(),
         }
