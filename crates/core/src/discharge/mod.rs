@@ -291,10 +291,10 @@ impl Discharge {
     fn virtual_root(balance: &crate::Balance, initial_height: f64) -> Option<f64> {
         let base = balance.head_at_base();
         let slope = balance.head_slope(0.0);
-        if !(slope > 0.0) {
+        if slope.is_nan() || slope <= 0.0 {
             return None;
         }
-        let reach = (initial_height).min(if balance.decay_rate > 0.0 {
+        let reach = initial_height.min(if balance.decay_rate > 0.0 {
             1.0 / balance.decay_rate
         } else {
             f64::INFINITY
