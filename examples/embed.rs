@@ -31,7 +31,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let end = discharge.discharge_time();
     println!(
         "outcome: {}, time to empty: {end:.3} s",
-        discharge.end().outcome.name()
+        discharge.end().outcome
     );
     println!("time [s], mass [kg], flow rate [kg/s]");
     for i in 0..=10 {

@@ -161,7 +161,7 @@ fn blocked_orifice_reports_the_documented_values() {
     let model = scene.resolve().unwrap();
     let summary =
         siloflow::core::Summary::new(&Discharge::solve(&model, DEFAULT_TOLERANCE).unwrap());
-    assert_eq!(summary.outcome, "blocked");
+    assert_eq!(summary.outcome, siloflow::core::Outcome::Blocked);
     assert!(summary.arrested);
     assert_eq!(
         (

@@ -54,7 +54,7 @@ struct References {
 #[derive(Debug, Clone, Serialize)]
 pub struct Row {
     case: String,
-    method: &'static str,
+    method: Method,
     tolerance: f64,
     /// |T/T_ref - 1|.
     time_error: f64,
@@ -111,7 +111,7 @@ fn measure(
         Err(error) => {
             return Ok(Some(Row {
                 case: case.name.clone(),
-                method: method.name(),
+                method,
                 tolerance,
                 time_error: 1.0,
                 mass_error: 1.0,
@@ -139,7 +139,7 @@ fn measure(
     };
     Ok(Some(Row {
         case: case.name.clone(),
-        method: method.name(),
+        method,
         tolerance,
         time_error: (discharge.discharge_time() / case.discharge_time - 1.0).abs(),
         mass_error,
@@ -192,7 +192,7 @@ pub struct InertialRow {
     silo_diameter: f64,
     /// T/tau(M0): the stiffness.
     stiffness: f64,
-    method: &'static str,
+    method: Method,
     tolerance: f64,
     /// |T/T_ref - 1| against explicit Dormand-Prince at 1e-12.
     time_error: f64,
@@ -233,7 +233,7 @@ fn inertial_rows(tolerances: &[f64], min_time: Duration) -> Result<Vec<InertialR
                 rows.push(InertialRow {
                     silo_diameter: diameter,
                     stiffness: reference / tau,
-                    method: method.name(),
+                    method,
                     tolerance,
                     time_error: (discharge.discharge_time() / reference - 1.0).abs(),
                     evaluations: discharge.evaluations(),
@@ -305,11 +305,11 @@ pub fn run(options: &Options) -> Result<(), Failure> {
         let series: Vec<Series> = METHODS
             .iter()
             .map(|m| Series {
-                label: m.name().to_owned(),
+                label: m.to_string(),
                 points: rows
                     .iter()
                     .filter(|r| {
-                        r.case == options.plot_case && r.method == m.name() && r.failure.is_none()
+                        r.case == options.plot_case && r.method == *m && r.failure.is_none()
                     })
                     .map(|r| (r.microseconds, r.time_error.max(PLOT_FLOOR)))
                     .collect(),

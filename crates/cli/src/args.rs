@@ -314,7 +314,8 @@ pub struct SceneArg {
 /// Options of the discharge solver; each overrides the scene's `[solver]` table.
 #[derive(Debug, Args)]
 pub struct SolverArgs {
-    /// Discharge method: auto, fixed_step, dormand_prince, regularised, quadrature, closed_form.
+    /// Discharge method: auto, quadrature, closed_form, regularised, dormand_prince, fixed_step;
+    /// with inertia auto, quadrature, radau, rosenbrock, dormand_prince.
     #[arg(long, value_parser = parse_method)]
     pub method: Option<Method>,
     /// Relative tolerance of the discharge time (s) and of M(t) (relative to M0), in
@@ -324,7 +325,15 @@ pub struct SolverArgs {
 }
 
 fn parse_method(name: &str) -> Result<Method, String> {
-    name.parse()
+    name.parse().map_err(|_| {
+        let names: Vec<String> = <Method as strum::IntoEnumIterator>::iter()
+            .map(|m| m.to_string())
+            .collect();
+        format!(
+            "unknown method `{name}`: expected one of {}",
+            names.join(", ")
+        )
+    })
 }
 
 /// Formats of the summary.

@@ -52,7 +52,7 @@ fn methods(c: &mut Criterion) {
             method,
             tolerance: 1e-10,
         };
-        group.bench_function(method.name(), |b| {
+        group.bench_function(method.to_string(), |b| {
             b.iter(|| {
                 black_box(
                     Discharge::solve_with(black_box(&model), options)

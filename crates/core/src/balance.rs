@@ -56,7 +56,7 @@ pub struct HeadExpansion {
 }
 
 impl HeadExpansion {
-    /// (beta(z0 + w) - value)/w, exact for w >= 0: `slope + curvature w phi2(b w)`.
+    /// (beta(z0 + w) - value)/w, exact for either sign of w: `slope + curvature w phi2(b w)`.
     pub fn secant_slope(&self, w: f64) -> f64 {
         self.curvature * w * phi2(self.decay_rate * w) + self.slope
     }

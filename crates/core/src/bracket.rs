@@ -38,6 +38,50 @@ pub fn solve<F: FnMut(f64) -> (f64, f64)>(mut f: F, mut lo: f64, mut hi: f64) ->
     x
 }
 
+/// The root of `f` on `[lo, hi]`, where `f(lo) <= 0 <= f(hi)`, without a derivative: the Illinois
+/// variant of regula falsi (superlinear on smooth functions), with a bisection every third step so
+/// that the bracket always shrinks; within a few ulp of the root after at most
+/// [`MAX_ITERATIONS`] evaluations.
+pub fn solve_unsloped<F: FnMut(f64) -> f64>(mut f: F, mut lo: f64, mut hi: f64) -> f64 {
+    let (mut f_lo, mut f_hi) = (f(lo), f(hi));
+    if !(f_lo < 0.0) {
+        return lo;
+    }
+    if !(f_hi > 0.0) {
+        return hi;
+    }
+    let mut side = 0i8;
+    for iteration in 0..MAX_ITERATIONS {
+        let secant = hi - f_hi * (hi - lo) / (f_hi - f_lo);
+        let x = if iteration % 3 == 2 || !(secant > lo && secant < hi) {
+            0.5 * (lo + hi)
+        } else {
+            secant
+        };
+        if hi - lo <= 2.0 * f64::EPSILON * hi.abs().max(lo.abs()) || x == lo || x == hi {
+            return x;
+        }
+        let value = f(x);
+        if value == 0.0 {
+            return x;
+        }
+        if value < 0.0 {
+            (lo, f_lo) = (x, value);
+            if side == -1 {
+                f_hi *= 0.5;
+            }
+            side = -1;
+        } else {
+            (hi, f_hi) = (x, value);
+            if side == 1 {
+                f_lo *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -49,6 +93,16 @@ mod tests {
         // A flat derivative sends Newton outside the bracket; bisection takes over.
         let root = solve(|x| ((x - 1e-3).powi(3), 0.0), 0.0, 1.0);
         assert!((root - 1e-3).abs() < 1e-5);
+    }
+
+    #[test]
+    fn finds_roots_without_a_derivative() {
+        let root = solve_unsloped(|x| x * x - 2.0, 0.0, 2.0);
+        assert!((root - std::f64::consts::SQRT_2).abs() <= 2.0 * f64::EPSILON);
+        // A root at a steep, one-sided kink: the bisections keep the bracket shrinking.
+        let root = solve_unsloped(|x| if x < 0.3 { -1.0 } else { (x - 0.3) * 1e9 }, 0.0, 1.0);
+        assert!((root - 0.3).abs() < 1e-15, "{root}");
+        assert_eq!(solve_unsloped(|_| f64::NAN, 0.0, 1.0), 0.0);
     }
 
     #[test]

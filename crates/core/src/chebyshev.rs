@@ -253,6 +253,13 @@ impl PiecewiseIntegral {
         self.total
     }
 
+    /// The ends of the pieces, from the left end of the interval to its right end.
+    pub fn breakpoints(&self) -> Vec<f64> {
+        let mut points: Vec<f64> = self.pieces.iter().map(|p| p.lo).collect();
+        points.extend(self.pieces.last().map(|p| p.hi));
+        points
+    }
+
     /// Integrand evaluations made while building.
     pub fn evaluations(&self) -> usize {
         self.evaluations

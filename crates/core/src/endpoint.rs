@@ -11,9 +11,22 @@ use crate::{Model, bracket};
 /// The fraction of M0 at which an asymptotic discharge (q = 1, no load) is reported as ended.
 pub const ASYMPTOTIC_RESIDUAL_FRACTION: f64 = 1e-9;
 
-/// How a discharge ends (model notes §2 and §6).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+/// How a discharge ends (docs/model.md §2 and §6); the names (`snake_case`) are those of the
+/// outputs.
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Serialize,
+    Deserialize,
+    strum::Display,
+    strum::EnumString,
+    strum::IntoStaticStr,
+)]
 #[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum Outcome {
     /// The silo empties in finite time.
     Emptied,
@@ -31,17 +44,6 @@ impl Outcome {
     /// True for the outcomes in which grains stay at rest in the silo for good.
     pub fn is_arrested(self) -> bool {
         matches!(self, Self::Arrested | Self::NoFlow | Self::Blocked)
-    }
-
-    /// The snake_case name used in outputs.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Emptied => "emptied",
-            Self::Arrested => "arrested",
-            Self::NoFlow => "no_flow",
-            Self::Blocked => "blocked",
-            Self::Asymptotic => "asymptotic",
-        }
     }
 }
 

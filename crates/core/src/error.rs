@@ -2,6 +2,8 @@
 
 use siloflow_pressure::FieldError;
 
+use crate::Method;
+
 /// A 1-based line and column in a scene file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Location {
@@ -74,7 +76,7 @@ impl From<FieldError> for SceneError {
     }
 }
 
-/// A numerical method that did not reach its tolerance within its work limit.
+/// Why a numerical method stopped before the end of the discharge.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SolveError {
     /// The adaptive representation of t(M) needed more pieces than allowed.
@@ -90,15 +92,32 @@ pub enum SolveError {
         /// Best error estimate reached.
         estimate: f64,
     },
-    /// A time-stepping method ran out of steps or of step size before the end of the discharge.
-    #[error(
-        "{method} stopped at t = {time} s after {steps} steps without reaching the end of the discharge"
-    )]
+    /// A time-stepping method used up its step budget before the end of the discharge.
+    #[error("{method} took its {steps} steps and reached only t = {time} s")]
     StepLimit {
         /// The method.
-        method: &'static str,
+        method: Method,
         /// Steps taken.
         steps: usize,
+        /// Where it stopped (s).
+        time: f64,
+    },
+    /// A time-stepping method's step size fell below what floating point resolves.
+    #[error("{method}'s step size fell to {step:e} s at t = {time} s")]
+    StepSizeUnderflow {
+        /// The method.
+        method: Method,
+        /// The last step size tried (s).
+        step: f64,
+        /// Where it stopped (s).
+        time: f64,
+    },
+    /// An explicit method stalled at a spurious fixed point of its discrete map (its stages
+    /// straddle the kink Q = 0 past the end and cancel).
+    #[error("{method} stalled at a spurious fixed point at t = {time} s")]
+    SpuriousFixedPoint {
+        /// The method.
+        method: Method,
         /// Where it stopped (s).
         time: f64,
     },
@@ -112,10 +131,22 @@ pub enum SolveError {
     #[error("solver.method = {method} does not apply to this scene: {reason}")]
     MethodNotApplicable {
         /// The method.
-        method: &'static str,
+        method: Method,
         /// Why.
         reason: &'static str,
     },
+}
+
+impl SolveError {
+    /// The method that stopped, for the errors a chosen method's own limits cause.
+    pub fn stopped_method(&self) -> Option<Method> {
+        match self {
+            Self::StepLimit { method, .. }
+            | Self::StepSizeUnderflow { method, .. }
+            | Self::SpuriousFixedPoint { method, .. } => Some(*method),
+            _ => None,
+        }
+    }
 }
 
 #[cfg(test)]

@@ -17,6 +17,7 @@
 use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
 
+use crate::discharge::radau::ImplicitSystem;
 use crate::discharge::stepping::StiffSystem;
 use crate::{Model, SolveError};
 
@@ -174,6 +175,16 @@ impl<'a> InertialSystem<'a> {
             j.set_column(c, &derivative);
         }
         j
+    }
+}
+
+impl ImplicitSystem for InertialSystem<'_> {
+    fn rate(&mut self, y: Vector2<f64>) -> Vector2<f64> {
+        self.velocity(y)
+    }
+
+    fn jacobian(&mut self, y: Vector2<f64>) -> Matrix2<f64> {
+        InertialSystem::jacobian(self, y)
     }
 }
 

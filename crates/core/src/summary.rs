@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use crate::{Discharge, Model};
+use crate::{Discharge, Method, Model, Outcome};
 
 /// A scene's predictions, as `siloflow run --format json` prints them.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -43,7 +43,7 @@ pub struct Summary {
     /// True when grains stay at rest for good (arrested, no_flow, blocked).
     pub arrested: bool,
     /// `emptied`, `arrested`, `no_flow`, `blocked` or `asymptotic`.
-    pub outcome: &'static str,
+    pub outcome: Outcome,
     /// The largest flow rate reached (kg/s), with `[balance] inertia = true`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub peak_flow_rate: Option<f64>,
@@ -51,7 +51,7 @@ pub struct Summary {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub startup_time: Option<f64>,
     /// The discharge method used (`auto` resolved).
-    pub method: &'static str,
+    pub method: Method,
     /// Flow-rate evaluations the discharge solve made.
     pub evaluations: usize,
 }
@@ -106,10 +106,10 @@ impl Summary {
             discharge_time: discharge.discharge_time(),
             residual_mass: discharge.residual_mass(),
             arrested: outcome.is_arrested(),
-            outcome: outcome.name(),
+            outcome,
             peak_flow_rate: discharge.peak_flow_rate(),
             startup_time: discharge.startup_time(),
-            method: discharge.method().name(),
+            method: discharge.method(),
             evaluations: discharge.evaluations(),
         }
     }

@@ -1,37 +1,80 @@
-//! The inertial discharge (model notes §7): start-up from rest, relaxation onto the quasi-static
-//! flow, and the end, with the stiff two-state balance of [`crate::inertia`].
+//! The inertial discharge integrated in time (docs/model.md §7): start-up from rest, relaxation
+//! onto the slow manifold, and the end, with the stiff two-state balance of [`crate::inertia`].
+//!
+//! Used where the closed form of [`super::squared_flow`] does not apply (a rate-dependent
+//! friction, an arrest, a very wide orifice) and for comparison (`rosenbrock`,
+//! `dormand_prince`). The integration stops where Q returns to 0 with the grains held (an arrest)
+//! or at 1e-9 M0. From there to the base the squared flow rate Y = Q^2 is affine in the mass to
+//! O(M/M0), between Y_s at the stop and Y(0) = Y_s (Q_qs(0)/Q_qs(M_s))^2 (on the slow manifold
+//! Q/Q_qs is constant to that order; Y(0) = 0 without a load), so sqrt(Y) falls linearly in time
+//! and the tail is closed-form, T_tail = 2 M_s/(Q_s + sqrt(Y(0))) (docs/model.md §7): its
+//! relative error is O(1e-9) of a tail that is itself about 3e-5 of the discharge.
 
 use nalgebra::Vector2;
 
-use super::stepping::{self, Event, Integration, StiffSystem};
-use super::{Discharge, Method, SolverOptions};
+use super::Trajectory;
+use super::radau::{self, Controls};
+use super::stepping::{self, DenseStep, Event, Integration};
 use crate::inertia::{Inertia, InertialSystem};
-use crate::{ASYMPTOTIC_RESIDUAL_FRACTION, EndPoint, Model, Outcome, SolveError};
+use crate::{ASYMPTOTIC_RESIDUAL_FRACTION, EndPoint, Method, Model, Outcome, SolveError, bracket};
 
-/// The local error bound per step as a fraction of the tolerance: the Rosenbrock pair is second
-/// order, and its local errors accumulate to about 13 times the local bound at 1e-10 on the
-/// inertial comparison of `siloflow accuracy`; this fraction keeps the global error of T below
-/// the tolerance there.
+/// The local error bound per step as a fraction of the tolerance: local errors accumulate over
+/// the steps, and this keeps the global errors of T within the tolerance on the inertial
+/// references (`tests/inertia.rs`).
 pub const INERTIAL_LOCAL_FRACTION: f64 = 0.03;
 
-/// Start-up ends when Q first reaches this fraction of the quasi-static Q(M).
-pub const STARTUP_FRACTION: f64 = 0.99;
+/// Radau's local error bound is this factor times tolerance^(2/3): its error estimate is of
+/// order 3 for a method of order 5, so a bound proportional to the tolerance would be far too
+/// strict (Hairer & Wanner's code makes the same transformation with the factor 0.1); the
+/// factor keeps the global errors of T within the tolerance on the inertial references.
+pub const RADAU_LOCAL_FACTOR: f64 = 0.1;
 
-/// The quasi-static continuation of an emptying discharge below the mass where the inertial
-/// integration stops (1e-9 M0): there tau Q/M -> 0 and Q is the quasi-static Q times the
-/// fixed-point factor of model notes §7, so the remaining time is the quasi-static one divided by it.
-#[derive(Debug, Clone, PartialEq)]
+/// Start-up ends when Q first reaches this fraction of the quasi-static Q(M).
+pub use super::squared_flow::STARTUP_FRACTION;
+
+/// Steps one inertial integration may take.
+pub const MAX_INERTIAL_STEPS: usize = 500_000;
+
+/// The closed-form end of an emptying discharge below the stop mass: Y = Q^2 affine in M.
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct Tail {
-    quasi_static: Box<Discharge>,
-    /// Quasi-static time at the stop mass (s).
-    offset: f64,
-    /// Fixed-point factor Q_inertial/Q_quasi-static.
-    factor: f64,
+    /// When the integration stopped (s).
+    start: f64,
+    /// M there (kg).
+    mass: f64,
+    /// Q there (kg/s).
+    flow_rate: f64,
+    /// sqrt(Y(0)), the flow rate as the base empties (kg/s).
+    final_flow_rate: f64,
+    /// Its duration (s).
+    duration: f64,
 }
 
-/// A solved inertial discharge.
+impl Tail {
+    /// (M, Q) at `time` after the stop: Q falls linearly in time from Q_s to sqrt(Y(0)).
+    fn state_at(&self, time: f64) -> (f64, f64) {
+        let remaining = (self.start + self.duration - time).clamp(0.0, self.duration);
+        let fraction = remaining / self.duration;
+        let q = self.final_flow_rate + (self.flow_rate - self.final_flow_rate) * fraction;
+        // M = M_s (Y - Y(0))/(Y_s - Y(0)), written without subtraction of nearly equal terms.
+        let mass = self.mass * fraction * (q + self.final_flow_rate)
+            / (self.flow_rate + self.final_flow_rate);
+        (mass, q)
+    }
+
+    /// The time after the stop at which the mass is `mass` < M_s (s).
+    fn time_to_reach(&self, mass: f64) -> f64 {
+        let (q_s, q_e) = (self.flow_rate, self.final_flow_rate);
+        // Y(M) = q_e^2 + (q_s^2 - q_e^2) M/M_s, and Q falls linearly in time at Y'/2, so that
+        // t - t_s = 2 (Q_s - Q)/Y' = 2 (M_s - M)/(Q_s + Q).
+        let q = (q_e * q_e + (q_s - q_e) * (q_s + q_e) * (mass / self.mass)).sqrt();
+        self.start + 2.0 * (self.mass - mass) / (q_s + q)
+    }
+}
+
+/// A solved inertial discharge by time integration.
 #[derive(Debug, Clone, PartialEq)]
-pub struct InertialSolution {
+pub struct InertialIntegration {
     integration: Integration<Vector2<f64>>,
     tail: Option<Tail>,
     end: EndPoint,
@@ -39,11 +82,14 @@ pub struct InertialSolution {
     peak_flow_rate: f64,
     startup_time: f64,
     evaluations: usize,
+    /// C = rho_b A_s (kg/m).
+    column: f64,
 }
 
-impl InertialSolution {
-    /// Integrate the inertial balance of `model` from rest with `method` (`rosenbrock` or the
-    /// explicit `dormand_prince`) to `tolerance`; `quasi_static_end` is the quasi-static end point.
+impl InertialIntegration {
+    /// Integrate the inertial balance of `model` from rest with `method` (`radau`, `rosenbrock`
+    /// or the explicit `dormand_prince`) to `tolerance`; `quasi_static_end` is the quasi-static
+    /// end point.
     pub fn solve(
         model: &Model,
         inertia: Inertia,
@@ -53,13 +99,9 @@ impl InertialSolution {
     ) -> Result<Self, SolveError> {
         let m0 = model.initial_mass();
         let q_scale = model.flow_rate(m0);
-        // Without a load the mass reaches 0 tangentially (Q ~ sqrt(M)): stop at 1e-9 M0 and
-        // finish with the quasi-static tail. Under a load Q(0) > 0 and M crosses 0.
-        let loaded_empty = model.balance.head_at_base() > 0.0;
         let stop_mass = match quasi_static_end.outcome {
-            Outcome::Emptied if !loaded_empty => ASYMPTOTIC_RESIDUAL_FRACTION * m0,
             Outcome::Asymptotic => model.mass_at_height(quasi_static_end.height),
-            _ => 0.0,
+            _ => ASYMPTOTIC_RESIDUAL_FRACTION * m0,
         };
         let event = Event::<Vector2<f64>> {
             value: Box::new(move |y| ((y[0] - stop_mass) / m0).min(y[1] / q_scale)),
@@ -72,71 +114,111 @@ impl InertialSolution {
             }),
         };
         let local = INERTIAL_LOCAL_FRACTION * tolerance;
-        let error_ratio = move |y0: Vector2<f64>, y1: Vector2<f64>, e: Vector2<f64>| {
-            let mass = e[0].abs() / (local * (m0 + y0[0].abs().max(y1[0].abs())));
-            let flow = e[1].abs() / (local * (q_scale + y0[1].abs().max(y1[1].abs())));
-            mass.max(flow)
-        };
         let y0 = Vector2::new(m0, 0.0);
         let mut system = InertialSystem::new(model, inertia);
         // The first step resolves the start-up: a fraction of the relaxation time at M0.
         let ratio = model.orifice.density_ratio * model.orifice.area / model.silo_area;
         let tau = (m0 + model.overweight_mass) * ratio * ratio / q_scale;
         let h0 = 1e-3 * tau;
-        let integration = match method {
-            Method::DormandPrince => {
-                stepping::dormand_prince(|y| system.rate(y), y0, error_ratio, h0, &event)?
+        let radau_scale = {
+            let local = RADAU_LOCAL_FACTOR * tolerance.powf(2.0 / 3.0);
+            move |y: Vector2<f64>| {
+                Vector2::new(
+                    local * y[0].abs().max(stop_mass),
+                    local * (y[1].abs() + 1e-3 * q_scale),
+                )
             }
-            _ => stepping::rosenbrock(&mut system, y0, error_ratio, h0, &event)?,
         };
-        let last = integration.value_at(integration.end_time());
+        let integration = match method {
+            Method::Radau => {
+                // Mass errors relative to the mass left, so that the stop near the base is
+                // located to the tolerance of the time left; no step drains more than half of it.
+                let scale = radau_scale;
+                let max_step = move |y: Vector2<f64>| {
+                    if y[1] > 0.0 {
+                        0.5 * y[0].max(stop_mass) / y[1]
+                    } else {
+                        f64::INFINITY
+                    }
+                };
+                let controls = Controls {
+                    scale: &scale,
+                    max_step: &max_step,
+                    initial_step: h0,
+                    max_steps: MAX_INERTIAL_STEPS,
+                };
+                radau::radau5(&mut system, y0, &controls, &event)?
+            }
+            _ => {
+                let error_ratio = move |y0: Vector2<f64>, y1: Vector2<f64>, e: Vector2<f64>| {
+                    let mass = e[0].abs() / (local * (m0 + y0[0].abs().max(y1[0].abs())));
+                    let flow = e[1].abs() / (local * (q_scale + y0[1].abs().max(y1[1].abs())));
+                    mass.max(flow)
+                };
+                if method == Method::DormandPrince {
+                    stepping::dormand_prince(|y| system.velocity(y), y0, error_ratio, h0, &event)?
+                } else {
+                    stepping::rosenbrock(&mut system, y0, error_ratio, h0, &event)?
+                }
+            }
+        };
         let event_time = integration.end_time();
+        let last = integration.value_at(event_time);
         let (outcome, residual, tail) = if last[1] / q_scale <= (last[0] - stop_mass) / m0 {
             // Q returned to 0 with friction holding the grains: arrested where they stopped.
             (Outcome::Arrested, last[0].max(0.0), None)
-        } else if stop_mass > 0.0 && quasi_static_end.outcome == Outcome::Emptied {
-            let quasi_static_model = Model {
-                inertia: None,
-                ..*model
-            };
-            let quasi_static = Discharge::solve_with(
-                &quasi_static_model,
-                SolverOptions {
-                    method: Method::Auto,
-                    tolerance,
-                },
-            )?;
-            let offset = quasi_static.time_to_reach(stop_mass);
-            (
-                Outcome::Emptied,
-                0.0,
-                Some(Tail {
-                    quasi_static: Box::new(quasi_static),
-                    offset,
-                    factor: inertia.fixed_point_factor(model),
-                }),
-            )
+        } else if quasi_static_end.outcome == Outcome::Asymptotic {
+            (Outcome::Asymptotic, stop_mass, None)
         } else {
-            (quasi_static_end.outcome, stop_mass, None)
+            let (mass, q) = (last[0], last[1]);
+            // On the slow manifold Q/Q_qs(M) is constant to O(M/M0) near the base, so that
+            // Q(0) = Q_s Q_qs(0)/Q_qs(M_s): 0 without a load.
+            let final_flow_rate = q * model.flow_rate(0.0) / model.flow_rate(mass);
+            let tail = Tail {
+                start: event_time,
+                mass,
+                flow_rate: q,
+                final_flow_rate,
+                duration: 2.0 * mass / (q + final_flow_rate),
+            };
+            (Outcome::Emptied, 0.0, Some(tail))
         };
-        let duration = event_time
-            + tail.as_ref().map_or(0.0, |t| {
-                (t.quasi_static.discharge_time() - t.offset) / t.factor
-            });
-        let peak_flow_rate = integration
-            .steps()
-            .iter()
-            .map(|s| s.value(1.0)[1])
-            .fold(0.0, f64::max);
+        let duration = event_time + tail.map_or(0.0, |t| t.duration);
+        let tail_peak = tail.map_or(0.0, |t| t.flow_rate.max(t.final_flow_rate));
         let column = model.bulk_density * model.silo_area;
-        let startup_time = integration.first_crossing(
-            |y| STARTUP_FRACTION * model.flow_rate(y[0].max(0.0)) - y[1],
-            |y, dy| {
-                STARTUP_FRACTION * model.flow_rate_slope(y[0].max(0.0) / column) / column * dy[0]
-                    - dy[1]
-            },
-        );
-        let evaluations = system.evaluations;
+        let startup_gap =
+            |y: Vector2<f64>| STARTUP_FRACTION * model.flow_rate(y[0].max(0.0)) - y[1];
+        let mut startup_time = integration.first_crossing(startup_gap, |y, dy| {
+            STARTUP_FRACTION * model.flow_rate_slope(y[0].max(0.0) / column) / column * dy[0]
+                - dy[1]
+        });
+        let (peak_time, mut peak_flow_rate) = peak(&integration);
+        if method == Method::Radau {
+            // Radau's dense output is of third order: step to both events with full-order steps.
+            if let Some(y) = refined_state(&mut system, &integration, peak_time, &radau_scale) {
+                peak_flow_rate = y[1];
+            }
+            for _ in 0..4 {
+                let Some(y) = refined_state(&mut system, &integration, startup_time, &radau_scale)
+                else {
+                    break;
+                };
+                let rate = system.velocity(y);
+                let slope = -STARTUP_FRACTION * model.flow_rate_slope(y[0] / column) / column
+                    * y[1]
+                    - rate[1];
+                let step = startup_gap(y) / slope;
+                if !step.is_finite() {
+                    break;
+                }
+                startup_time = (startup_time - step).clamp(0.0, event_time);
+                if step.abs() <= 1e-15 * startup_time {
+                    break;
+                }
+            }
+        }
+        let peak_flow_rate = peak_flow_rate.max(tail_peak);
+        let evaluations = system.evaluations + integration.evaluations();
         Ok(Self {
             integration,
             tail,
@@ -148,6 +230,7 @@ impl InertialSolution {
             peak_flow_rate,
             startup_time,
             evaluations,
+            column,
         })
     }
 
@@ -156,37 +239,11 @@ impl InertialSolution {
         self.end
     }
 
-    /// Time to empty, to stop, or (asymptotic) to 1e-9 M0 (s).
-    pub fn discharge_time(&self) -> f64 {
-        self.duration
-    }
-
-    /// Evaluations of the right-hand side (Jacobian columns included).
-    pub fn evaluations(&self) -> usize {
-        self.evaluations
-    }
-
-    /// The largest Q reached (kg/s).
-    pub fn peak_flow_rate(&self) -> f64 {
-        self.peak_flow_rate
-    }
-
-    /// When Q first reaches 99 % of the quasi-static Q(M) (s).
-    pub fn startup_time(&self) -> f64 {
-        self.startup_time
-    }
-
     /// (M, Q) at `time` in (0, T).
     pub fn state_at(&self, time: f64) -> (f64, f64) {
         let event_time = self.integration.end_time();
         match &self.tail {
-            Some(tail) if time > event_time => {
-                let t = tail.offset + (time - event_time) * tail.factor;
-                (
-                    tail.quasi_static.mass_at(t),
-                    tail.quasi_static.flow_rate_at(t) * tail.factor,
-                )
-            }
+            Some(tail) if time > event_time => tail.state_at(time),
             _ => {
                 let y = self.integration.value_at(time.min(event_time));
                 (y[0].max(0.0), y[1].max(0.0))
@@ -196,15 +253,87 @@ impl InertialSolution {
 
     /// The first time the mass falls to `mass` (s), for masses the discharge passes.
     pub fn time_to_reach(&self, mass: f64) -> f64 {
-        let event_time = self.integration.end_time();
-        let stop = self.integration.value_at(event_time)[0];
         match &self.tail {
-            Some(tail) if mass < stop => {
-                event_time + (tail.quasi_static.time_to_reach(mass) - tail.offset) / tail.factor
-            }
+            Some(tail) if mass < tail.mass => tail.time_to_reach(mass),
             _ => self
                 .integration
                 .first_crossing(|y| y[0] - mass, |_, dy| dy[0]),
         }
     }
+}
+
+impl Trajectory for InertialIntegration {
+    fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    fn height_at(&self, time: f64) -> f64 {
+        self.state_at(time).0 / self.column
+    }
+
+    fn time_at(&self, height: f64) -> f64 {
+        self.time_to_reach(height * self.column)
+    }
+
+    fn flow_rate_at(&self, time: f64) -> f64 {
+        self.state_at(time).1
+    }
+
+    fn evaluations(&self) -> usize {
+        self.evaluations
+    }
+
+    fn peak_flow_rate(&self) -> Option<f64> {
+        Some(self.peak_flow_rate)
+    }
+
+    fn startup_time(&self) -> Option<f64> {
+        Some(self.startup_time)
+    }
+}
+
+/// The largest Q on the dense output and its time: at step ends, and inside a step where the
+/// slope of Q turns from positive to negative (located on the step's polynomial).
+fn peak(integration: &Integration<Vector2<f64>>) -> (f64, f64) {
+    let end = integration.end_time();
+    let mut best = (0.0, 0.0);
+    let mut consider = |step: &DenseStep<Vector2<f64>>, theta: f64| {
+        let q = step.value(theta)[1];
+        if q > best.1 {
+            best = (step.start() + theta * step.h(), q);
+        }
+    };
+    for step in integration.steps() {
+        let last = ((end - step.start()) / step.h()).clamp(0.0, 1.0);
+        consider(step, 0.0);
+        consider(step, last);
+        let (rise, fall) = (step.slope(0.0)[1], step.slope(last)[1]);
+        if rise > 0.0 && fall < 0.0 {
+            let theta = bracket::solve_unsloped(|th| -step.slope(th)[1], 0.0, last);
+            consider(step, theta);
+        }
+    }
+    best
+}
+
+/// The state at `time` by one full-order Radau step from the start of the step that holds it
+/// (the dense output reproduces a step's start exactly).
+fn refined_state(
+    system: &mut InertialSystem,
+    integration: &Integration<Vector2<f64>>,
+    time: f64,
+    scale: &impl Fn(Vector2<f64>) -> Vector2<f64>,
+) -> Option<Vector2<f64>> {
+    let steps = integration.steps();
+    let i = steps
+        .partition_point(|s| s.start() <= time)
+        .checked_sub(1)?;
+    let step = &steps[i];
+    let start = step.value(0.0);
+    let h = time - step.start();
+    if h <= 0.0 {
+        return Some(start);
+    }
+    // Newton to well below the local error bound: this value is an output, not a step.
+    radau::single_step(system, start, h, scale(start) * 1e-3)
 }

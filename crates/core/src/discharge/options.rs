@@ -9,11 +9,28 @@ pub const DEFAULT_TOLERANCE: f64 = 1e-12;
 /// The smallest and largest tolerances accepted.
 pub const TOLERANCE_RANGE: (f64, f64) = (1e-15, 1e-2);
 
-/// How the discharge M(t) is computed.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+/// How the discharge M(t) is computed. The names (`snake_case`) are those of scenes, the command
+/// line and the outputs.
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Hash,
+    Default,
+    Serialize,
+    Deserialize,
+    strum::Display,
+    strum::EnumString,
+    strum::EnumIter,
+    strum::IntoStaticStr,
+)]
 #[serde(rename_all = "snake_case")]
+#[strum(serialize_all = "snake_case")]
 pub enum Method {
-    /// The closed form when the head is affine in the height, the quadrature otherwise.
+    /// The exact method for the scene: the closed form or the quadrature, and for the inertial
+    /// balance the quadrature of its exact squared flow rate, or `radau` where that does not apply.
     #[default]
     Auto,
     /// Classic fixed-step RK4 on dM/dt = -Q(M), stopped at M = M_end + 1e-12 M0.
@@ -25,54 +42,20 @@ pub enum Method {
     /// equation is smooth, with an event at s = 0.
     Regularised,
     /// t(M) by adaptive Chebyshev quadrature after the substitution z = z_end + s^2, inverted for
-    /// M(t).
+    /// M(t); with inertia, the same for the exact squared flow rate (docs/model.md §7).
     Quadrature,
-    /// sqrt(beta) falling linearly in time: exact when beta is affine in z (model notes §6).
+    /// sqrt(beta) falling linearly in time: exact when beta is affine in z (docs/model.md §6).
     ClosedForm,
     /// The L-stable Rosenbrock 2(3) pair for the stiff inertial balance (`[balance] inertia = true`).
     Rosenbrock,
+    /// Radau IIA of order 5, L-stable and stiffly accurate, for the inertial balance.
+    Radau,
 }
 
 impl Method {
-    /// Every method, in the order the accuracy report lists them.
-    pub const ALL: [Method; 7] = [
-        Method::Auto,
-        Method::FixedStep,
-        Method::DormandPrince,
-        Method::Regularised,
-        Method::Quadrature,
-        Method::ClosedForm,
-        Method::Rosenbrock,
-    ];
-
-    /// The snake_case name used in scenes and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Auto => "auto",
-            Self::FixedStep => "fixed_step",
-            Self::DormandPrince => "dormand_prince",
-            Self::Regularised => "regularised",
-            Self::Quadrature => "quadrature",
-            Self::ClosedForm => "closed_form",
-            Self::Rosenbrock => "rosenbrock",
-        }
-    }
-}
-
-impl std::str::FromStr for Method {
-    type Err = String;
-
-    fn from_str(name: &str) -> Result<Self, Self::Err> {
-        Self::ALL
-            .into_iter()
-            .find(|m| m.name() == name)
-            .ok_or_else(|| {
-                let names: Vec<&str> = Self::ALL.iter().map(|m| m.name()).collect();
-                format!(
-                    "unknown method `{name}`: expected one of {}",
-                    names.join(", ")
-                )
-            })
+    /// Whether the method integrates the inertial balance only.
+    pub fn is_inertial_only(self) -> bool {
+        matches!(self, Self::Rosenbrock | Self::Radau)
     }
 }
 

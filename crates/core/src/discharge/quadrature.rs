@@ -1,5 +1,6 @@
 //! t(M) by adaptive Chebyshev quadrature of the regularised time density, inverted for M(t).
 
+use super::Trajectory;
 use super::regularisation::Regularisation;
 use crate::SolveError;
 use crate::chebyshev::PiecewiseIntegral;
@@ -22,19 +23,18 @@ impl Quadrature {
         let integral = PiecewiseIntegral::build(|v| map.time_density(v), a, b, tolerance)?;
         Ok(Self { map, integral })
     }
+}
 
-    /// The discharge time (s).
-    pub fn discharge_time(&self) -> f64 {
+impl Trajectory for Quadrature {
+    fn duration(&self) -> f64 {
         self.integral.total()
     }
 
-    /// Flow-rate evaluations made.
-    pub fn evaluations(&self) -> usize {
+    fn evaluations(&self) -> usize {
         self.integral.evaluations()
     }
 
-    /// The column height at time `time` in (0, T) (m).
-    pub fn height_at(&self, time: f64) -> f64 {
+    fn height_at(&self, time: f64) -> f64 {
         let v = if self.map.increases() {
             self.integral.invert(time)
         } else {
@@ -43,13 +43,16 @@ impl Quadrature {
         self.map.height(v)
     }
 
-    /// The time at which the column height is `height`, between z_e and z0 (s).
-    pub fn time_at(&self, height: f64) -> f64 {
+    fn time_at(&self, height: f64) -> f64 {
         let v = self.map.variable_at(height);
         if self.map.increases() {
             self.integral.running(v)
         } else {
             self.integral.total() - self.integral.running(v)
         }
+    }
+
+    fn flow_rate_at(&self, time: f64) -> f64 {
+        self.map.flow_rate(self.height_at(time))
     }
 }

@@ -12,7 +12,9 @@
 //! that does not cancel in a tall column ([`Balance::head`]), shifted by the same `offset` so that
 //! both describe one function.
 
-use crate::{ASYMPTOTIC_RESIDUAL_FRACTION, Balance, HeadExpansion};
+use crate::{
+    ASYMPTOTIC_RESIDUAL_FRACTION, Balance, EndPoint, HeadExpansion, Model, Outcome, bracket,
+};
 
 /// The variable v in which the discharge is smooth.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,6 +54,72 @@ pub struct Regularisation {
 }
 
 impl Regularisation {
+    /// The regularising variable of `model` for its end point `end` (docs/model.md §6).
+    pub fn of(model: &Model, end: &EndPoint) -> Self {
+        let balance = &model.balance;
+        let (variable, origin) = match end.outcome {
+            Outcome::Asymptotic => (Variable::Logarithm, 0.0),
+            Outcome::Arrested if balance.rate_dependence.is_some() => {
+                (Variable::LogarithmAbove, end.height)
+            }
+            _ if balance.head_at_base() > 0.0 && end.height == 0.0 => {
+                match Self::virtual_root(balance, model.initial_height) {
+                    Some(root) => (Variable::SquareRoot, root),
+                    None => (Variable::Height, 0.0),
+                }
+            }
+            _ => (Variable::SquareRoot, end.height),
+        };
+        let mut expansion = balance.expand(origin);
+        if variable != Variable::Height {
+            // A root of beta by construction; its few-ulp residual would otherwise dominate the
+            // head next to the end point.
+            expansion.value = 0.0;
+        }
+        Self {
+            variable,
+            balance: *balance,
+            expansion,
+            offset: balance.head(origin) - expansion.value,
+            origin,
+            initial_height: model.initial_height,
+            end_height: end.height,
+            time_scale: model.bulk_density * model.silo_area / balance.flow_scale,
+        }
+    }
+
+    /// Under a load that leaves beta(0) > 0 small, the root z_r < 0 of beta's continuation below
+    /// the base, within one decay length 1/b and one fill height of it (docs/model.md §6): the
+    /// variable z = z_r + s^2 then removes the near-singularity 1/sqrt(z - z_r) that a vanishing
+    /// load leaves at the base. `None` when beta does not rise from below zero there.
+    fn virtual_root(balance: &Balance, initial_height: f64) -> Option<f64> {
+        let base = balance.head_at_base();
+        let slope = balance.head_slope(0.0);
+        if slope.is_nan() || slope <= 0.0 {
+            return None;
+        }
+        let reach = initial_height.min(if balance.decay_rate > 0.0 {
+            1.0 / balance.decay_rate
+        } else {
+            f64::INFINITY
+        });
+        let mut depth = 2.0 * base / slope;
+        while depth <= reach {
+            if balance.head(-depth) <= 0.0 {
+                let root =
+                    bracket::solve(|z| (balance.head(z), balance.head_slope(z)), -depth, 0.0);
+                return (root < 0.0).then_some(root);
+            }
+            depth *= 2.0;
+        }
+        None
+    }
+
+    /// Q at height `z` (kg/s): the quasi-static flow rate with beta from [`Self::head`].
+    pub fn flow_rate(&self, z: f64) -> f64 {
+        self.balance.flow_rate_at(z, self.head(z))
+    }
+
     /// The variable at the start of the discharge.
     pub fn start(&self) -> f64 {
         match self.variable {

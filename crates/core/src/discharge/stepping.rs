@@ -10,10 +10,11 @@
 
 use std::ops::{Add, Mul, Sub};
 
-use crate::{SolveError, bracket};
+use crate::{Method, SolveError, bracket};
 
-/// Steps one integration may take before it gives up.
-pub const MAX_STEPS: usize = 2_000_000;
+/// Steps one integration may take before it gives up: with two states and dense output, at most
+/// about 50 MB.
+pub const MAX_STEPS: usize = 500_000;
 
 /// A state the integrators can step: f64, or a nalgebra vector.
 pub trait State: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<f64, Output = Self> {}
@@ -45,6 +46,21 @@ impl<T: State> DenseStep<T> {
         r2 + r3 * (1.0 - 2.0 * theta)
             + r4 * (theta * (2.0 - 3.0 * theta))
             + r5 * (2.0 * theta * one * (1.0 - 2.0 * theta))
+    }
+
+    /// A step on [t0, t0 + h] with the coefficients r1..r5 of Hairer's form.
+    pub fn from_coefficients(t0: f64, h: f64, r: [T; 5]) -> Self {
+        Self { t0, h, r }
+    }
+
+    /// The step size (s).
+    pub fn h(&self) -> f64 {
+        self.h
+    }
+
+    /// The start of the step (s).
+    pub fn start(&self) -> f64 {
+        self.t0
     }
 
     /// Cubic Hermite extension from the end values and slopes of a step.
@@ -111,7 +127,7 @@ impl<T: State> Integration<T> {
     }
 
     /// Close the integration on `step`, across which `event` crosses zero.
-    fn finish(
+    pub(super) fn finish(
         mut steps: Vec<DenseStep<T>>,
         step: DenseStep<T>,
         event: &Event<T>,
@@ -165,7 +181,7 @@ impl Event<f64> {
 }
 
 impl<T> Event<T> {
-    fn crossed(&self, before: T, after: T) -> bool {
+    pub(super) fn crossed(&self, before: T, after: T) -> bool {
         (self.value)(before) > 0.0 && (self.value)(after) <= 0.0
     }
 }
@@ -196,7 +212,7 @@ pub fn fixed_rk4<T: State, F: FnMut(T) -> T>(
         (t, y, f0) = (t + h, y1, f1);
     }
     Err(SolveError::StepLimit {
-        method: "fixed_step",
+        method: Method::FixedStep,
         steps: MAX_STEPS,
         time: t,
     })
@@ -307,9 +323,8 @@ pub fn dormand_prince<T: State, F: FnMut(T) -> T, R: Fn(T, T, T) -> f64>(
             if error_ratio(y, y1, ydiff) == 0.0 && error_ratio(y, y1, k[0]) != 0.0 {
                 // A spurious fixed point of the discrete map: the stages straddle a kink of the
                 // right-hand side (Q = 0 past the end) and their weighted sum cancels.
-                return Err(SolveError::StepLimit {
-                    method: "dormand_prince",
-                    steps: steps.len(),
+                return Err(SolveError::SpuriousFixedPoint {
+                    method: Method::DormandPrince,
                     time: t,
                 });
             }
@@ -333,15 +348,15 @@ pub fn dormand_prince<T: State, F: FnMut(T) -> T, R: Fn(T, T, T) -> f64>(
         };
         h *= factor;
         if h.is_nan() || h <= 1e-14 * t.abs().max(h0) {
-            return Err(SolveError::StepLimit {
-                method: "dormand_prince",
-                steps: steps.len(),
+            return Err(SolveError::StepSizeUnderflow {
+                method: Method::DormandPrince,
+                step: h,
                 time: t,
             });
         }
     }
     Err(SolveError::StepLimit {
-        method: "dormand_prince",
+        method: Method::DormandPrince,
         steps: MAX_STEPS,
         time: t,
     })
@@ -407,15 +422,15 @@ pub fn rosenbrock<T: State, S: StiffSystem<T>, R: Fn(T, T, T) -> f64>(
         };
         h *= factor;
         if h.is_nan() || h <= 1e-14 * t.abs().max(h0) {
-            return Err(SolveError::StepLimit {
-                method: "rosenbrock",
-                steps: steps.len(),
+            return Err(SolveError::StepSizeUnderflow {
+                method: Method::Rosenbrock,
+                step: h,
                 time: t,
             });
         }
     }
     Err(SolveError::StepLimit {
-        method: "rosenbrock",
+        method: Method::Rosenbrock,
         steps: MAX_STEPS,
         time: t,
     })

@@ -1,0 +1,380 @@
+//! Radau IIA of order 5 (three stages) for the two-state inertial balance, with its collocation
+//! polynomial as dense output and an event.
+//!
+//! The method and its controls follow Hairer & Wanner, *Solving ODEs II* (2nd ed.), Sec. IV.8:
+//! stages Y_i = y0 + Z_i at c = ((4 - sqrt 6)/10, (4 + sqrt 6)/10, 1) with
+//! Z = h (A (x) I) F(Y), solved by a simplified Newton iteration on the 6 x 6 matrix
+//! I - h (A (x) J) (one LU per step: the system is small enough that Hairer's transformation to a
+//! real and a complex 2 x 2 solve would save nothing); y1 = y0 + Z_3 (stiffly accurate, hence
+//! L-stable). The error estimate is Hairer's: the embedded formula of order 3 with weight
+//! gamma_0 = 3 + 3^(2/3) - 3^(1/3) on f(y0) (the real eigenvalue of A^-1) gives
+//! err = (I - h gamma_0 J)^-1 (gamma_0 h f(y0) + e . Z) with
+//! e = (gamma_0/3)(-13 - 7 sqrt 6, -13 + 7 sqrt 6, -1), and after a rejection f(y0) is replaced
+//! by f(y0 + err), which keeps the estimate bounded for very stiff components. The dense output
+//! is the cubic through (0, y0), (c_1, Y_1), (c_2, Y_2), (1, Y_3).
+
+use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
+
+use super::stepping::{DenseStep, Event, Integration};
+use crate::{Method, SolveError};
+
+const SQRT_6: f64 = 2.449_489_742_783_178;
+
+/// The nodes c_i.
+pub const NODES: [f64; 3] = [(4.0 - SQRT_6) / 10.0, (4.0 + SQRT_6) / 10.0, 1.0];
+
+/// The Butcher matrix A of Radau IIA(5).
+pub const A: [[f64; 3]; 3] = [
+    [
+        (88.0 - 7.0 * SQRT_6) / 360.0,
+        (296.0 - 169.0 * SQRT_6) / 1800.0,
+        (-2.0 + 3.0 * SQRT_6) / 225.0,
+    ],
+    [
+        (296.0 + 169.0 * SQRT_6) / 1800.0,
+        (88.0 + 7.0 * SQRT_6) / 360.0,
+        (-2.0 - 3.0 * SQRT_6) / 225.0,
+    ],
+    [(16.0 - SQRT_6) / 36.0, (16.0 + SQRT_6) / 36.0, 1.0 / 9.0],
+];
+
+/// gamma_0 = 3 + 3^(2/3) - 3^(1/3), the real eigenvalue of A^-1.
+pub const GAMMA_0: f64 = 3.637_834_252_744_496;
+
+/// Newton iterations per step before the step is retried at half the size.
+const NEWTON_ITERATIONS: usize = 7;
+
+/// The right-hand side of a two-state system and its Jacobian.
+pub trait ImplicitSystem {
+    /// dy/dt.
+    fn rate(&mut self, y: Vector2<f64>) -> Vector2<f64>;
+    /// d(dy/dt)/dy.
+    fn jacobian(&mut self, y: Vector2<f64>) -> Matrix2<f64>;
+}
+
+/// How a Radau integration is controlled.
+pub struct Controls<'a> {
+    /// The local error scale of each component at a state: a step is accepted when
+    /// max_i |err_i|/scale_i <= 1.
+    pub scale: &'a dyn Fn(Vector2<f64>) -> Vector2<f64>,
+    /// The largest step allowed from a state (s); infinity for none.
+    pub max_step: &'a dyn Fn(Vector2<f64>) -> f64,
+    /// The first step (s).
+    pub initial_step: f64,
+    /// The step budget.
+    pub max_steps: usize,
+}
+
+fn weighted(z: &SVector<f64, 6>, scale: Vector2<f64>) -> f64 {
+    (0..6).fold(0.0_f64, |m, i| m.max((z[i] / scale[i % 2]).abs()))
+}
+
+fn stage(z: &SVector<f64, 6>, i: usize) -> Vector2<f64> {
+    Vector2::new(z[2 * i], z[2 * i + 1])
+}
+
+/// The collocation cubic as a [`DenseStep`]: p(theta) = y0 + theta (Y3 - y0)
+/// + theta (1 - theta)(r3 + theta r4), with r3, r4 fixed by p(c_1) = Y_1 and p(c_2) = Y_2.
+fn collocation(t0: f64, h: f64, y0: Vector2<f64>, z: &SVector<f64, 6>) -> DenseStep<Vector2<f64>> {
+    let [c1, c2, _] = NODES;
+    let z3 = stage(z, 2);
+    let d = |i: usize, c: f64| (stage(z, i) - z3 * c) / (c * (1.0 - c));
+    let (d1, d2) = (d(0, c1), d(1, c2));
+    let r4 = (d2 - d1) / (c2 - c1);
+    let r3 = d1 - r4 * c1;
+    DenseStep::from_coefficients(t0, h, [y0, z3, r3, r4, Vector2::zeros()])
+}
+
+/// The LU factors of I - h (A (x) J), or `None` if it is singular.
+fn newton_matrix(h: f64, jacobian: &Matrix2<f64>) -> Option<Lu6> {
+    let mut matrix = SMatrix::<f64, 6, 6>::identity();
+    for (i, row) in A.iter().enumerate() {
+        for (j, a) in row.iter().enumerate() {
+            for k in 0..2 {
+                for l in 0..2 {
+                    matrix[(2 * i + k, 2 * j + l)] -= h * a * jacobian[(k, l)];
+                }
+            }
+        }
+    }
+    Some(matrix.lu()).filter(|lu| lu.is_invertible())
+}
+
+type Lu6 = nalgebra::LU<f64, nalgebra::Const<6>, nalgebra::Const<6>>;
+
+/// The simplified Newton iteration for the stages Z of a step of size `h` from `y`, starting from
+/// `guess`: (Z, iterations, right-hand-side calls), or `None` if it does not converge.
+fn newton<S: ImplicitSystem>(
+    system: &mut S,
+    y: Vector2<f64>,
+    h: f64,
+    lu: &Lu6,
+    guess: SVector<f64, 6>,
+    scale: Vector2<f64>,
+) -> Option<(SVector<f64, 6>, usize, usize)> {
+    // Newton's stopping threshold relative to the error scale (Hairer's fnewt for tight
+    // tolerances).
+    let newton_tolerance = 0.03;
+    let mut z = guess;
+    let mut last_norm = f64::INFINITY;
+    for k in 0..NEWTON_ITERATIONS {
+        let f: [Vector2<f64>; 3] = std::array::from_fn(|i| system.rate(y + stage(&z, i)));
+        let mut residual = z;
+        for (i, row) in A.iter().enumerate() {
+            let combined = f[0] * row[0] + f[1] * row[1] + f[2] * row[2];
+            residual[2 * i] -= h * combined[0];
+            residual[2 * i + 1] -= h * combined[1];
+        }
+        let delta = lu.solve(&(-residual))?;
+        z += delta;
+        let norm = weighted(&delta, scale);
+        if !norm.is_finite() {
+            return None;
+        }
+        let calls = 3 * (k + 1);
+        if k > 0 {
+            let rate = norm / last_norm;
+            if rate >= 0.99 {
+                return None;
+            }
+            if rate / (1.0 - rate) * norm <= newton_tolerance {
+                return Some((z, k + 1, calls));
+            }
+        } else if norm <= 1e-3 * newton_tolerance {
+            return Some((z, 1, calls));
+        }
+        last_norm = norm;
+    }
+    None
+}
+
+/// One Radau IIA(5) step of size `h` from `y` with error scale `scale`: y(t + h), or `None` if
+/// the Newton iteration fails. Events located on the dense output (third order) are refined
+/// with it to the method's full order.
+pub fn single_step<S: ImplicitSystem>(
+    system: &mut S,
+    y: Vector2<f64>,
+    h: f64,
+    scale: Vector2<f64>,
+) -> Option<Vector2<f64>> {
+    let jacobian = system.jacobian(y);
+    let lu = newton_matrix(h, &jacobian)?;
+    let (z, _, _) = newton(system, y, h, &lu, SVector::zeros(), scale)?;
+    Some(y + stage(&z, 2))
+}
+
+/// Integrate `system` from y(0) = `y0` with Radau IIA(5) until `event`.
+pub fn radau5<S: ImplicitSystem>(
+    system: &mut S,
+    y0: Vector2<f64>,
+    controls: &Controls,
+    event: &Event<Vector2<f64>>,
+) -> Result<Integration<Vector2<f64>>, SolveError> {
+    let e = [
+        GAMMA_0 * (-13.0 - 7.0 * SQRT_6) / 3.0,
+        GAMMA_0 * (-13.0 + 7.0 * SQRT_6) / 3.0,
+        -GAMMA_0 / 3.0,
+    ];
+    let mut steps = Vec::new();
+    let (mut t, mut y) = (0.0_f64, y0);
+    let mut h = controls.initial_step.min((controls.max_step)(y));
+    let mut f0 = system.rate(y);
+    let mut evaluations = 1;
+    let mut rejected = true;
+    let mut previous: Option<DenseStep<Vector2<f64>>> = None;
+    while steps.len() < controls.max_steps {
+        if !(h > 16.0 * f64::EPSILON * t.abs().max(controls.initial_step)) {
+            return Err(SolveError::StepSizeUnderflow {
+                method: Method::Radau,
+                step: h,
+                time: t,
+            });
+        }
+        let jacobian = system.jacobian(y);
+        evaluations += 2;
+        let scale = (controls.scale)(y);
+        let Some(lu) = newton_matrix(h, &jacobian) else {
+            h *= 0.5;
+            rejected = true;
+            continue;
+        };
+        let guess = previous.as_ref().map(|step| {
+            SVector::<f64, 6>::from_fn(|r, _| {
+                let (i, k) = (r / 2, r % 2);
+                (step.value(1.0 + NODES[i] * h / step.h()) - y)[k]
+            })
+        });
+        let Some((z, iterations, calls)) = newton(
+            system,
+            y,
+            h,
+            &lu,
+            guess.unwrap_or_else(SVector::zeros),
+            scale,
+        ) else {
+            evaluations += 3 * NEWTON_ITERATIONS;
+            h *= 0.5;
+            rejected = true;
+            continue;
+        };
+        evaluations += calls;
+        let y1 = y + stage(&z, 2);
+        let filter = (Matrix2::identity() - jacobian * (h * GAMMA_0)).try_inverse();
+        let Some(filter) = filter else {
+            h *= 0.5;
+            rejected = true;
+            continue;
+        };
+        let combination = stage(&z, 0) * e[0] + stage(&z, 1) * e[1] + stage(&z, 2) * e[2];
+        let mut error = filter * (f0 * (GAMMA_0 * h) + combination);
+        let error_scale = scale.zip_map(&(controls.scale)(y1), f64::max);
+        let ratio = |err: Vector2<f64>| {
+            (err[0] / error_scale[0])
+                .abs()
+                .max((err[1] / error_scale[1]).abs())
+        };
+        let mut norm = ratio(error);
+        if norm > 1.0 && rejected {
+            let refined = system.rate(y + error);
+            evaluations += 1;
+            error = filter * (refined * (GAMMA_0 * h) + combination);
+            norm = ratio(error);
+        }
+        let safety =
+            0.9 * (2 * NEWTON_ITERATIONS + 1) as f64 / (2 * NEWTON_ITERATIONS + iterations) as f64;
+        let factor = if norm.is_finite() {
+            (safety * norm.max(1e-10).powf(-0.25)).clamp(0.2, 8.0)
+        } else {
+            0.2
+        };
+        if norm <= 1.0 {
+            let step = collocation(t, h, y, &z);
+            if event.crossed(y, y1) {
+                return Ok(Integration::finish(steps, step, event, evaluations));
+            }
+            steps.push(step);
+            previous = Some(step);
+            t += h;
+            y = y1;
+            f0 = system.rate(y);
+            evaluations += 1;
+            let limit = (controls.max_step)(y);
+            h = (h * if rejected { factor.min(1.0) } else { factor }).min(limit);
+            rejected = false;
+        } else {
+            h *= factor.min(0.9);
+            rejected = true;
+        }
+    }
+    Err(SolveError::StepLimit {
+        method: Method::Radau,
+        steps: steps.len(),
+        time: t,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// y'' = -y as a system: y = (cos t, -sin t); and a stiff linear pair with a known solution.
+    struct Linear {
+        matrix: Matrix2<f64>,
+    }
+
+    impl ImplicitSystem for Linear {
+        fn rate(&mut self, y: Vector2<f64>) -> Vector2<f64> {
+            self.matrix * y
+        }
+        fn jacobian(&mut self, _y: Vector2<f64>) -> Matrix2<f64> {
+            self.matrix
+        }
+    }
+
+    fn controls<'a>(
+        scale: &'a dyn Fn(Vector2<f64>) -> Vector2<f64>,
+        max_step: &'a dyn Fn(Vector2<f64>) -> f64,
+    ) -> Controls<'a> {
+        Controls {
+            scale,
+            max_step,
+            initial_step: 1e-3,
+            max_steps: 100_000,
+        }
+    }
+
+    #[test]
+    fn gamma_is_the_real_eigenvalue_of_the_inverse_butcher_matrix() {
+        // det(A - I/gamma) = 0 (A has the eigenvalue 1/gamma); and gamma = 3 + 3^(2/3) - 3^(1/3).
+        let a = nalgebra::Matrix3::from_fn(|i, j| A[i][j]);
+        let det = (a - nalgebra::Matrix3::identity() / GAMMA_0).determinant();
+        assert!(det.abs() < 1e-16, "{det}");
+        let closed = 3.0 + 3f64.powf(2.0 / 3.0) - 3f64.cbrt();
+        assert!((closed - GAMMA_0).abs() < 4.0 * f64::EPSILON);
+        // Stiffly accurate: b = the last row of A, and the rows sum to c.
+        for (row, c) in A.iter().zip(NODES) {
+            assert!((row.iter().sum::<f64>() - c).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn oscillator_to_a_tight_tolerance_and_fifth_order_dense_output() {
+        let mut system = Linear {
+            matrix: Matrix2::new(0.0, 1.0, -1.0, 0.0),
+        };
+        // The error scale of Hairer's transformation for a tolerance of 1e-12: 0.1 tol^(2/3).
+        let scale = |_: Vector2<f64>| Vector2::new(1e-9, 1e-9);
+        let unlimited = |_: Vector2<f64>| f64::INFINITY;
+        // sin t = -y_1 falls through 0 at t = pi.
+        let event = Event {
+            value: Box::new(|y: Vector2<f64>| -y[1]),
+            slope: Box::new(|_, dy: Vector2<f64>| -dy[1]),
+        };
+        let run = radau5(
+            &mut system,
+            Vector2::new(1.0, 0.0),
+            &controls(&scale, &unlimited),
+            &event,
+        )
+        .unwrap();
+        assert!(
+            (run.end_time() - std::f64::consts::PI).abs() < 1e-11,
+            "{}",
+            run.end_time()
+        );
+        for i in 1..30 {
+            let t = 0.1 * f64::from(i);
+            let y = run.value_at(t);
+            assert!((y[0] - t.cos()).abs() < 1e-10, "y({t}) = {y}");
+            assert!((y[1] + t.sin()).abs() < 1e-10);
+        }
+    }
+
+    #[test]
+    fn very_stiff_decay_in_few_steps() {
+        // y0' = -1e8 (y0 - y1), y1' = -y1: y1 = e^-t and y0 follows it after 1e-8 s.
+        let mut system = Linear {
+            matrix: Matrix2::new(-1e8, 1e8, 0.0, -1.0),
+        };
+        let scale = |_: Vector2<f64>| Vector2::new(1e-8, 1e-8);
+        let unlimited = |_: Vector2<f64>| f64::INFINITY;
+        let event = Event {
+            value: Box::new(|y: Vector2<f64>| y[1] - (-5f64).exp()),
+            slope: Box::new(|_, dy: Vector2<f64>| dy[1]),
+        };
+        let run = radau5(
+            &mut system,
+            Vector2::new(0.0, 1.0),
+            &controls(&scale, &unlimited),
+            &event,
+        )
+        .unwrap();
+        assert!((run.end_time() - 5.0).abs() < 1e-9, "{}", run.end_time());
+        // The slow solution y0 = e^-t/(1 - 1e-8) (1 - e^{-(1e8 - 1) t}), checked at t = 1.
+        let exact = (-1f64).exp() / (1.0 - 1e-8);
+        assert!((run.value_at(1.0)[0] / exact - 1.0).abs() < 1e-9);
+        // L-stable: the 1e8 rate costs no steps once its transient has died (an explicit method
+        // would need 5e8); the slow e^-t sets them.
+        assert!(run.steps().len() < 500, "{} steps", run.steps().len());
+    }
+}

@@ -1,0 +1,146 @@
+//! The quasi-static trajectories by method: the closed form, the quadrature, and time stepping of
+//! the mass (the classic methods) or of the regularised variable.
+
+use std::sync::Arc;
+
+use super::affine::Affine;
+use super::quadrature::Quadrature;
+use super::regularisation::Regularisation;
+use super::stepping::{self, ErrorNorm, Event, Integration};
+use super::{QuasiStaticMethod, Trajectory};
+use crate::{Model, SolveError};
+
+/// The regularised method's local error bound per step, as a fraction of the tolerance: local
+/// errors accumulate over the steps, and this keeps the global errors of T and M(t) below the
+/// tolerance on the reference cases (`siloflow accuracy`).
+pub const REGULARISED_LOCAL_FRACTION: f64 = 1e-1;
+
+/// What a stepping method integrates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum SteppedVariable {
+    /// The mass M itself (kg).
+    Mass,
+    /// The regularised variable.
+    Regularised,
+}
+
+/// Time stepping of y(t) with dense output; z = height(y).
+#[derive(Debug, Clone, PartialEq)]
+struct Stepped {
+    integration: Integration<f64>,
+    variable: SteppedVariable,
+    map: Regularisation,
+    /// C = rho_b A_s (kg/m).
+    column: f64,
+}
+
+impl Trajectory for Stepped {
+    fn duration(&self) -> f64 {
+        self.integration.end_time()
+    }
+
+    fn height_at(&self, time: f64) -> f64 {
+        let y = self.integration.value_at(time);
+        match self.variable {
+            SteppedVariable::Mass => y / self.column,
+            SteppedVariable::Regularised => self.map.height(y),
+        }
+    }
+
+    fn time_at(&self, height: f64) -> f64 {
+        match self.variable {
+            SteppedVariable::Mass => {
+                let mass = height * self.column;
+                self.integration.first_crossing(|y| y - mass, |_, dy| dy)
+            }
+            SteppedVariable::Regularised => {
+                let target = self.map.variable_at(height);
+                if self.map.increases() {
+                    self.integration.first_crossing(|y| target - y, |_, dy| -dy)
+                } else {
+                    self.integration.first_crossing(|y| y - target, |_, dy| dy)
+                }
+            }
+        }
+    }
+
+    fn flow_rate_at(&self, time: f64) -> f64 {
+        self.map.flow_rate(self.height_at(time))
+    }
+
+    fn evaluations(&self) -> usize {
+        self.integration.evaluations()
+    }
+}
+
+/// Solve the quasi-static discharge of `model` with `method` to `tolerance`; the classic methods
+/// stop at `event_mass` (kg).
+pub fn quasi_static(
+    model: &Model,
+    map: Regularisation,
+    method: QuasiStaticMethod,
+    tolerance: f64,
+    event_mass: f64,
+) -> Result<Arc<dyn Trajectory>, SolveError> {
+    let balance = &model.balance;
+    let column = model.bulk_density * model.silo_area;
+    Ok(match method {
+        QuasiStaticMethod::ClosedForm => Arc::new(Affine::new(
+            balance.one_minus_q,
+            balance.load_head,
+            model.initial_height,
+            map.time_scale,
+            balance.flow_scale,
+        )),
+        QuasiStaticMethod::Quadrature => Arc::new(Quadrature::solve(map, tolerance)?),
+        QuasiStaticMethod::Regularised => {
+            let event = if map.increases() {
+                Event::rises_to(map.end())
+            } else {
+                Event::falls_to(map.end())
+            };
+            let span = (map.end() - map.start()).abs();
+            let h0 = 1e-2 * span * map.time_density(map.start());
+            let integration = stepping::dormand_prince(
+                |v| map.rate(v),
+                map.start(),
+                |y0, y1, e| {
+                    ErrorNorm::PerStep.ratio(REGULARISED_LOCAL_FRACTION * tolerance, y0, y1, e)
+                },
+                h0,
+                &event,
+            )?;
+            Arc::new(Stepped {
+                integration,
+                variable: SteppedVariable::Regularised,
+                map,
+                column,
+            })
+        }
+        QuasiStaticMethod::FixedStep | QuasiStaticMethod::DormandPrince => {
+            let m0 = model.initial_mass();
+            let m_end = model.mass_at_height(map.end_height);
+            let event = Event::falls_to(event_mass);
+            let rate = |m: f64| -model.flow_rate(m);
+            let drain_time = (m0 - m_end) / model.flow_rate(m0);
+            let integration = if method == QuasiStaticMethod::FixedStep {
+                let steps = 4.0 * tolerance.powf(-0.25).ceil();
+                stepping::fixed_rk4(rate, m0, drain_time / steps, &event)?
+            } else {
+                stepping::dormand_prince(
+                    rate,
+                    m0,
+                    |y0, y1, e| ErrorNorm::Mixed { scale: m0 }.ratio(tolerance, y0, y1, e),
+                    1e-3 * drain_time,
+                    &event,
+                )?
+            };
+            Arc::new(Stepped {
+                integration,
+                variable: SteppedVariable::Mass,
+                map,
+                column,
+            })
+        }
+    })
+}
