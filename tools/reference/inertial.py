@@ -24,6 +24,10 @@ from mpmath import exp, expm1, findroot, log1p, mp, mpf, quad, sqrt
 import hard_cases as hc
 
 mp.dps = 30
+hc.GUARD = 15
+NODES = 48
+LAGUERRE = list(zip(*mp.gauss_quadrature(NODES, "laguerre")))
+LEGENDRE = list(zip(*mp.gauss_quadrature(NODES, "legendre")))
 FRACTIONS = ["0.9", "0.5", "0.1", "1e-3"]
 
 BASE = {
@@ -86,6 +90,18 @@ class Inertial:
     def beta_mass(self, M):
         return self.m.beta(M / self.C)
 
+    def laplace(self, f, R):
+        """int_0^R f(r) e^{-r} dr: Gauss-Laguerre where e^{-R} is below the working precision,
+        Gauss-Legendre on pieces of [0, R] otherwise."""
+        if R >= 80:
+            return mp.fsum(w * f(x) for x, w in LAGUERRE)
+        cuts = [mpf(0)] + [mpf(c) for c in (0.5, 2, 8, 24) if c < R] + [R]
+        total = mpf(0)
+        for lo, hi in zip(cuts, cuts[1:]):
+            half, mid = (hi - lo) / 2, (hi + lo) / 2
+            total += half * mp.fsum(w * f(mid + half * x) * exp(-(mid + half * x)) for x, w in LEGENDRE)
+        return total
+
     def Y(self, M, depth=None):
         """Q^2 at mass M (kg^2/s^2), from the Laplace-type integral; `depth` = M0 - M when M is
         too close to M0 to be told from it."""
@@ -95,10 +111,8 @@ class Inertial:
             depth = self.M0 - M
         mm = m0 - a * depth
         R = -log1p(-a * depth / m0) / th
-        f = lambda r: self.beta_mass(M + (mm / a) * expm1(th * r)) * exp(-r)
-        top = min(R, mpf(120))
-        pts = [mpf(0)] + [mpf(p) for p in (0.25, 1, 3, 8, 20, 50) if p < top] + [top]
-        return self.m.K**2 / (1 - self.c * self.lam) * quad(f, pts)
+        f = lambda r: self.beta_mass(M + (mm / a) * expm1(th * r))
+        return self.m.K**2 / (1 - self.c * self.lam) * self.laplace(f, R)
 
     def time_between(self, lo, hi):
         """t(lo) - t(hi) for masses lo < hi (s): sqrt substitutions at both ends."""

@@ -79,6 +79,19 @@ impl Balance {
         }
     }
 
+    /// The size of the terms [`Self::head`] sums at height `z` (m): its rounding error is a few
+    /// ulp of this.
+    pub fn head_magnitude(&self, z: f64) -> f64 {
+        let x = self.decay_rate * z;
+        let load = self.load_head.abs();
+        if x <= 1.0 {
+            (self.one_minus_q.abs() + self.kappa.abs() * z) * (z + load)
+        } else {
+            let excess = self.wall_excess().abs() / self.decay_rate;
+            (self.tall_column_slope.abs() * z + excess) + load * (self.tall_column_slope.abs() + excess * self.decay_rate)
+        }
+    }
+
     /// kappa/b = mu K_w/B - q = (1 - q) - s: how far wall friction exceeds the converging-zone
     /// share (only meaningful for B > 0).
     fn wall_excess(&self) -> f64 {

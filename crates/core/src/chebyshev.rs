@@ -140,6 +140,9 @@ impl PiecewiseIntegral {
         let mut pieces = Vec::new();
         let mut evaluations = 0;
         let mut error_sum = 0.0;
+        // The whole interval's integral, from the first piece: the scale of a piece's share of
+        // the error budget.
+        let mut whole: Option<f64> = None;
         while let Some((a, b, parent_tail)) = pending.pop() {
             if pieces.len() + pending.len() >= MAX_PIECES {
                 let total: f64 = pieces.iter().map(|p: &Piece| p.integral).sum();
@@ -165,7 +168,11 @@ impl PiecewiseIntegral {
             let tail = coefficients[NODES - 1].abs() + coefficients[NODES - 2].abs();
             let finite = values.iter().all(|v| v.is_finite());
             let relative_tail = tail / scale;
-            let converged = finite && tail <= tolerance * scale;
+            // A piece's error, half its width times its tail, against its share (by width) of a
+            // tenth of the tolerance on the whole integral.
+            let whole = *whole.get_or_insert(2.0 * half * coefficients[0].abs());
+            let share = 0.1 * tolerance * whole * (b - a).abs() / (hi - lo).abs();
+            let converged = finite && (tail <= tolerance * scale || half.abs() * tail <= share);
             // Halving a smooth piece shrinks its tail by orders of magnitude; a small tail that
             // does not shrink is the rounding noise of the integrand, which no refinement removes.
             let noise_limited =

@@ -103,78 +103,102 @@ impl<'a> InertialSystem<'a> {
         self.model.bulk_density * self.model.silo_area
     }
 
-    /// beta(z, Q): the head at the friction the flow sets (model notes §6, §4).
-    fn head(&self, z: f64, q: f64) -> f64 {
+    /// beta(z, Q) and d beta/dQ: the head at the friction the flow sets (docs/model.md §6, §4),
+    /// with the friction of |Q| (the integration stops where Q returns to 0, but its stages may
+    /// step just past it).
+    fn head(&self, z: f64, q: f64) -> (f64, f64) {
         let balance = &self.model.balance;
         let head = balance.head(z);
         match &balance.rate_dependence {
-            None => head,
+            None => (head, 0.0),
             Some(rate) => {
-                head - (rate.friction_at(z, q.max(0.0)) - rate.friction_at_rest())
-                    * rate.dissipation_head(z)
+                let (excess, slope) = rate.excess_and_slope(z, q.abs());
+                let dissipation = rate.dissipation_head(z);
+                (head - excess * dissipation, -slope * dissipation * q.signum())
             }
         }
     }
 
-    /// The driving force over rho_b A_s: c Q^2/(rho_b A_s) + g rho_b A_s (beta - Q^2/K^2) (N),
-    /// and the moving mass a M + m_w (kg).
-    fn drive(&self, y: Vector2<f64>) -> (f64, f64) {
+    /// The driving force c Q^2/(rho_b A_s) + g rho_b A_s (beta - Q^2/K^2) (N) and its
+    /// derivative in Q (N s/kg), and the moving mass a M + m_w (kg).
+    fn drive(&self, y: Vector2<f64>) -> (f64, f64, f64) {
         let (m, q) = (y[0], y[1]);
         let column = self.column();
         let k = self.model.balance.flow_scale;
         let z = m / column;
+        let g = self.model.gravity;
+        let (head, head_slope) = self.head(z, q);
         let force = self.inertia.momentum_factor * q * q / column
-            + self.model.gravity * column * (self.head(z, q) - (q / k) * (q / k));
+            + g * column * (head - (q / k) * (q / k));
+        let force_slope = 2.0 * self.inertia.momentum_factor * q / column
+            + g * column * (head_slope - 2.0 * q / (k * k));
         let moving = self.inertia.mass_factor * m.max(self.mass_floor) + self.model.overweight_mass;
-        (force, moving)
+        (force, force_slope, moving)
     }
 
-    /// dy/dt; at rest (Q <= 0) the grains move only if the drive exceeds friction (model notes §7).
+    /// The rounding noise of Q that the balance itself sets at state `y` (kg/s): the drive F is
+    /// a sum of large terms (a load head, a friction times its stresses) known to a few ulp, and
+    /// the stiff rate dF/dQ damps that noise of dQ/dt into this noise of Q. It is measured, not
+    /// guessed: the second difference of F over a step of 64 ulp in Q is rounding noise alone
+    /// (F's curvature contributes ~1e-28 of F there). Implicit steps cannot resolve Q below it.
+    pub fn flow_noise(&self, y: Vector2<f64>) -> f64 {
+        let q = y[1];
+        let step = 64.0 * f64::EPSILON * q.abs().max(f64::MIN_POSITIVE);
+        let force = |q: f64| self.drive(Vector2::new(y[0], q)).0;
+        let (f0, slope, _) = self.drive(y);
+        let roughness = (force(q + step) + force(q - step) - 2.0 * f0).abs();
+        let noise = roughness.max(4.0 * f64::EPSILON * f0.abs());
+        if slope != 0.0 {
+            (noise / slope).abs()
+        } else {
+            0.0
+        }
+    }
+
+    /// Whether the flow settles onto the static arrest at `mass` (kg) without overshoot: the
+    /// linearised balance there, d(dM, Q)/dt = J (dM, Q) with J = [[0, -1], [j21, j22]], has
+    /// real eigenvalues (j22^2 >= 4 j21). Under mu(I) the friction excess grows linearly with
+    /// Q, which damps the approach; with too little of it the column overshoots, Q returns to 0
+    /// and the grains stop below M*.
+    pub fn overdamped_at_rest(&mut self, mass: f64) -> bool {
+        let j = self.jacobian(Vector2::new(mass, 0.0));
+        let (j21, j22) = (j[(1, 0)], j[(1, 1)]);
+        j22 * j22 >= 4.0 * j21
+    }
+
+    /// dy/dt = (-Q, rho_b A_s F/(a M + m_w)) (docs/model.md §7). The flow starts from rest with
+    /// a positive drive (a scene where nothing flows is never integrated).
     pub fn velocity(&mut self, y: Vector2<f64>) -> Vector2<f64> {
         self.evaluations += 1;
-        let (force, moving) = self.drive(y);
-        let accelerating = if y[1] <= 0.0 { force.max(0.0) } else { force };
-        Vector2::new(-y[1], self.column() * accelerating / moving)
+        let (force, _, moving) = self.drive(y);
+        Vector2::new(-y[1], self.column() * force / moving)
     }
 
-    /// The Jacobian of [`Self::velocity`]: analytic for a constant friction, by central
-    /// differences under mu(I).
+    /// The Jacobian of [`Self::velocity`]: analytic in Q (under mu(I) too, through d mu/dQ);
+    /// in M analytic for a constant friction, by a central difference under mu(I).
     fn jacobian(&mut self, y: Vector2<f64>) -> Matrix2<f64> {
         let model = self.model;
         let column = self.column();
-        let (m, q) = (y[0], y[1]);
-        if model.balance.rate_dependence.is_none() && q > 0.0 {
-            let (force, moving) = self.drive(y);
-            let k = model.balance.flow_scale;
-            let z = m / column;
-            let a = if m > self.mass_floor {
-                self.inertia.mass_factor
-            } else {
-                0.0
-            };
-            // f2 = C F/m with C = rho_b A_s, m = a M + m_w: dF/dM = g beta'(z),
-            // dF/dQ = 2 c Q/C - 2 g C Q/K^2.
-            let d_mass = column
-                * (model.gravity * model.balance.head_slope(z) / moving
-                    - force * a / (moving * moving));
-            let d_flow = column
-                * (2.0 * self.inertia.momentum_factor * q / column
-                    - 2.0 * model.gravity * column * q / (k * k))
-                / moving;
-            return Matrix2::new(0.0, -1.0, d_mass, d_flow);
-        }
-        let scale = Vector2::new(
-            1e-7 * model.initial_mass(),
-            1e-7 * model.flow_rate(model.initial_mass()).max(1e-300),
-        );
-        let mut j = Matrix2::zeros();
-        for c in 0..2 {
-            let mut step = Vector2::zeros();
-            step[c] = scale[c];
-            let derivative = (self.velocity(y + step) - self.velocity(y - step)) / (2.0 * scale[c]);
-            j.set_column(c, &derivative);
-        }
-        j
+        let m = y[0];
+        let (force, force_slope, moving) = self.drive(y);
+        let d_flow = column * force_slope / moving;
+        let a = if m > self.mass_floor {
+            self.inertia.mass_factor
+        } else {
+            0.0
+        };
+        let d_mass = if model.balance.rate_dependence.is_none() {
+            // f2 = C F/m with m = a M + m_w: dF/dM = g beta'(z).
+            column
+                * (model.gravity * model.balance.head_slope(m / column) / moving
+                    - force * a / (moving * moving))
+        } else {
+            let step = 1e-7 * m.abs().max(self.mass_floor);
+            let up = self.velocity(y + Vector2::new(step, 0.0))[1];
+            let down = self.velocity(y - Vector2::new(step, 0.0))[1];
+            (up - down) / (2.0 * step)
+        };
+        Matrix2::new(0.0, -1.0, d_mass, d_flow)
     }
 }
 

@@ -22,10 +22,27 @@ pub struct Overweight {
     pub mass: f64,
 }
 
+/// The largest surcharge a load may put on the free surface (Pa): an applied pressure's range,
+/// and the bound on an overweight's m_w g/A_s.
+pub const MAX_TOP_PRESSURE: f64 = 1e12;
+
 #[typetag::serde(name = "overweight")]
 impl Load for Overweight {
     fn top_pressure(&self, silo_area: f64, gravity: f64) -> Result<f64, FieldError> {
-        Ok(check::non_negative_at_most("mass", self.mass, 1e15, "kg")? * gravity / silo_area)
+        let mass = check::non_negative_at_most("mass", self.mass, 1e15, "kg")?;
+        let pressure = mass * gravity / silo_area;
+        if pressure > MAX_TOP_PRESSURE {
+            return Err(FieldError::new(
+                "mass",
+                mass,
+                &format!(
+                    "<= {:e} (kg) in this silo: its weight on the free surface, m_w g/A_s, must not \
+                     exceed {MAX_TOP_PRESSURE:e} Pa",
+                    MAX_TOP_PRESSURE * silo_area / gravity
+                ),
+            ));
+        }
+        Ok(pressure)
     }
 
     fn moving_mass(&self) -> f64 {
@@ -44,7 +61,7 @@ pub struct AppliedPressure {
 #[typetag::serde(name = "pressure")]
 impl Load for AppliedPressure {
     fn top_pressure(&self, _silo_area: f64, _gravity: f64) -> Result<f64, FieldError> {
-        check::non_negative_at_most("pressure", self.pressure, 1e12, "Pa")
+        check::non_negative_at_most("pressure", self.pressure, MAX_TOP_PRESSURE, "Pa")
     }
 
     fn moving_mass(&self) -> f64 {

@@ -60,6 +60,13 @@ impl Model {
             1e5,
             "kg/m^3",
         )?;
+        if grain_diameter >= silo_diameter {
+            return Err(FieldError::new(
+                "material.grain_diameter",
+                grain_diameter,
+                &format!("< silo.diameter = {silo_diameter} (m): a grain must fit in the silo"),
+            ));
+        }
         let gravity = check::in_range("material.gravity", material.gravity, 1e-6, 1e4, "m/s^2")?;
         let particle_density = match material.particle_density {
             None => None,
@@ -76,6 +83,20 @@ impl Model {
             }
         };
         let initial_height = scene.silo.initial_height(bulk_density)?;
+        if initial_height < grain_diameter {
+            let (field, value) = match scene.silo.initial_mass {
+                Some(mass) => ("silo.initial_mass", mass),
+                None => ("silo.fill_height", initial_height),
+            };
+            return Err(FieldError::new(
+                field,
+                value,
+                &format!(
+                    "a column at least one grain deep: fill height >= material.grain_diameter = \
+                     {grain_diameter} (m)"
+                ),
+            ));
+        }
         let orifice = scene
             .orifice
             .effective(grain_diameter, silo_diameter)

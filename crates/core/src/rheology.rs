@@ -56,14 +56,14 @@ impl RateDependence {
         (f.excess(i), f.effective_slope(i) * per_flow)
     }
 
+    /// mu(I) - mu_s at height `z` (m) for the flow rate `q` >= 0 (kg/s), and its derivative in q.
+    pub fn excess_and_slope(&self, z: f64, q: f64) -> (f64, f64) {
+        self.friction_excess(q, self.stresses.sigma_rr_mean(z))
+    }
+
     /// mu(I) at height `z` (m) for the flow rate `q` (kg/s).
     pub fn friction_at(&self, z: f64, q: f64) -> f64 {
         self.friction.mu + self.friction_excess(q, self.stresses.sigma_rr_mean(z)).0
-    }
-
-    /// mu_s, the friction at rest.
-    pub fn friction_at_rest(&self) -> f64 {
-        self.friction.mu
     }
 
     /// Q at height `z` (m) where the head at mu_s is `static_head` (kg/s): the root of g.

@@ -89,10 +89,11 @@ impl DissipationLaw for MuI {
             return Err(FieldError::new("mu_2", mu_2, &format!(">= mu_s = {mu_s}")));
         }
         let i0 = check::positive_at_most("i0", i0, 1e6, "dimensionless")?;
+        // mu_2 = mu_s leaves no rate dependence: a constant friction, solved as such.
         Ok(Friction {
             mu: mu_s,
             alpha,
-            rheology: Some(Rheology { mu_2, i0 }),
+            rheology: (mu_2 > mu_s).then_some(Rheology { mu_2, i0 }),
         })
     }
 

@@ -72,6 +72,17 @@ impl Tail {
     }
 }
 
+/// Where an integration stops when Q has not returned to 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Stop {
+    /// At 1e-9 M0, to finish with the closed-form tail.
+    Emptied,
+    /// At the asymptotic end mass (q = 1).
+    Asymptotic,
+    /// Within 1e-9 (M0 - M*) of the static arrest M* (kg), approached without overshoot.
+    Approached(f64),
+}
+
 /// A solved inertial discharge by time integration.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InertialIntegration {
@@ -99,9 +110,31 @@ impl InertialIntegration {
     ) -> Result<Self, SolveError> {
         let m0 = model.initial_mass();
         let q_scale = model.flow_rate(m0);
-        let stop_mass = match quasi_static_end.outcome {
-            Outcome::Asymptotic => model.mass_at_height(quasi_static_end.height),
-            _ => ASYMPTOTIC_RESIDUAL_FRACTION * m0,
+        let mut system = InertialSystem::new(model, inertia);
+        let resting = model.mass_at_height(quasi_static_end.height);
+        let (stop_mass, stop) = match quasi_static_end.outcome {
+            Outcome::Asymptotic => (resting, Stop::Asymptotic),
+            // Under mu(I) the friction excess vanishes with Q, so the flow may creep onto the
+            // static arrest M* without Q ever returning to 0 (an overdamped approach): stop
+            // within 1e-9 (M0 - M*) of it, as the quasi-static balance does.
+            Outcome::Arrested
+                if model.balance.rate_dependence.is_some()
+                    && system.overdamped_at_rest(resting) =>
+            {
+                (
+                    resting + ASYMPTOTIC_RESIDUAL_FRACTION * (m0 - resting),
+                    Stop::Approached(resting),
+                )
+            }
+            // Under a load Q(0) > 0, and with no overweight the moving mass vanishes with M,
+            // so the balance grows singular at the base: stop where the closed-form tail, whose
+            // relative error is O(M_s/M0) on a share O(M_s/M0) of the time, is within the
+            // tolerance (docs/model.md §7).
+            _ if model.balance.head_at_base() > 0.0 => (
+                ASYMPTOTIC_RESIDUAL_FRACTION.max(0.1 * tolerance.sqrt()) * m0,
+                Stop::Emptied,
+            ),
+            _ => (ASYMPTOTIC_RESIDUAL_FRACTION * m0, Stop::Emptied),
         };
         let event = Event::<Vector2<f64>> {
             value: Box::new(move |y| ((y[0] - stop_mass) / m0).min(y[1] / q_scale)),
@@ -115,34 +148,39 @@ impl InertialIntegration {
         };
         let local = INERTIAL_LOCAL_FRACTION * tolerance;
         let y0 = Vector2::new(m0, 0.0);
-        let mut system = InertialSystem::new(model, inertia);
-        // The first step resolves the start-up: a fraction of the relaxation time at M0.
+        // The first step resolves the start-up: a fraction of the shortest of the relaxation time
+        // at M0, the quasi-static drain time and the time to drain at the initial acceleration
+        // (a heavy overweight drains the silo before the flow relaxes).
         let ratio = model.orifice.density_ratio * model.orifice.area / model.silo_area;
         let tau = (m0 + model.overweight_mass) * ratio * ratio / q_scale;
-        let h0 = 1e-3 * tau;
+        let acceleration = system.velocity(y0)[1];
+        let h0 = 1e-3 * tau.min(m0 / q_scale).min((2.0 * m0 / acceleration).sqrt());
+        let noise = InertialSystem::new(model, inertia);
         let radau_scale = {
             let local = RADAU_LOCAL_FACTOR * tolerance.powf(2.0 / 3.0);
             move |y: Vector2<f64>| {
                 Vector2::new(
                     local * y[0].abs().max(stop_mass),
-                    local * (y[1].abs() + 1e-3 * q_scale),
+                    local * (y[1].abs() + 1e-3 * q_scale) + noise.flow_noise(y),
                 )
             }
         };
         let integration = match method {
             Method::Radau => {
                 // Mass errors relative to the mass left, so that the stop near the base is
-                // located to the tolerance of the time left; no step drains more than half of it.
-                let scale = radau_scale;
+                // located to the tolerance of the time left; no step drains more than a tenth of it (the
+                // stiffness grows like 1/M without an overweight, and Newton keeps the Jacobian
+                // of the step start).
+                let scale = &radau_scale;
                 let max_step = move |y: Vector2<f64>| {
                     if y[1] > 0.0 {
-                        0.5 * y[0].max(stop_mass) / y[1]
+                        0.1 * y[0].max(stop_mass) / y[1]
                     } else {
                         f64::INFINITY
                     }
                 };
                 let controls = Controls {
-                    scale: &scale,
+                    scale,
                     max_step: &max_step,
                     initial_step: h0,
                     max_steps: MAX_INERTIAL_STEPS,
@@ -156,7 +194,14 @@ impl InertialIntegration {
                     mass.max(flow)
                 };
                 if method == Method::DormandPrince {
-                    stepping::dormand_prince(|y| system.velocity(y), y0, error_ratio, h0, &event)?
+                    stepping::dormand_prince(
+                        Method::DormandPrince,
+                        |y| system.velocity(y),
+                        y0,
+                        error_ratio,
+                        h0,
+                        &event,
+                    )?
                 } else {
                     stepping::rosenbrock(&mut system, y0, error_ratio, h0, &event)?
                 }
@@ -167,13 +212,22 @@ impl InertialIntegration {
         let (outcome, residual, tail) = if last[1] / q_scale <= (last[0] - stop_mass) / m0 {
             // Q returned to 0 with friction holding the grains: arrested where they stopped.
             (Outcome::Arrested, last[0].max(0.0), None)
-        } else if quasi_static_end.outcome == Outcome::Asymptotic {
+        } else if stop == Stop::Asymptotic {
             (Outcome::Asymptotic, stop_mass, None)
+        } else if let Stop::Approached(resting) = stop {
+            (Outcome::Arrested, resting, None)
         } else {
             let (mass, q) = (last[0], last[1]);
             // On the slow manifold Q/Q_qs(M) is constant to O(M/M0) near the base, so that
-            // Q(0) = Q_s Q_qs(0)/Q_qs(M_s): 0 without a load.
-            let final_flow_rate = q * model.flow_rate(0.0) / model.flow_rate(mass);
+            // Q(0) = Q_s Q_qs(0)/Q_qs(M_s): 0 without a load. Off it (a heavy overweight drives
+            // the flow where the quasi-static balance would arrest), Y is affine in M with
+            // dY/dM = -2 dQ/dt from the balance itself.
+            let quasi_static = model.flow_rate(mass);
+            let final_flow_rate = if quasi_static > 0.0 {
+                q * model.flow_rate(0.0) / quasi_static
+            } else {
+                (q * q + 2.0 * system.velocity(last)[1] * mass).max(0.0).sqrt()
+            };
             let tail = Tail {
                 start: event_time,
                 mass,
@@ -195,12 +249,14 @@ impl InertialIntegration {
         let (peak_time, mut peak_flow_rate) = peak(&integration);
         if method == Method::Radau {
             // Radau's dense output is of third order: step to both events with full-order steps.
-            if let Some(y) = refined_state(&mut system, &integration, peak_time, &radau_scale) {
+            let at = |system: &mut InertialSystem, time: f64| {
+                refined_state(system, &integration, time, &radau_scale)
+            };
+            if let Some(y) = at(&mut system, peak_time) {
                 peak_flow_rate = y[1];
             }
             for _ in 0..4 {
-                let Some(y) = refined_state(&mut system, &integration, startup_time, &radau_scale)
-                else {
+                let Some(y) = at(&mut system, startup_time) else {
                     break;
                 };
                 let rate = system.velocity(y);

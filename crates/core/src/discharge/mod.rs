@@ -13,6 +13,7 @@
 
 mod affine;
 pub mod inertial;
+mod negligible_inertia;
 mod options;
 mod plan;
 mod quadrature;
@@ -129,7 +130,18 @@ impl Discharge {
                                      cross-section (theta <= 1/40): use radau or auto",
                         });
                     }
-                    (InertialMethod::Quadrature { .. }, _) => Method::Radau,
+                    (InertialMethod::Quadrature { .. }, _) => {
+                        if let Some(solution) =
+                            negligible_inertia::NegligibleInertia::solve(model, inertia, map, tolerance)?
+                        {
+                            return done(
+                                quasi_static_end,
+                                Method::Quadrature,
+                                Some(Arc::new(solution)),
+                            );
+                        }
+                        Method::Radau
+                    }
                     (InertialMethod::Stepping(method), _) => method,
                 };
                 let solution = InertialIntegration::solve(

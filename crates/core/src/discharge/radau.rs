@@ -135,7 +135,10 @@ fn newton<S: ImplicitSystem>(
         if k > 0 {
             let rate = norm / last_norm;
             if rate >= 0.99 {
-                return None;
+                // No contraction: the increments are rounding noise. Accept them if they are
+                // already well within the error scale (the balance's own noise floor), else give
+                // up on this step size.
+                return (norm <= 0.1 * newton_tolerance).then_some((z, k + 1, calls));
             }
             if rate / (1.0 - rate) * norm <= newton_tolerance {
                 return Some((z, k + 1, calls));

@@ -12,6 +12,8 @@
 //! that does not cancel in a tall column ([`Balance::head`]), shifted by the same `offset` so that
 //! both describe one function.
 
+use siloflow_pressure::phi2;
+
 use crate::{
     ASYMPTOTIC_RESIDUAL_FRACTION, Balance, EndPoint, HeadExpansion, Model, Outcome, bracket,
 };
@@ -172,9 +174,19 @@ impl Regularisation {
     }
 
     /// (beta(origin + w) - value)/w, the secant slope S(w) of beta from the origin, for w > 0.
+    ///
+    /// Of the two exact forms it takes the one with the smaller rounding error: the expansion,
+    /// whose terms are slope w and curvature w^2 phi2(b w), or beta itself, whose terms are of
+    /// the size of [`Balance::head_magnitude`] (large next to a root deep in a tall column,
+    /// where the expansion is the accurate one; and the expansion cancels far from the origin in
+    /// a tall column, where beta's tall form is).
     pub fn secant_slope(&self, w: f64) -> f64 {
-        if self.expansion.decay_rate * w <= 1.0 {
-            self.expansion.secant_slope(w)
+        let e = &self.expansion;
+        let curved = e.curvature * w * phi2(e.decay_rate * w);
+        let expansion_size = (e.slope.abs() + curved.abs()) * w;
+        if e.decay_rate * w <= 1.0 || expansion_size <= self.balance.head_magnitude(self.origin + w)
+        {
+            curved + e.slope
         } else {
             (self.balance.head(self.origin + w) - self.offset - self.expansion.value) / w
         }
@@ -199,21 +211,37 @@ impl Regularisation {
             Variable::SquareRoot => 2.0 * self.time_scale / self.secant_slope(v * v).sqrt(),
             Variable::Height => self.time_scale / (v * self.secant_slope(v) + value).sqrt(),
             Variable::Logarithm | Variable::LogarithmAbove => {
-                let w = self.height(v) - self.origin;
+                let w = self.offset_at(v);
                 self.time_scale * (w / self.secant_slope(w)).sqrt()
             }
         }
     }
 
-    /// |dt/dv| = |dz/dv| rho_b A_s/Q(z) with Q the root of the mu(I) equation (model notes §4).
+    /// w = z - origin at variable `v`, computed from v itself: next to an arrest at a finite
+    /// height, z - origin from the rounded z would be quantised to ulp(z*).
+    fn offset_at(&self, v: f64) -> f64 {
+        match self.variable {
+            Variable::SquareRoot => v * v,
+            Variable::Height => v,
+            Variable::Logarithm => self.initial_height * (-v).exp(),
+            Variable::LogarithmAbove => (self.initial_height - self.origin) * (-v).exp(),
+        }
+    }
+
+    /// |dt/dv| = |dz/dv| rho_b A_s/Q(z) with Q the root of the mu(I) equation (docs/model.md §4).
     fn rate_dependent_time_density(&self, v: f64) -> f64 {
-        let z = self.height(v);
+        let w = self.offset_at(v);
         let stretch = match self.variable {
             Variable::SquareRoot => 2.0 * v.abs(),
             Variable::Height => 1.0,
-            Variable::Logarithm | Variable::LogarithmAbove => z - self.origin,
+            Variable::Logarithm | Variable::LogarithmAbove => w,
         };
-        let q = self.balance.flow_rate_at(z, self.head(z));
+        let head = if w <= 0.0 {
+            self.expansion.value
+        } else {
+            w * self.secant_slope(w) + self.expansion.value
+        };
+        let q = self.balance.flow_rate_at(self.origin + w, head);
         stretch * self.time_scale * self.balance.flow_scale / q
     }
 

@@ -40,6 +40,8 @@
 
 use super::Trajectory;
 use super::regularisation::Variable;
+use siloflow_pressure::phi1;
+
 use crate::chebyshev::PiecewiseIntegral;
 use crate::inertia::Inertia;
 use crate::{Balance, EndPoint, Model, Outcome, SolveError, bracket};
@@ -168,22 +170,71 @@ impl SquaredFlow {
         Some(self.amplitude * self.bracket_with(z, head)?)
     }
 
-    /// Y_s(z0 - depth) - Y_s(z0), with the difference of beta from its exact expansion about z0,
-    /// so that it keeps its digits as the depth vanishes.
-    fn manifold_drop(&self, depth: f64) -> Option<f64> {
-        let z0 = self.initial_height;
-        let z = z0 - depth;
-        let expansion = self.balance.expand(z0);
-        let step = -depth;
-        // beta(z0 + w) - beta(z0) = w (beta' + beta'' w phi2(b w)), exactly (docs/model.md §6).
-        let head_drop = step * expansion.secant_slope(step);
-        let head = expansion.value + head_drop;
-        let top = self.bracket_with(z0, expansion.value)?;
-        let here = self.bracket_with(z, head)?;
-        // The rest of the bracket (u beta' and u^2 beta'' S) is O(theta) and loses no digits that
-        // matter in its own difference.
-        let rest = (here - head) - (top - expansion.value);
-        Some(self.amplitude * (head_drop + rest))
+    /// S(v) - S(v0), term by term with v^m - v0^m = (v - v0) sum_k v^k v0^(m-1-k), so that it
+    /// keeps its digits as v approaches v0; `None` where the series does not converge.
+    fn series_difference(&self, v: f64, v0: f64) -> Option<f64> {
+        if v.abs().max(v0.abs()) >= 0.5 {
+            return None;
+        }
+        let theta = self.theta;
+        let dv = v - v0;
+        // coefficient t_m, and p_m = sum_{k<m} v^k v0^(m-1-k), with p_{m+1} = v p_m + v0^m.
+        let mut coefficient = 1.0 / ((1.0 - theta) * (1.0 - 2.0 * theta));
+        let (mut partial, mut power) = (0.0, 1.0);
+        let mut sum = 0.0;
+        for m in 1.. {
+            let shrink = 1.0 - (m + 2) as f64 * theta;
+            if shrink < 0.5 {
+                return None;
+            }
+            coefficient /= shrink;
+            partial = v * partial + power;
+            power *= v0;
+            let term = coefficient * dv * partial;
+            sum += term;
+            let size = coefficient * v.abs().max(v0.abs()).powi(m as i32 - 1) * dv.abs();
+            if size <= SERIES_TOLERANCE * sum.abs().max(f64::MIN_POSITIVE) || size == 0.0 {
+                return Some(sum);
+            }
+        }
+        None
+    }
+
+    /// Y_s(z_r + step) - Y_s(z_r), every term's difference written exactly: beta's from its
+    /// expansion about z_r (docs/model.md §6), beta' and beta'' from the pure exponential of
+    /// beta'', u linear, and S term by term; so that it keeps its digits as the step vanishes,
+    /// and when a heavy overweight makes u large.
+    fn manifold_difference(&self, z0: f64, step: f64) -> Option<f64> {
+        let b = self.balance.decay_rate;
+        let top = self.balance.expand(z0);
+        let (slope0, curvature0) = (top.slope, top.curvature);
+        let head_drop = step * top.secant_slope(step);
+        let slope_drop = curvature0 * step * phi1(b * step);
+        let curvature_drop = curvature0 * (-b * step).exp_m1();
+        let (slope, curvature) = (slope0 + slope_drop, curvature0 + curvature_drop);
+        let u0 = self.relaxation_length(z0);
+        let u_drop = 0.5 * self.epsilon * self.mass_factor * step;
+        let u = u0 + u_drop;
+        let first_drop = (u_drop * slope + u0 * slope_drop) / (1.0 - self.theta);
+        let head = top.value + head_drop;
+        let size = |u: f64, slope: f64, curvature: f64, head: f64| {
+            let second = u * u * curvature;
+            let first = u * slope / (1.0 - self.theta);
+            2.0 * second.abs() <= SERIES_TOLERANCE * (head.abs() + first.abs()) || second == 0.0
+        };
+        let second_drop = if size(u0, slope0, curvature0, top.value) && size(u, slope, curvature, head)
+        {
+            0.0
+        } else {
+            let (v0, v) = (-b * u0, -b * u);
+            let series = self.series(v)?;
+            let series0 = self.series(v0)?;
+            // d(u^2 S) = du (u + u0) S(v) + u0^2 dS.
+            let weight_drop =
+                u_drop * (u + u0) * series + u0 * u0 * self.series_difference(v, v0)?;
+            weight_drop * curvature + u0 * u0 * series0 * curvature_drop
+        };
+        Some(self.amplitude * (head_drop + first_drop + second_drop))
     }
 
     /// ((a z + w)/(a z0 + w))^{1/theta} at `depth` = z0 - z: the homogeneous solution's decay.
@@ -199,19 +250,38 @@ impl SquaredFlow {
         }
     }
 
-    /// Y at `depth` below the initial fill (kg^2/s^2): accurate as the depth vanishes.
-    pub fn below_top(&self, depth: f64) -> Option<f64> {
-        let top = self
-            .mass_factor
-            .mul_add(self.initial_height, self.moving_height);
-        let exponent = (-self.mass_factor * depth / top).ln_1p() / self.theta;
-        let started = -exponent.exp_m1();
-        Some(self.manifold_drop(depth)? + self.initial_manifold * started)
+    /// Y(z_r + step) - Y(z_r) (kg^2/s^2), exactly: the slow manifold's difference and the
+    /// homogeneous solution's, -Y_s(z0) (l_r/l0)^{1/theta} expm1(ln1p(a step/l_r)/theta) with
+    /// l = a z + w. For z_r >= 0.
+    pub fn difference(&self, reference: f64, step: f64) -> Option<f64> {
+        let a = self.mass_factor;
+        let here = a.mul_add(reference, self.moving_height);
+        let growth = ((a * step / here).ln_1p() / self.theta).exp_m1();
+        let fraction = |z: f64| self.homogeneous_fraction(self.initial_height - z);
+        // Near the reference the fractions' difference is written through expm1; farther, where
+        // it is as large as the fractions themselves, directly (the growth may overflow).
+        let homogeneous = if growth.abs() <= 1.0 {
+            self.initial_manifold * fraction(reference) * growth
+        } else {
+            self.initial_manifold * (fraction(reference + step) - fraction(reference))
+        };
+        Some(self.manifold_difference(reference, step)? - homogeneous)
     }
 
-    /// Y at height `z` (kg^2/s^2), away from the top.
+    /// Y at `depth` below the initial fill (kg^2/s^2): accurate as the depth vanishes (Y(z0) = 0).
+    pub fn below_top(&self, depth: f64) -> Option<f64> {
+        self.difference(self.initial_height, -depth)
+    }
+
+    /// Y at height `z` (kg^2/s^2), away from the top: Y_s(z) once the homogeneous solution has
+    /// decayed; while it has not (a heavy overweight drains the silo before the flow relaxes),
+    /// Y_s(z) - Y_s(z0) is small against both terms and is taken from [`Self::below_top`].
     pub fn at_height(&self, z: f64) -> Option<f64> {
-        let fraction = self.homogeneous_fraction(self.initial_height - z);
+        let depth = self.initial_height - z;
+        let fraction = self.homogeneous_fraction(depth);
+        if fraction > 1e-3 {
+            return self.below_top(depth);
+        }
         Some(self.manifold(z)? - self.initial_manifold * fraction)
     }
 
@@ -246,6 +316,9 @@ struct EndMap {
     top: f64,
     /// Where the discharge ends (m).
     end: f64,
+    /// The origin is a computed root of Y, whose few-ulp residual is removed by evaluating Y
+    /// as its exact difference from there (as the quasi-static solver does for beta).
+    exact_root: bool,
 }
 
 impl EndMap {
@@ -317,13 +390,16 @@ impl InertialQuadrature {
         end: &EndPoint,
         tolerance: f64,
     ) -> Result<Self, Unavailable> {
-        if !matches!(end.outcome, Outcome::Emptied | Outcome::Asymptotic) {
+        if !matches!(
+            end.outcome,
+            Outcome::Emptied | Outcome::Asymptotic | Outcome::Arrested
+        ) {
             return Err(Unavailable::NotApplicable);
         }
         let flow = SquaredFlow::new(model, inertia).ok_or(Unavailable::NotApplicable)?;
         let z0 = model.initial_height;
+        let (end_map, end) = Self::end_map(&flow, end, z0)?;
         let z_end = end.height;
-        let end_map = Self::end_map(&flow, end, z0)?;
         let start_depth = flow.layer_depth().min(0.5 * (z0 - z_end));
         let start_span = start_depth.sqrt();
         let column = flow.column;
@@ -351,7 +427,12 @@ impl InertialQuadrature {
             let density = |v: f64| {
                 evaluations += 1;
                 let z = end_map.height(v);
-                match flow.at_height(z) {
+                let y = if end_map.exact_root {
+                    flow.difference(end_map.origin, v * v)
+                } else {
+                    flow.at_height(z)
+                };
+                match y {
                     Some(y) if y > 0.0 => end_map.stretch(v) * column / y.sqrt(),
                     _ => {
                         invalid = true;
@@ -372,7 +453,7 @@ impl InertialQuadrature {
             start_span,
             end_map,
             rest,
-            end: *end,
+            end,
             peak_flow_rate: 0.0,
             startup_time: 0.0,
             evaluations,
@@ -382,30 +463,56 @@ impl InertialQuadrature {
         Ok(solution)
     }
 
-    /// The end variable: about the root of Y_s where it vanishes at the end (or just below the
-    /// base under a small load), the height where Y stays large, a logarithm for q = 1.
-    fn end_map(flow: &SquaredFlow, end: &EndPoint, z0: f64) -> Result<EndMap, Unavailable> {
-        let map = |variable, origin| EndMap {
+    /// The end of the inertial discharge and its variable: about the root of Y where the grains
+    /// stop (near the quasi-static arrest, slightly below it: inertia carries the column on), or
+    /// where Y_s vanishes at the end (or just below the base under a small load), the height where
+    /// Y stays large, a logarithm for q = 1.
+    fn end_map(
+        flow: &SquaredFlow,
+        end: &EndPoint,
+        z0: f64,
+    ) -> Result<(EndMap, EndPoint), Unavailable> {
+        let map = |variable, origin, end: f64| EndMap {
             variable,
             origin,
             top: z0,
-            end: end.height,
+            end,
+            exact_root: false,
         };
-        if end.outcome == Outcome::Asymptotic {
-            return Ok(map(Variable::Logarithm, 0.0));
+        let emptied = EndPoint {
+            outcome: Outcome::Emptied,
+            height: 0.0,
+        };
+        match end.outcome {
+            Outcome::Asymptotic => return Ok((map(Variable::Logarithm, 0.0, end.height), *end)),
+            Outcome::Arrested => {
+                if let Some(root) = Self::arrest(flow, end.height)? {
+                    let end = EndPoint {
+                        outcome: Outcome::Arrested,
+                        height: root,
+                    };
+                    let exact = EndMap {
+                        exact_root: true,
+                        ..map(Variable::SquareRoot, root, root)
+                    };
+                    return Ok((exact, end));
+                }
+                // Inertia carries the column past the quasi-static arrest to the base.
+            }
+            _ => {}
         }
-        let base = flow.manifold(0.0).ok_or(Unavailable::NotApplicable)?;
+        let base = flow.at_height(0.0).ok_or(Unavailable::NotApplicable)?;
         if base == 0.0 {
-            return Ok(map(Variable::SquareRoot, 0.0));
+            return Ok((map(Variable::SquareRoot, 0.0, 0.0), emptied));
         }
         if base < 0.0 {
             return Err(Unavailable::NotApplicable);
         }
-        // Y_s(0) > 0: its root below the base, if it is within one fill height.
+        // Y(0) > 0: the root of Y_s below the base, if it is within one fill height.
         let slope = |z: f64| flow.amplitude * flow.balance.head_slope(z) / (1.0 - flow.theta);
         let value = |z: f64| flow.manifold(z).unwrap_or(f64::NAN);
-        if !(slope(0.0) > 0.0) {
-            return Ok(map(Variable::Height, 0.0));
+        if !(slope(0.0) > 0.0) || flow.homogeneous_fraction(z0) > 1e-3 {
+            return Ok((map(Variable::Height, 0.0, 0.0), emptied));
         }
         let reach = z0.min(if flow.balance.decay_rate > 0.0 {
             1.0 / flow.balance.decay_rate
@@ -417,13 +524,42 @@ impl InertialQuadrature {
             if value(-depth) <= 0.0 {
                 let root = bracket::solve(|z| (value(z), slope(z)), -depth, 0.0);
                 if root < 0.0 {
-                    return Ok(map(Variable::SquareRoot, root));
+                    return Ok((map(Variable::SquareRoot, root, 0.0), emptied));
                 }
                 break;
             }
             depth *= 2.0;
         }
-        Ok(map(Variable::Height, 0.0))
+        Ok((map(Variable::Height, 0.0, 0.0), emptied))
+    }
+
+    /// The first root of Y below the quasi-static arrest `resting` (m), where the grains stop;
+    /// `None` if Y stays positive down to the base.
+    fn arrest(flow: &SquaredFlow, resting: f64) -> Result<Option<f64>, Unavailable> {
+        let y = |z: f64| flow.at_height(z).unwrap_or(f64::NAN);
+        let at_rest = y(resting);
+        if !(at_rest > 0.0) {
+            return Err(Unavailable::NotApplicable);
+        }
+        let mut step = 4.0 * flow.relaxation_length(resting).max(1e-9 * resting);
+        loop {
+            let below = resting - step;
+            if below <= 0.0 {
+                return if y(0.0) < 0.0 {
+                    Ok(Some(bracket::solve_unsloped(y, 0.0, resting)))
+                } else {
+                    Ok(None)
+                };
+            }
+            let value = y(below);
+            if value.is_nan() {
+                return Err(Unavailable::NotApplicable);
+            }
+            if value < 0.0 {
+                return Ok(Some(bracket::solve_unsloped(y, below, resting)));
+            }
+            step *= 2.0;
+        }
     }
 
     /// The start segment's share of the time.

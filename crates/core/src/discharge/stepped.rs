@@ -8,7 +8,7 @@ use super::quadrature::Quadrature;
 use super::regularisation::Regularisation;
 use super::stepping::{self, ErrorNorm, Event, Integration};
 use super::{QuasiStaticMethod, Trajectory};
-use crate::{Model, SolveError};
+use crate::{Method, Model, SolveError};
 
 /// The regularised method's local error bound per step, as a fraction of the tolerance: local
 /// errors accumulate over the steps, and this keeps the global errors of T and M(t) below the
@@ -28,6 +28,8 @@ enum SteppedVariable {
 #[derive(Debug, Clone, PartialEq)]
 struct Stepped {
     integration: Integration<f64>,
+    /// The integration's monotone bounds (see [`Integration::monotone_bounds`]).
+    bounds: Vec<f64>,
     variable: SteppedVariable,
     map: Regularisation,
     /// C = rho_b A_s (kg/m).
@@ -40,7 +42,7 @@ impl Trajectory for Stepped {
     }
 
     fn height_at(&self, time: f64) -> f64 {
-        let y = self.integration.value_at(time);
+        let y = self.integration.monotone_value_at(time, &self.bounds);
         match self.variable {
             SteppedVariable::Mass => y / self.column,
             SteppedVariable::Regularised => self.map.height(y),
@@ -102,6 +104,7 @@ pub fn quasi_static(
             let span = (map.end() - map.start()).abs();
             let h0 = 1e-2 * span * map.time_density(map.start());
             let integration = stepping::dormand_prince(
+                Method::Regularised,
                 |v| map.rate(v),
                 map.start(),
                 |y0, y1, e| {
@@ -111,6 +114,7 @@ pub fn quasi_static(
                 &event,
             )?;
             Arc::new(Stepped {
+                bounds: integration.monotone_bounds(),
                 integration,
                 variable: SteppedVariable::Regularised,
                 map,
@@ -128,6 +132,7 @@ pub fn quasi_static(
                 stepping::fixed_rk4(rate, m0, drain_time / steps, &event)?
             } else {
                 stepping::dormand_prince(
+                    Method::DormandPrince,
                     rate,
                     m0,
                     |y0, y1, e| ErrorNorm::Mixed { scale: m0 }.ratio(tolerance, y0, y1, e),
@@ -136,6 +141,7 @@ pub fn quasi_static(
                 )?
             };
             Arc::new(Stepped {
+                bounds: integration.monotone_bounds(),
                 integration,
                 variable: SteppedVariable::Mass,
                 map,

@@ -153,6 +153,76 @@ impl<T: State> Integration<T> {
     }
 }
 
+impl Integration<f64> {
+    /// y at `time` for a solution known to be monotone: the step's own dense output where it
+    /// resolves the step (its end slopes within the Fritsch-Carlson region, alpha, beta in
+    /// [0, 3], and its slope of one sign at nine points of the step) and lies between the step's
+    /// ends; elsewhere the monotone cubic Hermite of
+    /// Fritsch & Carlson (1980) through the step's ends, with its slopes limited. An
+    /// under-resolved step of a loose tolerance then cannot make the mass rise.
+    /// `bounds` are [`Self::monotone_bounds`].
+    pub fn monotone_value_at(&self, time: f64, bounds: &[f64]) -> f64 {
+        let i = self
+            .steps
+            .partition_point(|s| s.t0 <= time)
+            .saturating_sub(1);
+        let value = self.step_monotone_value(&self.steps[i], time);
+        let decreasing = self.decreasing();
+        match bounds.get(i) {
+            Some(&bound) if decreasing => value.min(bound),
+            Some(&bound) => value.max(bound),
+            None => value,
+        }
+    }
+
+    fn decreasing(&self) -> bool {
+        let first = self.steps[0].value(0.0);
+        self.steps.last().map_or(first, |s| s.value(1.0)) <= first
+    }
+
+    /// The running extremum of the step starts (the minimum for a falling solution): an explicit
+    /// step across a kink of the right-hand side (Q = 0 past an arrest) can end on the wrong side
+    /// of its start (negative weights), and bounding every step by it keeps the output monotone.
+    pub fn monotone_bounds(&self) -> Vec<f64> {
+        let decreasing = self.decreasing();
+        let mut bound = self.steps[0].value(0.0);
+        self.steps
+            .iter()
+            .map(|s| {
+                let v = s.value(0.0);
+                bound = if decreasing { bound.min(v) } else { bound.max(v) };
+                bound
+            })
+            .collect()
+    }
+
+    /// The monotone value within one step (see [`Self::monotone_value_at`]).
+    fn step_monotone_value(&self, step: &DenseStep<f64>, time: f64) -> f64 {
+        let theta = ((time - step.t0) / step.h).clamp(0.0, 1.0);
+        let (y0, y1) = (step.value(0.0), step.value(1.0));
+        let change = y1 - y0;
+        if change == 0.0 {
+            return y0;
+        }
+        let (alpha, beta) = (step.slope(0.0) / change, step.slope(1.0) / change);
+        let native = step.value(theta);
+        let (lo, hi) = (y0.min(y1), y0.max(y1));
+        let resolved = (0.0..=3.0).contains(&alpha)
+            && (0.0..=3.0).contains(&beta)
+            && (0..=8).all(|j| step.slope(f64::from(j) / 8.0) * change >= 0.0);
+        if resolved && (lo..=hi).contains(&native) {
+            return native;
+        }
+        let (mut a, mut b) = (alpha.max(0.0), beta.max(0.0));
+        let norm = a.hypot(b);
+        if norm > 3.0 {
+            (a, b) = (3.0 * a / norm, 3.0 * b / norm);
+        }
+        let hermite = DenseStep::hermite(0.0, 1.0, y0, y1, change * a, change * b);
+        hermite.value(theta).clamp(lo, hi)
+    }
+}
+
 /// The end of an integration: the first time `value(y)` turns from positive to not positive;
 /// `slope(y, dy/dtheta)` is its derivative along a step, for locating it.
 pub struct Event<T> {
@@ -295,8 +365,10 @@ impl ErrorNorm {
 }
 
 /// Adaptive Dormand-Prince 5(4) from y(0) = `y0` until `event`, initial step `h0`;
-/// `error_ratio(y0, y1, local_error)` <= 1 accepts a step.
+/// `error_ratio(y0, y1, local_error)` <= 1 accepts a step; `method` is the name its stop reasons
+/// report (`dormand_prince`, or `regularised` when it integrates the regularised variable).
 pub fn dormand_prince<T: State, F: FnMut(T) -> T, R: Fn(T, T, T) -> f64>(
+    method: Method,
     mut f: F,
     y0: T,
     error_ratio: R,
@@ -323,10 +395,7 @@ pub fn dormand_prince<T: State, F: FnMut(T) -> T, R: Fn(T, T, T) -> f64>(
             if error_ratio(y, y1, ydiff) == 0.0 && error_ratio(y, y1, k[0]) != 0.0 {
                 // A spurious fixed point of the discrete map: the stages straddle a kink of the
                 // right-hand side (Q = 0 past the end) and their weighted sum cancels.
-                return Err(SolveError::SpuriousFixedPoint {
-                    method: Method::DormandPrince,
-                    time: t,
-                });
+                return Err(SolveError::SpuriousFixedPoint { method, time: t });
             }
             let bspl = k[0] * h - ydiff;
             let step = DenseStep {
@@ -349,14 +418,14 @@ pub fn dormand_prince<T: State, F: FnMut(T) -> T, R: Fn(T, T, T) -> f64>(
         h *= factor;
         if h.is_nan() || h <= 1e-14 * t.abs().max(h0) {
             return Err(SolveError::StepSizeUnderflow {
-                method: Method::DormandPrince,
+                method,
                 step: h,
                 time: t,
             });
         }
     }
     Err(SolveError::StepLimit {
-        method: Method::DormandPrince,
+        method,
         steps: MAX_STEPS,
         time: t,
     })
@@ -448,6 +517,7 @@ mod tests {
     fn dormand_prince_solves_exponential_decay_and_locates_the_event() {
         // y' = -y, y(0) = 1: the event y = 1/e is at t = 1.
         let run = dormand_prince(
+            Method::DormandPrince,
             |y: f64| -y,
             1.0,
             mixed(1e-10),
@@ -466,6 +536,7 @@ mod tests {
         // y' = -1 - y^2 from y(0) = 1: y = tan(pi/4 - t), which reaches 0 at t = pi/4.
         let norm = |y0, y1, e| ErrorNorm::PerStep.ratio(1e-10, y0, y1, e);
         let run = dormand_prince(
+            Method::DormandPrince,
             |y: f64| -1.0 - y * y,
             1.0,
             norm,

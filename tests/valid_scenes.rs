@@ -1,0 +1,286 @@
+//! Every scene that passes validation solves (issue: "every valid scene solves"): a seeded
+//! generator draws scenes over the whole documented range of every field (log-uniform, with the
+//! range's ends drawn on purpose), every law, orifice, load, balance and solver option, and checks
+//! that
+//!
+//! - with the default method (`auto`), at any tolerance of the documented range, the discharge
+//!   solves, and every output is finite, the mass never negative nor rising;
+//! - with a method the user chose, the answer is a solution, or an error that names that method's
+//!   own limit (a step budget, a step size, a spurious fixed point) or says it does not apply.
+//!
+//! CI runs a bounded number of scenes; the long run is
+//! `cargo test --release --test valid_scenes -- --ignored --nocapture` (10^5 scenes, counts
+//! printed).
+
+use std::collections::BTreeMap;
+
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use siloflow::core::{Discharge, Method, Scene, SolveError, Summary, TOLERANCE_RANGE};
+
+/// log-uniform in [lo, hi], with each end drawn one time in twenty.
+fn log_uniform(rng: &mut StdRng, lo: f64, hi: f64) -> f64 {
+    match rng.random_range(0..20) {
+        0 => lo,
+        1 => hi,
+        _ => (lo.ln() + rng.random::<f64>() * (hi / lo).ln()).exp(),
+    }
+}
+
+/// A number in [0, hi], 0 one time in ten, else log-uniform from 1e-12 hi.
+fn non_negative(rng: &mut StdRng, hi: f64) -> f64 {
+    if rng.random_range(0..10) == 0 {
+        0.0
+    } else {
+        log_uniform(rng, 1e-12 * hi, hi)
+    }
+}
+
+/// Frictions are mostly physical (below 2), sometimes anywhere up to the documented 1e3.
+fn friction(rng: &mut StdRng) -> f64 {
+    if rng.random_range(0..4) == 0 {
+        non_negative(rng, 1e3)
+    } else {
+        rng.random::<f64>() * 2.0
+    }
+}
+
+/// One scene as TOML text, and the method it asks for.
+fn scene(rng: &mut StdRng) -> (String, Method) {
+    let diameter = log_uniform(rng, 1e-6, 1e4);
+    let height = log_uniform(rng, 1e-9, 1e5);
+    let bulk = log_uniform(rng, 1e-3, 1e5);
+    let fill = if rng.random_bool(0.8) {
+        format!("fill_height = {height:e}")
+    } else {
+        let area = std::f64::consts::PI * diameter * diameter / 4.0;
+        format!("initial_mass = {:e}", bulk * area * height)
+    };
+    // Grains smaller than the silo and the column (one in twenty drawn anywhere, to be refused).
+    let grain = if rng.random_range(0..20) == 0 {
+        log_uniform(rng, 1e-9, 10.0)
+    } else {
+        (diameter.min(height) * log_uniform(rng, 1e-8, 0.5)).clamp(1e-9, 10.0)
+    };
+    let particle = if rng.random_bool(0.7) {
+        format!("particle_density = {:e}", bulk * log_uniform(rng, 1.0, 1e5 / bulk))
+    } else {
+        String::new()
+    };
+    let gravity = if rng.random_bool(0.5) {
+        9.81
+    } else {
+        log_uniform(rng, 1e-6, 1e4)
+    };
+    // Orifices sized against the silo (so that most fit) and against the grains (so that some
+    // are blocked).
+    let (shape, size_key, limit) = if rng.random_bool(0.7) {
+        ("circle", "diameter", diameter)
+    } else {
+        ("square", "side", diameter / std::f64::consts::SQRT_2)
+    };
+    let size = (limit * log_uniform(rng, 1e-6, 0.999_999)).max(1e-9);
+    let k = if rng.random_bool(0.5) {
+        1.72
+    } else {
+        non_negative(rng, 1e3).min(if rng.random_bool(0.8) { 3.0 } else { 1e3 })
+    };
+    let ratio = log_uniform(rng, 1e-6, 1.0);
+    let tan_delta = if rng.random_bool(0.7) {
+        log_uniform(rng, 0.01, 10.0)
+    } else {
+        log_uniform(rng, 1e-12, 1e6)
+    };
+    let wall = friction(rng);
+    let state = if rng.random_bool(0.2) {
+        "state = \"active\"\n"
+    } else {
+        ""
+    };
+    let pressure = match rng.random_range(0..3) {
+        0 => format!("type = \"walters\"\ntan_delta = {tan_delta:e}\nwall_friction = {wall:e}\n{state}"),
+        1 => format!("type = \"walker\"\ntan_delta = {tan_delta:e}\nwall_friction = {wall:e}\n{state}"),
+        _ => {
+            let lateral = if rng.random_bool(0.5) {
+                "\"jaky\"".to_owned()
+            } else {
+                format!("{:e}", log_uniform(rng, 1e-6, 1e6))
+            };
+            format!(
+                "type = \"janssen\"\ntan_delta = {tan_delta:e}\nwall_friction = {wall:e}\nlateral_ratio = {lateral}\n"
+            )
+        }
+    };
+    let alpha = if rng.random_bool(0.7) {
+        rng.random::<f64>() * 5.0
+    } else {
+        non_negative(rng, 1e6)
+    };
+    let dissipation = match rng.random_range(0..8) {
+        0..=3 => format!("type = \"quasi_static\"\nmu = {:e}\nalpha = {alpha:e}\n", friction(rng)),
+        4 if !particle.is_empty() => {
+            let mu_s = friction(rng);
+            let mu_2 = mu_s + non_negative(rng, 1e3 - mu_s);
+            format!(
+                "type = \"mu_i\"\nmu_s = {mu_s:e}\nmu_2 = {mu_2:e}\ni0 = {:e}\nalpha = {alpha:e}\n",
+                log_uniform(rng, 1e-6, 1e6)
+            )
+        }
+        5 if !particle.is_empty() => {
+            format!("type = \"mu_i\"\npreset = \"glass_beads\"\nalpha = {alpha:e}\n")
+        }
+        6 => {
+            let a = friction(rng);
+            let b = a + 0.1 + friction(rng);
+            let at = a + rng.random::<f64>() * (b - a);
+            format!(
+                "type = \"friction_table\"\ntable = [[{a:e}, {:e}], [{b:e}, {:e}]]\nparticle_friction = {at:e}\nalpha = {alpha:e}\n",
+                friction(rng),
+                friction(rng)
+            )
+        }
+        _ => "type = \"none\"\n".to_owned(),
+    };
+    let load = match rng.random_range(0..4) {
+        0 => format!("\n[load]\ntype = \"overweight\"\nmass = {:e}\n", non_negative(rng, 1e15)),
+        1 => format!("\n[load]\ntype = \"pressure\"\npressure = {:e}\n", non_negative(rng, 1e12)),
+        _ => String::new(),
+    };
+    let inertia = rng.random_bool(0.3);
+    let balance = if inertia {
+        let energy = if rng.random_bool(0.3) {
+            "centre_of_mass"
+        } else {
+            "plug_flow"
+        };
+        format!("\n[balance]\ninertia = true\nkinetic_energy = \"{energy}\"\n")
+    } else {
+        String::new()
+    };
+    let method = if rng.random_bool(0.7) {
+        Method::Auto
+    } else if inertia {
+        [Method::Quadrature, Method::Radau, Method::Rosenbrock, Method::DormandPrince]
+            [rng.random_range(0..4)]
+    } else {
+        [
+            Method::Quadrature,
+            Method::ClosedForm,
+            Method::Regularised,
+            Method::DormandPrince,
+            Method::FixedStep,
+        ][rng.random_range(0..5)]
+    };
+    let (lo, hi) = TOLERANCE_RANGE;
+    let tolerance = if rng.random_bool(0.3) {
+        1e-12
+    } else {
+        log_uniform(rng, lo, hi)
+    };
+    let text = format!(
+        "[silo]\ndiameter = {diameter:e}\n{fill}\n\n[material]\ngrain_diameter = {grain:e}\nbulk_density = {bulk:e}\n{particle}\ngravity = {gravity:e}\n\n[orifice]\ntype = \"{shape}\"\n{size_key} = {size:e}\nk = {k:e}\ndensity_ratio = {ratio:e}\n\n[pressure]\n{pressure}\n[dissipation]\n{dissipation}{load}{balance}\n[solver]\nmethod = \"{method}\"\ntolerance = {tolerance:e}\n"
+    );
+    (text, method)
+}
+
+/// Finite outputs, M(t) non-negative and never rising, Q(t) finite and non-negative.
+fn check_sane(discharge: &Discharge) -> Result<(), String> {
+    let summary = serde_json::to_value(Summary::new(discharge)).unwrap();
+    for (key, value) in summary.as_object().unwrap() {
+        if value.is_null() {
+            return Err(format!("{key} is not finite"));
+        }
+    }
+    let end = discharge.discharge_time();
+    let mut previous = f64::INFINITY;
+    for i in 0..=64 {
+        let t = 1.05 * end * f64::from(i) / 64.0;
+        let (m, q) = (discharge.mass_at(t), discharge.flow_rate_at(t));
+        if !(m.is_finite() && m >= 0.0 && m <= previous) {
+            return Err(format!("M({t}) = {m} after {previous}"));
+        }
+        if !(q.is_finite() && q >= 0.0) {
+            return Err(format!("Q({t}) = {q}"));
+        }
+        previous = m;
+    }
+    Ok(())
+}
+
+/// Generate `count` scenes from `seed`; panic on the first that breaks the rule (or, with
+/// `SILOFLOW_COLLECT` set, write each to `target/broken_scenes/` and go on). Returns the counts of
+/// what happened, by kind.
+fn run(seed: u64, count: usize) -> BTreeMap<String, usize> {
+    let collect = std::env::var_os("SILOFLOW_COLLECT").is_some();
+    let broken = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/broken_scenes");
+    let mut found = 0;
+    let mut fail = |why: String, text: &str| {
+        if !collect {
+            panic!("{why}\n{text}");
+        }
+        std::fs::create_dir_all(&broken).unwrap();
+        std::fs::write(broken.join(format!("{found:04}.toml")), format!("# {why}\n{text}")).unwrap();
+        found += 1;
+    };
+    let mut rng = StdRng::seed_from_u64(seed);
+    let mut counts = BTreeMap::new();
+    let mut tally = |key: String| *counts.entry(key).or_insert(0) += 1;
+    for _ in 0..count {
+        let (text, chosen) = scene(&mut rng);
+        let (scene, model) = match Scene::load(&text) {
+            Ok(loaded) => loaded,
+            Err(_) => {
+                tally("invalid (refused by validation)".into());
+                continue;
+            }
+        };
+        match Discharge::solve_with(&model, scene.solver) {
+            Ok(discharge) => {
+                if let Err(why) = check_sane(&discharge) {
+                    fail(why, &text);
+                    continue;
+                }
+                tally(format!(
+                    "solved: {} by {}",
+                    discharge.end().outcome,
+                    discharge.method()
+                ));
+            }
+            Err(error) if chosen == Method::Auto => {
+                fail(format!("the default method failed: {error}"), &text);
+            }
+            Err(error @ SolveError::MethodNotApplicable { .. }) => {
+                tally(format!("{chosen} not applicable ({error})").chars().take(60).collect());
+            }
+            Err(error) => match error.stopped_method() {
+                Some(method) if method == chosen => {
+                    tally(format!("{chosen} stopped at its own limit"));
+                }
+                _ => fail(format!("{chosen} failed with an internal error: {error}"), &text),
+            },
+        }
+    }
+    counts
+}
+
+#[test]
+fn every_valid_scene_solves() {
+    let counts = run(11, 3000);
+    let solved: usize = counts
+        .iter()
+        .filter(|(k, _)| k.starts_with("solved"))
+        .map(|(_, n)| n)
+        .sum();
+    // The generator is meant to produce mostly valid scenes; a shift in that is a defect of the
+    // test itself.
+    assert!(solved > 1500, "{counts:#?}");
+}
+
+#[test]
+#[ignore = "long run: cargo test --release --test valid_scenes -- --ignored --nocapture"]
+fn every_valid_scene_solves_long_run() {
+    let counts = run(2026, 100_000);
+    for (kind, n) in &counts {
+        println!("{n:>7}  {kind}");
+    }
+}
