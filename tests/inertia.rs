@@ -191,3 +191,62 @@ fn end_flow_rate_scales_as_the_square_root_of_the_applied_pressure() {
     assert!(rel(end_rate(400.0), 2.0 * end_rate(100.0)) < 1e-14);
     assert!(rel(end_rate(900.0), 3.0 * end_rate(100.0)) < 1e-14);
 }
+
+/// The inertial references of `tests/data/inertial.json` (30-digit mpmath, the Laplace-type
+/// integral of Q^2, `tools/reference/inertial.py`), independent of the Rust code.
+mod references {
+    use serde_json::Value;
+    use siloflow::core::{Discharge, Method, Scene, SolverOptions};
+
+    const REFERENCES: &str = include_str!("data/inertial.json");
+
+    fn cases() -> Vec<Value> {
+        let doc: Value = serde_json::from_str(REFERENCES).unwrap();
+        doc["cases"].as_array().unwrap().clone()
+    }
+
+    /// The worst relative errors of (T, M(t)/M0, start-up time, peak flow rate) with `method`.
+    fn worst(method: Method, tolerance: f64) -> [f64; 4] {
+        let mut worst = [0.0f64; 4];
+        for case in cases() {
+            let (_, model) = Scene::load(case["scene"].as_str().unwrap()).unwrap();
+            let d = Discharge::solve_with(&model, SolverOptions { method, tolerance }).unwrap();
+            let rel = |a: f64, b: &Value| (a / b.as_f64().unwrap() - 1.0).abs();
+            let m0 = model.initial_mass();
+            let mut mass: f64 = 0.0;
+            for s in case["samples"].as_array().unwrap() {
+                let (t, m) = (s["time"].as_f64().unwrap(), s["mass"].as_f64().unwrap());
+                mass = mass.max((d.mass_at(t) - m).abs() / m0);
+            }
+            let errors = [
+                rel(d.discharge_time(), &case["discharge_time"]),
+                mass,
+                rel(d.startup_time().unwrap(), &case["startup_time"]),
+                rel(d.peak_flow_rate().unwrap(), &case["peak_flow_rate"]),
+            ];
+            for (w, e) in worst.iter_mut().zip(errors) {
+                *w = w.max(e);
+            }
+            println!("{} {method}: {errors:?}", case["name"]);
+        }
+        worst
+    }
+
+    #[test]
+    fn the_closed_form_of_the_squared_flow_rate_matches_the_references() {
+        let [t, m, s, p] = worst(Method::Auto, 1e-12);
+        assert!(t < 2e-13, "discharge time off by {t:e}");
+        assert!(m < 2e-13, "M(t) off by {m:e} M0");
+        assert!(s < 2e-12, "start-up time off by {s:e}");
+        assert!(p < 2e-13, "peak flow rate off by {p:e}");
+    }
+
+    #[test]
+    fn radau_matches_the_references_to_its_tolerance() {
+        let [t, m, s, p] = worst(Method::Radau, 1e-10);
+        assert!(t < 1e-10, "discharge time off by {t:e}");
+        assert!(m < 1e-10, "M(t) off by {m:e} M0");
+        assert!(s < 1e-9, "start-up time off by {s:e}");
+        assert!(p < 1e-10, "peak flow rate off by {p:e}");
+    }
+}

@@ -63,7 +63,10 @@ fn scene(rng: &mut StdRng) -> (String, Method) {
         (diameter.min(height) * log_uniform(rng, 1e-8, 0.5)).clamp(1e-9, 10.0)
     };
     let particle = if rng.random_bool(0.7) {
-        format!("particle_density = {:e}", bulk * log_uniform(rng, 1.0, 1e5 / bulk))
+        format!(
+            "particle_density = {:e}",
+            bulk * log_uniform(rng, 1.0, 1e5 / bulk)
+        )
     } else {
         String::new()
     };
@@ -98,8 +101,12 @@ fn scene(rng: &mut StdRng) -> (String, Method) {
         ""
     };
     let pressure = match rng.random_range(0..3) {
-        0 => format!("type = \"walters\"\ntan_delta = {tan_delta:e}\nwall_friction = {wall:e}\n{state}"),
-        1 => format!("type = \"walker\"\ntan_delta = {tan_delta:e}\nwall_friction = {wall:e}\n{state}"),
+        0 => format!(
+            "type = \"walters\"\ntan_delta = {tan_delta:e}\nwall_friction = {wall:e}\n{state}"
+        ),
+        1 => format!(
+            "type = \"walker\"\ntan_delta = {tan_delta:e}\nwall_friction = {wall:e}\n{state}"
+        ),
         _ => {
             let lateral = if rng.random_bool(0.5) {
                 "\"jaky\"".to_owned()
@@ -117,7 +124,10 @@ fn scene(rng: &mut StdRng) -> (String, Method) {
         non_negative(rng, 1e6)
     };
     let dissipation = match rng.random_range(0..8) {
-        0..=3 => format!("type = \"quasi_static\"\nmu = {:e}\nalpha = {alpha:e}\n", friction(rng)),
+        0..=3 => format!(
+            "type = \"quasi_static\"\nmu = {:e}\nalpha = {alpha:e}\n",
+            friction(rng)
+        ),
         4 if !particle.is_empty() => {
             let mu_s = friction(rng);
             let mu_2 = mu_s + non_negative(rng, 1e3 - mu_s);
@@ -142,8 +152,14 @@ fn scene(rng: &mut StdRng) -> (String, Method) {
         _ => "type = \"none\"\n".to_owned(),
     };
     let load = match rng.random_range(0..4) {
-        0 => format!("\n[load]\ntype = \"overweight\"\nmass = {:e}\n", non_negative(rng, 1e15)),
-        1 => format!("\n[load]\ntype = \"pressure\"\npressure = {:e}\n", non_negative(rng, 1e12)),
+        0 => format!(
+            "\n[load]\ntype = \"overweight\"\nmass = {:e}\n",
+            non_negative(rng, 1e15)
+        ),
+        1 => format!(
+            "\n[load]\ntype = \"pressure\"\npressure = {:e}\n",
+            non_negative(rng, 1e12)
+        ),
         _ => String::new(),
     };
     let inertia = rng.random_bool(0.3);
@@ -160,8 +176,12 @@ fn scene(rng: &mut StdRng) -> (String, Method) {
     let method = if rng.random_bool(0.7) {
         Method::Auto
     } else if inertia {
-        [Method::Quadrature, Method::Radau, Method::Rosenbrock, Method::DormandPrince]
-            [rng.random_range(0..4)]
+        [
+            Method::Quadrature,
+            Method::Radau,
+            Method::Rosenbrock,
+            Method::DormandPrince,
+        ][rng.random_range(0..4)]
     } else {
         [
             Method::Quadrature,
@@ -219,7 +239,11 @@ fn run(seed: u64, count: usize) -> BTreeMap<String, usize> {
             panic!("{why}\n{text}");
         }
         std::fs::create_dir_all(&broken).unwrap();
-        std::fs::write(broken.join(format!("{found:04}.toml")), format!("# {why}\n{text}")).unwrap();
+        std::fs::write(
+            broken.join(format!("{found:04}.toml")),
+            format!("# {why}\n{text}"),
+        )
+        .unwrap();
         found += 1;
     };
     let mut rng = StdRng::seed_from_u64(seed);
@@ -250,13 +274,21 @@ fn run(seed: u64, count: usize) -> BTreeMap<String, usize> {
                 fail(format!("the default method failed: {error}"), &text);
             }
             Err(error @ SolveError::MethodNotApplicable { .. }) => {
-                tally(format!("{chosen} not applicable ({error})").chars().take(60).collect());
+                tally(
+                    format!("{chosen} not applicable ({error})")
+                        .chars()
+                        .take(60)
+                        .collect(),
+                );
             }
             Err(error) => match error.stopped_method() {
                 Some(method) if method == chosen => {
                     tally(format!("{chosen} stopped at its own limit"));
                 }
-                _ => fail(format!("{chosen} failed with an internal error: {error}"), &text),
+                _ => fail(
+                    format!("{chosen} failed with an internal error: {error}"),
+                    &text,
+                ),
             },
         }
     }

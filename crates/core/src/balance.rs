@@ -88,7 +88,8 @@ impl Balance {
             (self.one_minus_q.abs() + self.kappa.abs() * z) * (z + load)
         } else {
             let excess = self.wall_excess().abs() / self.decay_rate;
-            (self.tall_column_slope.abs() * z + excess) + load * (self.tall_column_slope.abs() + excess * self.decay_rate)
+            (self.tall_column_slope.abs() * z + excess)
+                + load * (self.tall_column_slope.abs() + excess * self.decay_rate)
         }
     }
 

@@ -114,7 +114,10 @@ impl<'a> InertialSystem<'a> {
             Some(rate) => {
                 let (excess, slope) = rate.excess_and_slope(z, q.abs());
                 let dissipation = rate.dissipation_head(z);
-                (head - excess * dissipation, -slope * dissipation * q.signum())
+                (
+                    head - excess * dissipation,
+                    -slope * dissipation * q.signum(),
+                )
             }
         }
     }
@@ -128,8 +131,8 @@ impl<'a> InertialSystem<'a> {
         let z = m / column;
         let g = self.model.gravity;
         let (head, head_slope) = self.head(z, q);
-        let force = self.inertia.momentum_factor * q * q / column
-            + g * column * (head - (q / k) * (q / k));
+        let force =
+            self.inertia.momentum_factor * q * q / column + g * column * (head - (q / k) * (q / k));
         let force_slope = 2.0 * self.inertia.momentum_factor * q / column
             + g * column * (head_slope - 2.0 * q / (k * k));
         let moving = self.inertia.mass_factor * m.max(self.mass_floor) + self.model.overweight_mass;
@@ -153,17 +156,6 @@ impl<'a> InertialSystem<'a> {
         } else {
             0.0
         }
-    }
-
-    /// Whether the flow settles onto the static arrest at `mass` (kg) without overshoot: the
-    /// linearised balance there, d(dM, Q)/dt = J (dM, Q) with J = [[0, -1], [j21, j22]], has
-    /// real eigenvalues (j22^2 >= 4 j21). Under mu(I) the friction excess grows linearly with
-    /// Q, which damps the approach; with too little of it the column overshoots, Q returns to 0
-    /// and the grains stop below M*.
-    pub fn overdamped_at_rest(&mut self, mass: f64) -> bool {
-        let j = self.jacobian(Vector2::new(mass, 0.0));
-        let (j21, j22) = (j[(1, 0)], j[(1, 1)]);
-        j22 * j22 >= 4.0 * j21
     }
 
     /// dy/dt = (-Q, rho_b A_s F/(a M + m_w)) (docs/model.md §7). The flow starts from rest with

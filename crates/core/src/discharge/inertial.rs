@@ -95,6 +95,56 @@ pub struct InertialIntegration {
     evaluations: usize,
     /// C = rho_b A_s (kg/m).
     column: f64,
+    /// For Radau: full-order states at any time (its dense output is of third order).
+    refiner: Option<Refiner>,
+}
+
+/// Radau's error scale, and its full-order states at any time: sub-steps from the start of
+/// the step that holds the time (the dense output reproduces a step's start exactly).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Refiner {
+    model: Model,
+    inertia: Inertia,
+    /// The local error bound, relative.
+    local: f64,
+    /// The mass where the integration stops (kg).
+    stop_mass: f64,
+    /// Q(M0) (kg/s).
+    q_scale: f64,
+}
+
+/// Sub-steps of a refined state: each has (1/4)^6 of the step's own error.
+const REFINING_STEPS: u32 = 4;
+
+impl Refiner {
+    /// The error scale of state `y`: relative, with the balance's own noise of Q added.
+    fn scale(&self, noise: &InertialSystem, y: Vector2<f64>) -> Vector2<f64> {
+        Vector2::new(
+            self.local * y[0].abs().max(self.stop_mass),
+            self.local * (y[1].abs() + 1e-3 * self.q_scale) + noise.flow_noise(y),
+        )
+    }
+
+    /// The state at `time` on `integration`, to the method's full order.
+    fn state(&self, integration: &Integration<Vector2<f64>>, time: f64) -> Option<Vector2<f64>> {
+        let steps = integration.steps();
+        let i = steps
+            .partition_point(|s| s.start() <= time)
+            .checked_sub(1)?;
+        let step = &steps[i];
+        let mut y = step.value(0.0);
+        let h = (time - step.start()) / f64::from(REFINING_STEPS);
+        if h <= 0.0 {
+            return Some(y);
+        }
+        let mut system = InertialSystem::new(&self.model, self.inertia);
+        for _ in 0..REFINING_STEPS {
+            // Newton to well below the local error bound: this value is an output, not a step.
+            let scale = self.scale(&system, y) * 1e-3;
+            y = radau::single_step(&mut system, y, h, scale)?;
+        }
+        Some(y)
+    }
 }
 
 impl InertialIntegration {
@@ -114,25 +164,13 @@ impl InertialIntegration {
         let resting = model.mass_at_height(quasi_static_end.height);
         let (stop_mass, stop) = match quasi_static_end.outcome {
             Outcome::Asymptotic => (resting, Stop::Asymptotic),
-            // Under mu(I) the friction excess vanishes with Q, so the flow may creep onto the
-            // static arrest M* without Q ever returning to 0 (an overdamped approach): stop
+            // Under mu(I) the friction excess vanishes with Q, so the flow creeps onto the
+            // static arrest M*, Q decaying exponentially (and, once Q is small enough for the
+            // outflow term to fade, perhaps oscillating by amounts below any tolerance): stop
             // within 1e-9 (M0 - M*) of it, as the quasi-static balance does.
-            Outcome::Arrested
-                if model.balance.rate_dependence.is_some()
-                    && system.overdamped_at_rest(resting) =>
-            {
-                (
-                    resting + ASYMPTOTIC_RESIDUAL_FRACTION * (m0 - resting),
-                    Stop::Approached(resting),
-                )
-            }
-            // Under a load Q(0) > 0, and with no overweight the moving mass vanishes with M,
-            // so the balance grows singular at the base: stop where the closed-form tail, whose
-            // relative error is O(M_s/M0) on a share O(M_s/M0) of the time, is within the
-            // tolerance (docs/model.md §7).
-            _ if model.balance.head_at_base() > 0.0 => (
-                ASYMPTOTIC_RESIDUAL_FRACTION.max(0.1 * tolerance.sqrt()) * m0,
-                Stop::Emptied,
+            Outcome::Arrested if model.balance.rate_dependence.is_some() => (
+                resting + ASYMPTOTIC_RESIDUAL_FRACTION * (m0 - resting),
+                Stop::Approached(resting),
             ),
             _ => (ASYMPTOTIC_RESIDUAL_FRACTION * m0, Stop::Emptied),
         };
@@ -155,16 +193,15 @@ impl InertialIntegration {
         let tau = (m0 + model.overweight_mass) * ratio * ratio / q_scale;
         let acceleration = system.velocity(y0)[1];
         let h0 = 1e-3 * tau.min(m0 / q_scale).min((2.0 * m0 / acceleration).sqrt());
-        let noise = InertialSystem::new(model, inertia);
-        let radau_scale = {
-            let local = RADAU_LOCAL_FACTOR * tolerance.powf(2.0 / 3.0);
-            move |y: Vector2<f64>| {
-                Vector2::new(
-                    local * y[0].abs().max(stop_mass),
-                    local * (y[1].abs() + 1e-3 * q_scale) + noise.flow_noise(y),
-                )
-            }
+        let refiner = Refiner {
+            model: *model,
+            inertia,
+            local: RADAU_LOCAL_FACTOR * tolerance.powf(2.0 / 3.0),
+            stop_mass,
+            q_scale,
         };
+        let noise = InertialSystem::new(model, inertia);
+        let radau_scale = |y: Vector2<f64>| refiner.scale(&noise, y);
         let integration = match method {
             Method::Radau => {
                 // Mass errors relative to the mass left, so that the stop near the base is
@@ -226,7 +263,9 @@ impl InertialIntegration {
             let final_flow_rate = if quasi_static > 0.0 {
                 q * model.flow_rate(0.0) / quasi_static
             } else {
-                (q * q + 2.0 * system.velocity(last)[1] * mass).max(0.0).sqrt()
+                (q * q + 2.0 * system.velocity(last)[1] * mass)
+                    .max(0.0)
+                    .sqrt()
             };
             let tail = Tail {
                 start: event_time,
@@ -249,14 +288,11 @@ impl InertialIntegration {
         let (peak_time, mut peak_flow_rate) = peak(&integration);
         if method == Method::Radau {
             // Radau's dense output is of third order: step to both events with full-order steps.
-            let at = |system: &mut InertialSystem, time: f64| {
-                refined_state(system, &integration, time, &radau_scale)
-            };
-            if let Some(y) = at(&mut system, peak_time) {
+            if let Some(y) = refiner.state(&integration, peak_time) {
                 peak_flow_rate = y[1];
             }
             for _ in 0..4 {
-                let Some(y) = at(&mut system, startup_time) else {
+                let Some(y) = refiner.state(&integration, startup_time) else {
                     break;
                 };
                 let rate = system.velocity(y);
@@ -287,6 +323,7 @@ impl InertialIntegration {
             startup_time,
             evaluations,
             column,
+            refiner: (method == Method::Radau).then_some(refiner),
         })
     }
 
@@ -301,20 +338,39 @@ impl InertialIntegration {
         match &self.tail {
             Some(tail) if time > event_time => tail.state_at(time),
             _ => {
-                let y = self.integration.value_at(time.min(event_time));
+                let time = time.min(event_time);
+                let y = self
+                    .refiner
+                    .and_then(|r| r.state(&self.integration, time))
+                    .unwrap_or_else(|| self.integration.value_at(time));
                 (y[0].max(0.0), y[1].max(0.0))
             }
         }
     }
 
-    /// The first time the mass falls to `mass` (s), for masses the discharge passes.
+    /// The first time the mass falls to `mass` (s), for masses the discharge passes: located on
+    /// the dense output, then (Radau) refined by Newton on the full-order M(t), dM/dt = -Q.
     pub fn time_to_reach(&self, mass: f64) -> f64 {
-        match &self.tail {
-            Some(tail) if mass < tail.mass => tail.time_to_reach(mass),
-            _ => self
-                .integration
-                .first_crossing(|y| y[0] - mass, |_, dy| dy[0]),
+        if let Some(tail) = self.tail.as_ref().filter(|t| mass < t.mass) {
+            return tail.time_to_reach(mass);
         }
+        let mut time = self
+            .integration
+            .first_crossing(|y| y[0] - mass, |_, dy| dy[0]);
+        for _ in 0..3 {
+            let Some(y) = self.refiner.and_then(|r| r.state(&self.integration, time)) else {
+                break;
+            };
+            if !(y[1] > 0.0) {
+                break;
+            }
+            let step = (y[0] - mass) / y[1];
+            time = (time + step).clamp(0.0, self.integration.end_time());
+            if step.abs() <= 1e-15 * time {
+                break;
+            }
+        }
+        time
     }
 }
 
@@ -370,26 +426,4 @@ fn peak(integration: &Integration<Vector2<f64>>) -> (f64, f64) {
         }
     }
     best
-}
-
-/// The state at `time` by one full-order Radau step from the start of the step that holds it
-/// (the dense output reproduces a step's start exactly).
-fn refined_state(
-    system: &mut InertialSystem,
-    integration: &Integration<Vector2<f64>>,
-    time: f64,
-    scale: &impl Fn(Vector2<f64>) -> Vector2<f64>,
-) -> Option<Vector2<f64>> {
-    let steps = integration.steps();
-    let i = steps
-        .partition_point(|s| s.start() <= time)
-        .checked_sub(1)?;
-    let step = &steps[i];
-    let start = step.value(0.0);
-    let h = time - step.start();
-    if h <= 0.0 {
-        return Some(start);
-    }
-    // Newton to well below the local error bound: this value is an output, not a step.
-    radau::single_step(system, start, h, scale(start) * 1e-3)
 }

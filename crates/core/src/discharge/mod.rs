@@ -131,9 +131,9 @@ impl Discharge {
                         });
                     }
                     (InertialMethod::Quadrature { .. }, _) => {
-                        if let Some(solution) =
-                            negligible_inertia::NegligibleInertia::solve(model, inertia, map, tolerance)?
-                        {
+                        if let Some(solution) = negligible_inertia::NegligibleInertia::solve(
+                            model, inertia, map, tolerance,
+                        )? {
                             return done(
                                 quasi_static_end,
                                 Method::Quadrature,

@@ -10,17 +10,18 @@
 //! M0 to O(tau/T): t_s = int_0^{0.99 Q_qs(M0)} (a M0 + m_w) dQ/(rho_b A_s F(M0, Q)), with F the
 //! balance's drive, a quadrature.
 
+use super::Trajectory;
 use super::quadrature::Quadrature;
 use super::regularisation::Regularisation;
 use super::squared_flow::STARTUP_FRACTION;
-use super::Trajectory;
 use crate::chebyshev::PiecewiseIntegral;
 use crate::inertia::{Inertia, InertialSystem};
 use crate::{Model, SolveError};
 use nalgebra::Vector2;
 
-/// The share of the tolerance below which inertial corrections are neglected.
-const NEGLIGIBLE: f64 = 1e-3;
+/// The share of the tolerance below which inertial corrections are neglected: the corrections
+/// are about 2 theta and tau ln 2/T, so neglecting them costs at most a tenth of the tolerance.
+const NEGLIGIBLE: f64 = 0.05;
 
 /// A quasi-static discharge standing for an inertial one.
 #[derive(Debug, Clone, PartialEq)]

@@ -192,7 +192,7 @@ impl SquaredFlow {
             power *= v0;
             let term = coefficient * dv * partial;
             sum += term;
-            let size = coefficient * v.abs().max(v0.abs()).powi(m as i32 - 1) * dv.abs();
+            let size = coefficient * v.abs().max(v0.abs()).powi(m - 1) * dv.abs();
             if size <= SERIES_TOLERANCE * sum.abs().max(f64::MIN_POSITIVE) || size == 0.0 {
                 return Some(sum);
             }
@@ -204,8 +204,14 @@ impl SquaredFlow {
     /// expansion about z_r (docs/model.md §6), beta' and beta'' from the pure exponential of
     /// beta'', u linear, and S term by term; so that it keeps its digits as the step vanishes,
     /// and when a heavy overweight makes u large.
+    ///
+    /// Beyond one decay length (b |step| > 1) the expansion's terms cancel in a tall column, and
+    /// the difference, as large as the values themselves there, is taken directly.
     fn manifold_difference(&self, z0: f64, step: f64) -> Option<f64> {
         let b = self.balance.decay_rate;
+        if b * step.abs() > 1.0 {
+            return Some(self.manifold(z0 + step)? - self.manifold(z0)?);
+        }
         let top = self.balance.expand(z0);
         let (slope0, curvature0) = (top.slope, top.curvature);
         let head_drop = step * top.secant_slope(step);
@@ -222,18 +228,18 @@ impl SquaredFlow {
             let first = u * slope / (1.0 - self.theta);
             2.0 * second.abs() <= SERIES_TOLERANCE * (head.abs() + first.abs()) || second == 0.0
         };
-        let second_drop = if size(u0, slope0, curvature0, top.value) && size(u, slope, curvature, head)
-        {
-            0.0
-        } else {
-            let (v0, v) = (-b * u0, -b * u);
-            let series = self.series(v)?;
-            let series0 = self.series(v0)?;
-            // d(u^2 S) = du (u + u0) S(v) + u0^2 dS.
-            let weight_drop =
-                u_drop * (u + u0) * series + u0 * u0 * self.series_difference(v, v0)?;
-            weight_drop * curvature + u0 * u0 * series0 * curvature_drop
-        };
+        let second_drop =
+            if size(u0, slope0, curvature0, top.value) && size(u, slope, curvature, head) {
+                0.0
+            } else {
+                let (v0, v) = (-b * u0, -b * u);
+                let series = self.series(v)?;
+                let series0 = self.series(v0)?;
+                // d(u^2 S) = du (u + u0) S(v) + u0^2 dS.
+                let weight_drop =
+                    u_drop * (u + u0) * series + u0 * u0 * self.series_difference(v, v0)?;
+                weight_drop * curvature + u0 * u0 * series0 * curvature_drop
+            };
         Some(self.amplitude * (head_drop + first_drop + second_drop))
     }
 

@@ -190,7 +190,11 @@ impl Integration<f64> {
             .iter()
             .map(|s| {
                 let v = s.value(0.0);
-                bound = if decreasing { bound.min(v) } else { bound.max(v) };
+                bound = if decreasing {
+                    bound.min(v)
+                } else {
+                    bound.max(v)
+                };
                 bound
             })
             .collect()
