@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+pub use siloflow_check as check;
 pub use siloflow_core as core;
 pub use siloflow_dissipation as dissipation;
 pub use siloflow_fit as fit;

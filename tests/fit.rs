@@ -1,7 +1,6 @@
 //! Calibration: exact model data return the parameters, noisy data recover them within their
 //! standard errors, and the shared DEM runs give physically plausible values.
 
-use siloflow::core::sweep::{scene_table, scene_with};
 use siloflow::core::{DEFAULT_TOLERANCE, Discharge, Scene};
 use siloflow::fit::data::DemRun;
 use siloflow::fit::discharge::{Curve, fit_discharge};
@@ -116,8 +115,9 @@ fn pressure_fit_returns_tan_delta() {
 }
 
 fn synthetic_curve(mu: f64, offset: f64, noise: Option<&mut Noise>) -> Curve {
-    let base = scene_table(&Scene::paper()).unwrap();
-    let model = scene_with(&base, &["dissipation.mu"], &[mu])
+    let base = Scene::paper();
+    let model = base
+        .with_fields(&["dissipation.mu"], &[mu])
         .unwrap()
         .resolve()
         .unwrap();
@@ -193,7 +193,7 @@ fn shared_dem_runs_give_plausible_parameters() {
     }
     let sizes: Vec<f64> = runs
         .iter()
-        .map(|r| r.orifice_size_from_name().unwrap())
+        .map(|r| r.orifice_size(0.016).unwrap())
         .collect();
     assert_eq!(sizes, vec![0.006, 0.008]);
     let rates: Vec<f64> = runs.iter().map(|r| r.steady_flow_rate().unwrap()).collect();
@@ -207,27 +207,13 @@ fn shared_dem_runs_give_plausible_parameters() {
         k.value,
         k.stderr
     );
-    let base = scene_table(&scene).unwrap();
     let curves: Vec<Curve> = runs
         .iter()
-        .zip(&sizes)
-        .map(|(run, &size)| {
-            let mut table = base.clone();
-            let silo = table.get_mut("silo").unwrap().as_table_mut().unwrap();
-            silo.remove("fill_height");
-            silo.insert("initial_mass".into(), toml::Value::Float(run.masses[0]));
-            let edited = scene_with(
-                &table,
-                &["material.bulk_density", "orifice.diameter"],
-                &[run.bulk_density, size],
-            )
-            .unwrap();
-            Curve {
-                name: run.source.clone(),
-                scene: scene_table(&edited).unwrap(),
-                times: run.times.clone(),
-                masses: run.masses.clone(),
-            }
+        .map(|run| Curve {
+            name: run.source.clone(),
+            scene: run.scene(&scene).unwrap(),
+            times: run.times.clone(),
+            masses: run.masses.clone(),
         })
         .collect();
     let mu = fit_discharge(&curves, &["mu"], (0.95, 0.05))

@@ -287,3 +287,23 @@ fn mu_i_discharge_agrees_between_two_methods() {
         );
     }
 }
+
+/// Regression (issue 11.4): the budget of a mu(I) scene under a load printed a NaN kinetic power
+/// at M = 0. There z dQ/dz = 0, so dK/dt = -Q^3/(2 (rho_b A_s)^2) exactly.
+#[test]
+fn mu_i_budget_of_the_empty_silo_under_a_load_is_finite() {
+    let mut scene = Scene::load(include_str!("../examples/scenes/mu_i.toml"))
+        .unwrap()
+        .0;
+    scene.load = Some(Box::new(siloflow::core::AppliedPressure {
+        pressure: 500.0,
+    }));
+    let model = scene.resolve().unwrap();
+    let budget = PowerBudget::at(&model, 0.0);
+    let q = model.flow_rate(0.0);
+    assert!(q > 0.0);
+    let column = model.bulk_density * model.silo_area;
+    let expected = -q * q * q / (2.0 * column * column);
+    assert!(rel(budget.kinetic_power, expected) < 1e-12, "{budget:?}");
+    assert!(budget.kinetic_power_per_flow_rate.is_finite());
+}

@@ -328,7 +328,7 @@ pub fn run(options: &Options) -> Result<(), Failure> {
             log_x: true,
             log_y: true,
         };
-        plot::write(path, &axes, &series)?;
+        plot::write(path, &[], &axes, &series)?;
     }
     let inertial = if options.inertial {
         inertial_rows(&options.tolerances, options.min_time)?

@@ -62,12 +62,13 @@ pub enum Command {
             long,
             value_delimiter = ',',
             conflicts_with = "points",
-            required_unless_present = "points"
+            required_unless_present = "points",
+            allow_negative_numbers = true
         )]
         times: Vec<f64>,
-        /// Number of times evenly spaced on [0, discharge_time] (s), both included.
+        /// Number of times evenly spaced on [0, discharge_time] (s), both included; at most 10^7.
         #[arg(long)]
-        points: Option<usize>,
+        points: Option<u64>,
         /// Output format.
         #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
         format: TableFormat,
@@ -96,12 +97,13 @@ pub enum Command {
     Pressure {
         #[command(flatten)]
         scene: SceneArg,
-        /// Mass in the silo (kg, >= 0).
-        #[arg(long)]
+        /// Mass in the silo (kg, in [0, the mass of a 1e5 m column]).
+        #[arg(long, allow_negative_numbers = true)]
         mass: f64,
-        /// Number of depths evenly spaced from the free surface to the base, both included.
+        /// Number of depths evenly spaced from the free surface to the base, both included; at
+        /// most 10^7.
         #[arg(long, default_value_t = 11)]
-        points: usize,
+        points: u64,
         /// Output format.
         #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
         format: TableFormat,
@@ -116,7 +118,7 @@ pub enum Command {
         scene: SceneArg,
         /// Which figure.
         #[arg(long, value_enum)]
-        figure: crate::figures::Figure,
+        figure: Figure,
         /// Output SVG file (written whole or not at all).
         #[arg(long)]
         out: PathBuf,
@@ -129,7 +131,8 @@ pub enum Command {
         #[arg(long)]
         data: Option<PathBuf>,
     },
-    /// Run a Cartesian grid of scenes in parallel: every output of `run` per grid point.
+    /// Run a Cartesian grid of scenes in parallel, streamed in grid order: per point, the varied
+    /// fields, every output of `run` (SI units: kg, m, m^2, s, kg/s) and an error column.
     #[command(
         after_help = "Examples:\n  siloflow sweep --vary orifice.diameter=0.004:0.012:100 --out sweep.csv\n  siloflow sweep --vary dissipation.mu=0.1,0.15,0.2 --vary silo.fill_height=0.01:10:50:log --out grid.csv\n  siloflow sweep --vary orifice.diameter=0.004:0.012:1000 --shard 2/8 --out part2.csv   # Slurm: --shard $SLURM_ARRAY_TASK_ID/8\n  siloflow merge part*.csv --out all.csv"
     )]
@@ -140,25 +143,24 @@ pub enum Command {
         /// start:stop:count, start:stop:count:log, or v1,v2,... (SI units). Repeat for a grid.
         #[arg(long, required = true)]
         vary: Vec<String>,
-        /// Output file (written whole or not at all).
+        /// Output file, written whole or not at all; its extension picks the format: `.csv` or
+        /// `.jsonl` (one JSON object per line).
         #[arg(long)]
         out: PathBuf,
-        /// Output format.
-        #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
-        format: TableFormat,
         /// Run only the K-th of N contiguous blocks of the grid (K from 1 to N), for job arrays.
         #[arg(long)]
         shard: Option<String>,
     },
-    /// Join the CSV outputs of sweep shards back in grid order; refuses overlaps and gaps.
+    /// Join the outputs of sweep shards (all .csv or all .jsonl) back in grid order, streamed;
+    /// refuses overlaps, gaps and mismatched columns.
     #[command(
         after_help = "Example:\n  siloflow merge part1.csv part2.csv part3.csv --out all.csv"
     )]
     Merge {
-        /// Shard outputs (CSV).
+        /// Shard outputs, in any order.
         #[arg(required = true)]
         files: Vec<PathBuf>,
-        /// Output file (written whole or not at all).
+        /// Output file, written whole or not at all, in the shards' format.
         #[arg(long)]
         out: PathBuf,
     },
@@ -201,8 +203,8 @@ pub enum Command {
         /// The case the plot shows.
         #[arg(long, default_value = "default")]
         plot_case: String,
-        /// Minimum timing loop per row (ms).
-        #[arg(long, default_value_t = 5)]
+        /// Minimum timing loop per row (ms), at most 60000.
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(0..=60_000))]
         min_time_ms: u64,
         /// Print JSON rows instead of markdown.
         #[arg(long)]
@@ -288,20 +290,37 @@ pub enum OrificeModelArg {
     Eq8,
 }
 
+/// The figures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Figure {
+    /// Q/Q_Beverloo against M (the paper's Fig. 6a); Q itself where Q_Beverloo is 0.
+    FlowVsMass,
+    /// M against t (Fig. 6b).
+    MassVsTime,
+    /// sigma_zz on the base and the mean wall stress against M (Fig. 3).
+    PressuresVsMass,
+    /// Every power per unit flow rate against M (Figs. 4 and 8).
+    Budget,
+    /// sigma_zz and sigma_rr against depth at the initial fill.
+    PressureProfile,
+}
+
 /// Which masses a table is evaluated at.
 #[derive(Debug, Args)]
 pub struct MassSelection {
-    /// Masses to evaluate at (kg, comma-separated, each >= 0).
+    /// Masses to evaluate at (kg, comma-separated, each in [0, the mass of a 1e5 m column]).
     #[arg(
         long = "masses",
         value_delimiter = ',',
         conflicts_with = "points",
-        required_unless_present = "points"
+        required_unless_present = "points",
+        allow_negative_numbers = true
     )]
     pub given: Vec<f64>,
-    /// Number of masses evenly spaced from M0 down to the end mass (kg), both included.
+    /// Number of masses evenly spaced from M0 down to the end mass (kg), both included; at most
+    /// 10^7.
     #[arg(long)]
-    pub points: Option<usize>,
+    pub points: Option<u64>,
 }
 
 /// The scene to use.

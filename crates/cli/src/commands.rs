@@ -1,12 +1,14 @@
-//! The subcommands.
+//! The subcommands: each reads its scene, computes, and streams its output.
 
 use serde::Serialize;
 use siloflow::core::{
-    CurvePoint, DEFAULT_SCENE, Discharge, EndPoint, Model, PowerBudget, Summary, evenly_spaced,
+    CurvePoint, DEFAULT_SCENE, Discharge, EndPoint, FILL_HEIGHT_RANGE, Model, PowerBudget, Summary,
+    evenly_spaced,
 };
 
 use crate::args::{
     Cli, Command, FitCommand, MassSelection, OrificeModelArg, SceneArg, SolverArgs, SummaryFormat,
+    TableFormat,
 };
 use crate::failure::Failure;
 use crate::{accuracy, figures, fit, input, output, sweep};
@@ -27,13 +29,14 @@ struct StressRow {
     sigma_rr: f64,
 }
 
+/// The largest mass a table may be evaluated at (kg): that of the tallest column a scene may hold.
+fn max_mass(model: &Model) -> f64 {
+    model.mass_at_height(FILL_HEIGHT_RANGE.1)
+}
+
 /// The masses of `--masses`, or `--points` masses from M0 down to the end mass.
 fn masses(model: &Model, selection: MassSelection) -> Result<Vec<f64>, Failure> {
-    let MassSelection {
-        given: masses,
-        points,
-    } = selection;
-    match points {
+    match selection.points {
         Some(count) => {
             let end = model.mass_at_height(EndPoint::of(model).height);
             Ok(evenly_spaced(
@@ -43,8 +46,8 @@ fn masses(model: &Model, selection: MassSelection) -> Result<Vec<f64>, Failure> 
             ))
         }
         None => {
-            input::non_negative_list("masses", &masses, "kg")?;
-            Ok(masses)
+            input::bounded_list("masses", &selection.given, max_mass(model), "kg")?;
+            Ok(selection.given)
         }
     }
 }
@@ -52,8 +55,8 @@ fn masses(model: &Model, selection: MassSelection) -> Result<Vec<f64>, Failure> 
 /// Load the scene and solve its discharge with the scene's and the command line's options.
 fn solve(scene: &SceneArg, solver: &SolverArgs) -> Result<Discharge, Failure> {
     let (scene, model) = input::load_scene(scene.scene.as_deref())?;
-    let options = input::solver_options(&scene, solver)?;
-    Ok(Discharge::solve_with(&model, options)?)
+    let options = input::solver_options(&scene, solver.method, solver.tolerance)?;
+    Discharge::solve_with(&model, options).map_err(|e| Failure::from_solve(e, options.method))
 }
 
 fn scene_name(scene: &SceneArg) -> String {
@@ -80,12 +83,8 @@ fn run_fit(command: FitCommand) -> Result<(), Failure> {
             free,
             model,
         } => {
-            let free_c = match free
-                .iter()
-                .map(String::as_str)
-                .collect::<Vec<_>>()
-                .as_slice()
-            {
+            let names: Vec<&str> = free.iter().map(String::as_str).collect();
+            let free_c = match names.as_slice() {
                 ["k"] => false,
                 ["k", "C"] | ["C", "k"] => true,
                 other => {
@@ -110,9 +109,108 @@ fn run_fit(command: FitCommand) -> Result<(), Failure> {
     }
 }
 
+fn completions(shell: clap_complete::Shell) -> Result<(), Failure> {
+    let mut command = <Cli as clap::CommandFactory>::command();
+    let mut script = Vec::new();
+    clap_complete::generate(shell, &mut command, "siloflow", &mut script);
+    output::text(&script)
+}
+
+fn run_summary(
+    scene: &SceneArg,
+    solver: &SolverArgs,
+    format: SummaryFormat,
+) -> Result<(), Failure> {
+    let summary = Summary::new(&solve(scene, solver)?);
+    match format {
+        SummaryFormat::Json => output::json(&summary),
+        SummaryFormat::Text => output::summary_text(&scene_name(scene), &summary),
+    }
+}
+
+fn curve(scene: &SceneArg, selection: MassSelection, format: TableFormat) -> Result<(), Failure> {
+    let (_, model) = input::load_scene(scene.scene.as_deref())?;
+    let masses = masses(&model, selection)?;
+    output::table(masses.iter().map(|&m| CurvePoint::at(&model, m)), format)
+}
+
+fn budget(scene: &SceneArg, selection: MassSelection, format: TableFormat) -> Result<(), Failure> {
+    let (_, model) = input::load_scene(scene.scene.as_deref())?;
+    let masses = masses(&model, selection)?;
+    output::table(masses.iter().map(|&m| PowerBudget::at(&model, m)), format)
+}
+
+fn pressure(scene: &SceneArg, mass: f64, points: u64, format: TableFormat) -> Result<(), Failure> {
+    let (_, model) = input::load_scene(scene.scene.as_deref())?;
+    input::bounded_list("mass", &[mass], max_mass(&model), "kg")?;
+    let height = model.height_of_mass(mass);
+    let depths = evenly_spaced(0.0, height, input::point_count(points)?);
+    output::table(
+        depths.into_iter().map(|depth| StressRow {
+            depth,
+            sigma_zz: model.stresses.sigma_zz(depth),
+            sigma_rr: model.stresses.sigma_rr(depth),
+        }),
+        format,
+    )
+}
+
+fn discharge(
+    scene: &SceneArg,
+    solver: &SolverArgs,
+    times: Vec<f64>,
+    points: Option<u64>,
+    format: TableFormat,
+) -> Result<(), Failure> {
+    let discharge = solve(scene, solver)?;
+    let times = match points {
+        Some(count) => evenly_spaced(0.0, discharge.discharge_time(), input::point_count(count)?),
+        None => {
+            input::bounded_list("times", &times, f64::MAX, "s")?;
+            times
+        }
+    };
+    output::table(
+        times.iter().map(|&time| DischargeRow {
+            time,
+            mass: discharge.mass_at(time),
+            flow_rate: discharge.flow_rate_at(time),
+        }),
+        format,
+    )
+}
+
 /// Run the command line.
 pub fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
+        Command::Run {
+            scene,
+            solver,
+            format,
+        } => run_summary(&scene, &solver, format),
+        Command::Curve {
+            scene,
+            masses: selection,
+            format,
+        } => curve(&scene, selection, format),
+        Command::Budget {
+            scene,
+            masses: selection,
+            format,
+        } => budget(&scene, selection, format),
+        Command::Pressure {
+            scene,
+            mass,
+            points,
+            format,
+        } => pressure(&scene, mass, points, format),
+        Command::Discharge {
+            scene,
+            solver,
+            times,
+            points,
+            format,
+        } => discharge(&scene, &solver, times, points, format),
         Command::Plot {
             scene,
             figure,
@@ -121,32 +219,26 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
             data,
         } => {
             let drawn = figures::scenes(scene.scene.as_deref(), &compare)?;
-            figures::plot(figure, &drawn, data.as_deref(), &out)
+            let mut inputs: Vec<&std::path::Path> = compare.iter().map(|p| p.as_path()).collect();
+            inputs.extend(scene.scene.as_deref());
+            inputs.extend(data.as_deref());
+            figures::plot(figure, &drawn, data.as_deref(), &out, &inputs)
         }
         Command::Sweep {
             scene,
             vary,
             out,
-            format,
             shard,
         } => sweep::run(&sweep::Options {
             scene: scene.scene,
             vary,
             out,
-            format,
             shard,
         }),
         Command::Merge { files, out } => sweep::merge(&files, &out),
         Command::Fit(command) => run_fit(command),
-        Command::Completions { shell } => {
-            let mut command = <Cli as clap::CommandFactory>::command();
-            clap_complete::generate(shell, &mut command, "siloflow", &mut std::io::stdout());
-            Ok(())
-        }
-        Command::Example => {
-            print!("{DEFAULT_SCENE}");
-            Ok(())
-        }
+        Command::Completions { shell } => completions(shell),
+        Command::Example => output::text(DEFAULT_SCENE.as_bytes()),
         Command::Accuracy {
             cases,
             tolerances,
@@ -168,87 +260,6 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
                 min_time: std::time::Duration::from_millis(min_time_ms),
                 inertial: !no_inertial,
             })
-        }
-        Command::Run {
-            scene,
-            solver,
-            format,
-        } => {
-            let summary = Summary::new(&solve(&scene, &solver)?);
-            match format {
-                SummaryFormat::Json => output::json(&summary),
-                SummaryFormat::Text => output::summary_text(&scene_name(&scene), &summary),
-            }
-        }
-        Command::Curve {
-            scene,
-            masses: selection,
-            format,
-        } => {
-            let (_, model) = input::load_scene(scene.scene.as_deref())?;
-            let rows: Vec<CurvePoint> = masses(&model, selection)?
-                .iter()
-                .map(|&m| CurvePoint::at(&model, m))
-                .collect();
-            output::table(&rows, format)
-        }
-        Command::Budget {
-            scene,
-            masses: selection,
-            format,
-        } => {
-            let (_, model) = input::load_scene(scene.scene.as_deref())?;
-            let rows: Vec<PowerBudget> = masses(&model, selection)?
-                .iter()
-                .map(|&m| PowerBudget::at(&model, m))
-                .collect();
-            output::table(&rows, format)
-        }
-        Command::Pressure {
-            scene,
-            mass,
-            points,
-            format,
-        } => {
-            let (_, model) = input::load_scene(scene.scene.as_deref())?;
-            input::non_negative_list("mass", &[mass], "kg")?;
-            let height = model.height_of_mass(mass);
-            let rows: Vec<StressRow> = evenly_spaced(0.0, height, input::point_count(points)?)
-                .into_iter()
-                .map(|depth| StressRow {
-                    depth,
-                    sigma_zz: model.stresses.sigma_zz(depth),
-                    sigma_rr: model.stresses.sigma_rr(depth),
-                })
-                .collect();
-            output::table(&rows, format)
-        }
-        Command::Discharge {
-            scene,
-            solver,
-            times,
-            points,
-            format,
-        } => {
-            let discharge = solve(&scene, &solver)?;
-            let times = match points {
-                Some(count) => {
-                    evenly_spaced(0.0, discharge.discharge_time(), input::point_count(count)?)
-                }
-                None => {
-                    input::non_negative_list("times", &times, "s")?;
-                    times
-                }
-            };
-            let rows: Vec<DischargeRow> = times
-                .iter()
-                .map(|&time| DischargeRow {
-                    time,
-                    mass: discharge.mass_at(time),
-                    flow_rate: discharge.flow_rate_at(time),
-                })
-                .collect();
-            output::table(&rows, format)
         }
     }
 }

@@ -2,9 +2,9 @@
 
 use std::path::{Path, PathBuf};
 
-use clap::ValueEnum;
 use siloflow::core::{CurvePoint, Discharge, EndPoint, Model, PowerBudget, evenly_spaced};
 
+use crate::args::Figure;
 use crate::failure::Failure;
 use crate::input;
 use crate::plot::{self, Axes, Series};
@@ -12,20 +12,12 @@ use crate::plot::{self, Axes, Series};
 /// Points per model curve.
 const POINTS: usize = 200;
 
-/// The figures.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Figure {
-    /// Q/Q_Beverloo against M (the paper's Fig. 6a); Q itself where Q_Beverloo is 0.
-    FlowVsMass,
-    /// M against t (Fig. 6b).
-    MassVsTime,
-    /// sigma_zz on the base and the mean wall stress against M (Fig. 3).
-    PressuresVsMass,
-    /// Every power per unit flow rate against M (Figs. 4 and 8).
-    Budget,
-    /// sigma_zz and sigma_rr against depth at the initial fill.
-    PressureProfile,
-}
+/// The largest data file overlaid on a figure (bytes).
+const MAX_DATA_BYTES: u64 = 1 << 28;
+
+/// The largest magnitude of a data value drawn (SI units): far beyond any silo, and far enough
+/// from the largest double that an axis spanning the data stays finite.
+const MAX_DATA_VALUE: f64 = 1e100;
 
 /// A scene to draw and its legend label.
 pub struct Drawn {
@@ -219,7 +211,8 @@ fn layout(
 /// Measured points from `path`: the figure's x column against each y column present.
 fn data_series(path: &Path, x: &str, ys: &[&str], y_scale: f64) -> Result<Vec<Series>, Failure> {
     let bad = |e: &dyn std::fmt::Display| Failure::BadInput(format!("{}: {e}", path.display()));
-    let mut reader = csv::Reader::from_path(path).map_err(|e| bad(&e))?;
+    let text = input::read(path, MAX_DATA_BYTES, "a data file")?;
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
     let headers = reader.headers().map_err(|e| bad(&e))?.clone();
     let column = |name: &str| headers.iter().position(|h| h.trim() == name);
     let xi = column(x).ok_or_else(|| {
@@ -252,12 +245,13 @@ fn data_series(path: &Path, x: &str, ys: &[&str], y_scale: f64) -> Result<Vec<Se
             record
                 .get(i)
                 .and_then(|v| v.trim().parse::<f64>().ok())
-                .filter(|v| v.is_finite())
+                .filter(|v| v.abs() <= MAX_DATA_VALUE)
                 .ok_or_else(|| {
                     bad(&format!(
-                        "row {}: column {} is not a finite number",
+                        "row {}, column `{}`: not a finite number of at most {MAX_DATA_VALUE:e} \
+                         in magnitude (SI units)",
                         row + 2,
-                        i + 1
+                        headers.get(i).unwrap_or("?")
                     ))
                 })
         };
@@ -269,12 +263,14 @@ fn data_series(path: &Path, x: &str, ys: &[&str], y_scale: f64) -> Result<Vec<Se
     Ok(series)
 }
 
-/// Draw `figure` for `drawn` scenes, with optional measured `data`, to `out`.
+/// Draw `figure` for `drawn` scenes, with optional measured `data`, to `out`, which may be none
+/// of `inputs`.
 pub fn plot(
     figure: Figure,
     drawn: &[Drawn],
     data: Option<&Path>,
     out: &Path,
+    inputs: &[&Path],
 ) -> Result<(), Failure> {
     let beverloo = drawn[0].model.beverloo_flow_rate();
     let ratio =
@@ -295,5 +291,5 @@ pub fn plot(
         log_x: false,
         log_y: false,
     };
-    plot::write(out, &axes, &all)
+    plot::write(out, inputs, &axes, &all)
 }

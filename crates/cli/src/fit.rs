@@ -3,7 +3,6 @@
 use std::path::{Path, PathBuf};
 
 use siloflow::core::Scene;
-use siloflow::core::sweep::{scene_table, scene_with};
 use siloflow::fit::data::{DemRun, Table, increasing, non_negative};
 use siloflow::fit::discharge::{Curve, fit_discharge};
 use siloflow::fit::orifice::{OrificeModel, OrificeRates, fit_orifice};
@@ -25,6 +24,16 @@ pub struct Common {
 }
 
 impl Common {
+    /// Every file the fit reads: a plot may not overwrite one.
+    fn inputs(&self) -> Vec<&Path> {
+        self.data
+            .iter()
+            .chain(&self.dem)
+            .chain(&self.scene)
+            .map(PathBuf::as_path)
+            .collect()
+    }
+
     /// The data files, for messages.
     fn sources(&self) -> String {
         let names: Vec<String> = self
@@ -39,7 +48,9 @@ impl Common {
 
 fn failure(error: FitError) -> Failure {
     match error {
-        FitError::BadData(_) => Failure::BadInput(error.to_string()),
+        FitError::BadData(_) | FitError::NotIdentifiable { .. } => {
+            Failure::BadInput(error.to_string())
+        }
         _ => Failure::Internal(error.to_string()),
     }
 }
@@ -50,50 +61,33 @@ fn failure_in(source: &str) -> impl Fn(FitError) -> Failure + '_ {
         FitError::BadData(message) if !message.starts_with(source) => {
             Failure::BadInput(format!("{source}: {message}"))
         }
+        FitError::NotIdentifiable { .. } => Failure::BadInput(format!("{source}: {error}")),
         other => failure(other),
     }
 }
 
-fn model_failure(e: String) -> Failure {
-    Failure::BadInput(e)
+fn model_failure(e: impl std::fmt::Display) -> Failure {
+    Failure::BadInput(e.to_string())
 }
 
-/// The grain mass pi d^3 rho_p/6 (kg) of a scene, for DEM grain counts.
-fn grain_mass(scene: &Scene) -> Result<f64, Failure> {
-    let d = scene.material.grain_diameter;
-    let rho = scene.material.particle_density.ok_or_else(|| {
-        Failure::BadInput(
-            "--dem needs material.particle_density in the scene, for the grain mass".into(),
-        )
-    })?;
-    Ok(std::f64::consts::PI * d * d * d / 6.0 * rho)
-}
-
-fn dem_runs(scene: &Scene, paths: &[PathBuf]) -> Result<Vec<DemRun>, Failure> {
-    let area = std::f64::consts::PI * scene.silo.diameter * scene.silo.diameter / 4.0;
-    let mass = grain_mass(scene)?;
-    paths
+/// The DEM runs at `paths`, read with the grains and silo of `scene`, which must be given: a
+/// run's silo is not the default scene's.
+fn dem_runs(common: &Common, scene: &Scene) -> Result<Vec<DemRun>, Failure> {
+    if common.dem.is_empty() {
+        return Ok(Vec::new());
+    }
+    if common.scene.is_none() {
+        return Err(Failure::BadInput(
+            "--dem needs --scene SCENE.toml: the runs' silo, grains and friction (the shipped \
+             runs: --scene examples/scenes/dem_16mm.toml)"
+                .into(),
+        ));
+    }
+    common
+        .dem
         .iter()
-        .map(|p| DemRun::read(p, mass, area, scene.material.gravity).map_err(failure))
+        .map(|p| DemRun::read_for(p, scene).map_err(failure))
         .collect()
-}
-
-/// The scene of a DEM run: its initial mass, its bulk density, and the orifice of its file name.
-fn dem_scene(scene: &Scene, run: &DemRun) -> Result<toml::Table, Failure> {
-    let mut table = scene_table(scene).map_err(|e| Failure::Internal(e.to_string()))?;
-    if let Some(toml::Value::Table(silo)) = table.get_mut("silo") {
-        silo.remove("fill_height");
-        silo.insert("initial_mass".into(), toml::Value::Float(run.masses[0]));
-    }
-    let diameter = run.orifice_size_from_name();
-    let mut fields = vec!["material.bulk_density"];
-    let mut values = vec![run.bulk_density];
-    if let Some(d) = diameter {
-        fields.push("orifice.diameter");
-        values.push(d);
-    }
-    let edited = scene_with(&table, &fields, &values).map_err(model_failure)?;
-    scene_table(&edited).map_err(|e| Failure::Internal(e.to_string()))
 }
 
 fn report(fit: &Fit, format: SummaryFormat, residual_unit: &str) -> Result<(), Failure> {
@@ -127,8 +121,7 @@ fn report(fit: &Fit, format: SummaryFormat, residual_unit: &str) -> Result<(), F
                 "rms residual: {:.3e} {residual_unit}\npoints: {}\n",
                 fit.rms_residual, fit.n_points
             ));
-            print!("{text}");
-            Ok(())
+            output::text(text.as_bytes())
         }
     }
 }
@@ -152,14 +145,8 @@ pub fn orifice(common: &Common, model: OrificeModel, free_c: bool) -> Result<(),
         rates = table.require("flow_rate").map_err(failure)?;
         non_negative(&table.source, "orifice_size", &sizes).map_err(failure)?;
     }
-    for run in dem_runs(&scene, &common.dem)? {
-        let size = run.orifice_size_from_name().ok_or_else(|| {
-            Failure::BadInput(format!(
-                "{}: no `Do<N>mm` orifice size in the file name",
-                run.source
-            ))
-        })?;
-        sizes.push(size);
+    for run in dem_runs(common, &scene)? {
+        sizes.push(run.orifice_size(scene.silo.diameter).map_err(failure)?);
         rates.push(run.steady_flow_rate().map_err(failure)?);
     }
     if sizes.is_empty() {
@@ -181,6 +168,7 @@ pub fn orifice(common: &Common, model: OrificeModel, free_c: bool) -> Result<(),
             .collect();
         plot_fit(
             path,
+            &common.inputs(),
             "flow rate against orifice size (Fig. 5)",
             "orifice size (m)",
             "flow rate Q (kg/s)",
@@ -203,16 +191,16 @@ pub fn pressure(common: &Common) -> Result<(), Failure> {
     }
     // The DEM base stress: -base_force_z/(A_s - geometric orifice area), a proxy for the paper's
     // sigma_zz_bott averaged over the base.
-    let nominal = scene_table(&scene)
-        .ok()
-        .and_then(|t| {
-            t.get("orifice")
-                .and_then(|o| o.get("diameter"))
-                .and_then(|d| d.as_float())
-        })
-        .unwrap_or(0.0);
-    let base_area = model.silo_area - std::f64::consts::PI * nominal * nominal / 4.0;
-    for run in dem_runs(&scene, &common.dem)? {
+    let orifice_area = match (
+        scene.field_value("orifice.diameter"),
+        scene.field_value("orifice.side"),
+    ) {
+        (Ok(Some(d)), _) => std::f64::consts::PI * d * d / 4.0,
+        (_, Ok(Some(side))) => side * side,
+        _ => 0.0,
+    };
+    let base_area = model.silo_area - orifice_area;
+    for run in dem_runs(common, &scene)? {
         data.masses.extend(&run.masses);
         data.sigma_zz_bottom
             .get_or_insert_with(Vec::new)
@@ -225,11 +213,11 @@ pub fn pressure(common: &Common) -> Result<(), Failure> {
     let fit = fit_pressure(&scene, &data).map_err(failure_in(&sources))?;
     if let Some(path) = &common.plot {
         let tan_delta = fit.parameter("tan_delta").map_or(0.0, |p| p.value);
-        let base = scene_table(&scene).map_err(|e| Failure::Internal(e.to_string()))?;
-        let fitted = scene_with(&base, &["pressure.tan_delta"], &[tan_delta])
+        let fitted = scene
+            .with_fields(&["pressure.tan_delta"], &[tan_delta])
             .map_err(model_failure)?
             .resolve()
-            .map_err(|e| model_failure(e.to_string()))?;
+            .map_err(model_failure)?;
         let top = data.masses.iter().fold(0.0f64, |a, m| a.max(*m));
         let masses = siloflow::core::evenly_spaced(top, 0.0, 100);
         let curve = masses
@@ -241,6 +229,7 @@ pub fn pressure(common: &Common) -> Result<(), Failure> {
         });
         plot_fit(
             path,
+            &common.inputs(),
             "base stress against mass (Fig. 3b)",
             "mass in the silo M (kg)",
             "sigma_zz_bottom (Pa)",
@@ -254,7 +243,6 @@ pub fn pressure(common: &Common) -> Result<(), Failure> {
 /// `fit discharge`: columns time (s), mass (kg) per file, or `--dem` runs.
 pub fn discharge(common: &Common, free: &[String], window: (f64, f64)) -> Result<(), Failure> {
     let (scene, _) = input::load_scene(common.scene.as_deref())?;
-    let base = scene_table(&scene).map_err(|e| Failure::Internal(e.to_string()))?;
     let mut curves = Vec::new();
     for path in &common.data {
         let table = Table::read(path).map_err(failure)?;
@@ -266,16 +254,15 @@ pub fn discharge(common: &Common, free: &[String], window: (f64, f64)) -> Result
         non_negative(&table.source, "mass", &masses).map_err(failure)?;
         curves.push(Curve {
             name: name_of(path),
-            scene: base.clone(),
+            scene: scene.clone(),
             times,
             masses,
         });
     }
-    for run in dem_runs(&scene, &common.dem)? {
-        let table = dem_scene(&scene, &run)?;
+    for run in dem_runs(common, &scene)? {
         curves.push(Curve {
             name: name_of(Path::new(&run.source)),
-            scene: table,
+            scene: run.scene(&scene).map_err(failure)?,
             times: run.times,
             masses: run.masses,
         });
@@ -307,10 +294,12 @@ pub fn discharge(common: &Common, free: &[String], window: (f64, f64)) -> Result
             let offset = fit
                 .parameter(&format!("offset[{}]", curve.name))
                 .map_or(0.0, |p| p.value);
-            let model = scene_with(&curve.scene, &fields, &values)
+            let model = curve
+                .scene
+                .with_fields(&fields, &values)
                 .map_err(model_failure)?
                 .resolve()
-                .map_err(|e| model_failure(e.to_string()))?;
+                .map_err(model_failure)?;
             let solved = siloflow::core::Discharge::solve(&model, 1e-10)
                 .map_err(|e| Failure::Internal(e.to_string()))?;
             let end = solved.discharge_time();
@@ -344,7 +333,7 @@ pub fn discharge(common: &Common, free: &[String], window: (f64, f64)) -> Result
             log_x: false,
             log_y: false,
         };
-        plot::write(path, &axes, &series)?;
+        plot::write(path, &common.inputs(), &axes, &series)?;
     }
     report(&fit, common.format, "(of the initial mass)")
 }
@@ -358,6 +347,7 @@ fn name_of(path: &Path) -> String {
 
 fn plot_fit(
     path: &Path,
+    inputs: &[&Path],
     title: &str,
     x: &str,
     y: &str,
@@ -373,6 +363,7 @@ fn plot_fit(
     };
     plot::write(
         path,
+        inputs,
         &axes,
         &[
             Series {

@@ -1,34 +1,34 @@
 //! Reading scenes and checking numeric flags.
 
+use std::io::{self, Read};
 use std::path::Path;
 
-use siloflow::core::{DEFAULT_SCENE, Model, Scene, SceneError, SolverOptions, TOLERANCE_RANGE};
+use siloflow::core::text_file::{ReadError, read_text};
+use siloflow::core::{
+    DEFAULT_SCENE, Method, Model, Scene, SceneError, SolverOptions, TOLERANCE_RANGE,
+};
 
-use crate::args::SolverArgs;
 use crate::failure::Failure;
 
 /// The largest scene file read (bytes): a scene is a few hundred.
-const MAX_SCENE_BYTES: u64 = 1 << 20;
+pub const MAX_SCENE_BYTES: u64 = 1 << 20;
 
-/// The scene at `path`, or the embedded default scene, resolved.
+/// The most rows a table command writes (`--points`, `--masses`, `--times`).
+pub const MAX_POINTS: usize = 10_000_000;
+
+/// A file read as bad input when it cannot be read.
+pub fn read(path: &Path, limit: u64, what: &'static str) -> Result<String, Failure> {
+    read_text(path, limit, what).map_err(|e: ReadError| Failure::BadInput(e.to_string()))
+}
+
+/// The scene at `path`, or the embedded default scene, resolved; with its name for messages.
 pub fn load_scene(path: Option<&Path>) -> Result<(Scene, Model), Failure> {
     let (name, text) = match path {
         None => ("<default scene>".to_owned(), DEFAULT_SCENE.to_owned()),
-        Some(path) => {
-            if let Ok(meta) = std::fs::metadata(path) {
-                if meta.len() > MAX_SCENE_BYTES {
-                    return Err(Failure::BadInput(format!(
-                        "{}: {} bytes is too large for a scene (at most {MAX_SCENE_BYTES})",
-                        path.display(),
-                        meta.len()
-                    )));
-                }
-            }
-            let text = std::fs::read_to_string(path).map_err(|e| {
-                Failure::BadInput(format!("{}: cannot read the scene: {e}", path.display()))
-            })?;
-            (path.display().to_string(), text)
-        }
+        Some(path) => (
+            path.display().to_string(),
+            read(path, MAX_SCENE_BYTES, "a scene")?,
+        ),
     };
     Scene::load(&text).map_err(|error| scene_failure(&name, &error))
 }
@@ -40,37 +40,51 @@ fn scene_failure(name: &str, error: &SceneError) -> Failure {
     }
 }
 
-/// Every value of `flag` finite and >= 0 (in `unit`), and at least one.
-pub fn non_negative_list(flag: &str, values: &[f64], unit: &str) -> Result<(), Failure> {
-    match values.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
-        Some(v) => Err(Failure::BadInput(format!(
-            "--{flag}: {v} is out of range: each value must be finite and >= 0 ({unit})"
-        ))),
-        None if values.is_empty() => Err(Failure::BadInput(format!(
+/// Every value of `flag` finite and in [0, `max`] (in `unit`), at least one and at most
+/// [`MAX_POINTS`].
+pub fn bounded_list(flag: &str, values: &[f64], max: f64, unit: &str) -> Result<(), Failure> {
+    if values.is_empty() {
+        return Err(Failure::BadInput(format!(
             "--{flag}: give at least one value ({unit})"
+        )));
+    }
+    if values.len() > MAX_POINTS {
+        return Err(Failure::BadInput(format!(
+            "--{flag}: {} values, at most {MAX_POINTS}",
+            values.len()
+        )));
+    }
+    match values.iter().find(|v| !(**v >= 0.0 && **v <= max)) {
+        Some(v) => Err(Failure::BadInput(format!(
+            "--{flag}: {} is out of range: each value must be in [0, {}] ({unit})",
+            siloflow::check::number(*v),
+            siloflow::check::number(max)
         ))),
         None => Ok(()),
     }
 }
 
-/// A point count >= 1.
-pub fn point_count(count: usize) -> Result<usize, Failure> {
-    if count >= 1 {
-        Ok(count)
-    } else {
-        Err(Failure::BadInput(
-            "--points: 0 is out of range: it must be >= 1".to_owned(),
-        ))
+/// A `--points` count in [1, MAX_POINTS].
+pub fn point_count(count: u64) -> Result<usize, Failure> {
+    match usize::try_from(count) {
+        Ok(n) if (1..=MAX_POINTS).contains(&n) => Ok(n),
+        _ => Err(Failure::BadInput(format!(
+            "--points: {count} is out of range: it must be in [1, {MAX_POINTS}]"
+        ))),
     }
 }
 
-/// The scene's solver options with the command line's overrides, checked.
-pub fn solver_options(scene: &Scene, args: &SolverArgs) -> Result<SolverOptions, Failure> {
+/// The scene's solver options with the command line's `method` and `tolerance`, checked.
+pub fn solver_options(
+    scene: &Scene,
+    method: Option<Method>,
+    tolerance: Option<f64>,
+) -> Result<SolverOptions, Failure> {
     let mut options = scene.solver;
-    if let Some(method) = args.method {
+    if let Some(method) = method {
         options.method = method;
     }
-    if let Some(tolerance) = args.tolerance {
+    if let Some(tolerance) = tolerance {
         options.tolerance = check_tolerance(tolerance)?;
     }
     Ok(options)
@@ -83,7 +97,72 @@ pub fn check_tolerance(tolerance: f64) -> Result<f64, Failure> {
         Ok(tolerance)
     } else {
         Err(Failure::BadInput(format!(
-            "--tolerance: {tolerance} is out of range: it must be in [{lo:e}, {hi:e}] (relative)"
+            "--tolerance: {} is out of range: it must be in [{lo:e}, {hi:e}] (relative)",
+            siloflow::check::number(tolerance)
         )))
+    }
+}
+
+/// The longest line a streamed table may have (bytes).
+pub const MAX_LINE_BYTES: usize = 1 << 20;
+
+/// A reader that fails once a line grows past `limit` bytes, so that an input without line
+/// breaks (`/dev/zero`) cannot grow a line buffer without bound.
+pub struct LineLimited<R> {
+    inner: R,
+    limit: usize,
+    line: usize,
+}
+
+impl<R> LineLimited<R> {
+    /// `inner`, with lines of at most `limit` bytes.
+    pub fn new(inner: R, limit: usize) -> Self {
+        Self {
+            inner,
+            limit,
+            line: 0,
+        }
+    }
+}
+
+impl<R: Read> Read for LineLimited<R> {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        for &byte in &buf[..n] {
+            self.line = if byte == b'\n' { 0 } else { self.line + 1 };
+            if self.line > self.limit {
+                return Err(io::Error::new(
+                    io::ErrorKind::InvalidData,
+                    format!("a line longer than {} bytes: not a table", self.limit),
+                ));
+            }
+        }
+        Ok(n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn long_lines_are_refused_and_short_ones_pass() {
+        let mut text = String::new();
+        LineLimited::new("ab\ncd\n".as_bytes(), 2)
+            .read_to_string(&mut text)
+            .unwrap();
+        assert_eq!(text, "ab\ncd\n");
+        let error = LineLimited::new("abc\n".as_bytes(), 2)
+            .read_to_string(&mut String::new())
+            .unwrap_err();
+        assert_eq!(error.kind(), io::ErrorKind::InvalidData);
+        #[cfg(unix)]
+        {
+            let zero = std::fs::File::open("/dev/zero").unwrap();
+            let error = LineLimited::new(zero, 1 << 16)
+                .read_to_end(&mut Vec::new())
+                .unwrap_err();
+            assert_eq!(error.kind(), io::ErrorKind::InvalidData);
+        }
     }
 }

@@ -12,16 +12,21 @@ mod output;
 mod plot;
 mod sweep;
 
+use std::io::Write;
 use std::process::ExitCode;
 
 use clap::Parser;
 
 fn main() -> ExitCode {
     let cli = args::Cli::parse();
+    files::remove_partial_outputs_on_interrupt();
     match commands::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(failure) => {
-            eprintln!("siloflow: {failure}");
+            if !matches!(failure, failure::Failure::ClosedPipe) {
+                // A failing standard error (`2> /dev/full`) leaves only the exit code.
+                let _ = writeln!(std::io::stderr(), "siloflow: {failure}");
+            }
             ExitCode::from(failure.exit_code())
         }
     }

@@ -1,6 +1,7 @@
-//! Writing summaries and tables to standard output.
+//! Writing summaries and tables to standard output: streamed, and a closed pipe ends the program
+//! quietly.
 
-use std::io::Write;
+use std::io::{self, BufWriter, Write};
 
 use serde::Serialize;
 use siloflow::core::Summary;
@@ -8,85 +9,150 @@ use siloflow::core::Summary;
 use crate::args::TableFormat;
 use crate::failure::Failure;
 
-fn write_failure(error: impl std::fmt::Display) -> Failure {
-    Failure::Internal(format!("cannot write the output: {error}"))
-}
-
-/// Rows as CSV with a header of field names, or as a JSON array.
-pub fn table<T: Serialize>(rows: &[T], format: TableFormat) -> Result<(), Failure> {
-    let stdout = std::io::stdout().lock();
-    match format {
-        TableFormat::Csv => {
-            let mut writer = csv::Writer::from_writer(stdout);
-            for row in rows {
-                writer.serialize(row).map_err(write_failure)?;
-            }
-            writer.flush().map_err(write_failure)
-        }
-        TableFormat::Json => json(&rows),
+/// A failed write to standard output: a closed pipe (`| head`) is not an error.
+pub fn stream_failure(error: io::Error) -> Failure {
+    if error.kind() == io::ErrorKind::BrokenPipe {
+        Failure::ClosedPipe
+    } else {
+        Failure::Internal(format!("cannot write to standard output: {error}"))
     }
 }
 
-/// One value as pretty JSON.
+fn csv_failure(error: csv::Error) -> Failure {
+    match error.into_kind() {
+        csv::ErrorKind::Io(e) => stream_failure(e),
+        other => Failure::Internal(format!("cannot write CSV: {other:?}")),
+    }
+}
+
+fn json_failure(error: serde_json::Error) -> Failure {
+    match error.io_error_kind() {
+        Some(kind) => stream_failure(io::Error::from(kind)),
+        None => Failure::Internal(format!("cannot write JSON: {error}")),
+    }
+}
+
+/// Run `write` on buffered standard output and flush it.
+pub fn to_stdout(write: impl FnOnce(&mut dyn Write) -> Result<(), Failure>) -> Result<(), Failure> {
+    let mut out = BufWriter::new(io::stdout().lock());
+    write(&mut out)?;
+    out.flush().map_err(stream_failure)
+}
+
+/// Text (or bytes) to standard output.
+pub fn text(text: &[u8]) -> Result<(), Failure> {
+    to_stdout(|out| out.write_all(text).map_err(stream_failure))
+}
+
+/// Rows streamed as CSV with a header of field names, or as a JSON array, to `out`.
+pub fn write_table<T: Serialize>(
+    out: &mut dyn Write,
+    rows: impl Iterator<Item = T>,
+    format: TableFormat,
+) -> Result<(), Failure> {
+    match format {
+        TableFormat::Csv => {
+            let mut writer = csv::Writer::from_writer(out);
+            for row in rows {
+                writer.serialize(row).map_err(csv_failure)?;
+            }
+            writer.flush().map_err(stream_failure)
+        }
+        TableFormat::Json => {
+            out.write_all(b"[").map_err(stream_failure)?;
+            for (i, row) in rows.enumerate() {
+                let separator: &[u8] = if i == 0 { b"\n  " } else { b",\n  " };
+                out.write_all(separator).map_err(stream_failure)?;
+                serde_json::to_writer(&mut *out, &row).map_err(json_failure)?;
+            }
+            out.write_all(b"\n]\n").map_err(stream_failure)
+        }
+    }
+}
+
+/// Rows to standard output (see [`write_table`]).
+pub fn table<T: Serialize>(
+    rows: impl Iterator<Item = T>,
+    format: TableFormat,
+) -> Result<(), Failure> {
+    to_stdout(|out| write_table(out, rows, format))
+}
+
+/// One value as pretty JSON to standard output.
 pub fn json<T: Serialize + ?Sized>(value: &T) -> Result<(), Failure> {
-    let mut stdout = std::io::stdout().lock();
-    serde_json::to_writer_pretty(&mut stdout, value).map_err(write_failure)?;
-    writeln!(stdout).map_err(write_failure)
+    to_stdout(|out| {
+        serde_json::to_writer_pretty(&mut *out, value).map_err(json_failure)?;
+        writeln!(out).map_err(stream_failure)
+    })
 }
 
 /// The summary as readable text with units.
 pub fn summary_text(name: &str, s: &Summary) -> Result<(), Failure> {
-    let optional = |v: Option<f64>| {
-        v.map_or_else(
-            || "n/a (frictionless wall)".to_owned(),
-            |v| format!("{v:.6e} kg/s"),
-        )
+    let optional = |v: Option<f64>, unit: &str| {
+        v.map_or_else(|| "n/a".to_owned(), |v| format!("{v:.6e} {unit}"))
     };
-    let text = format!(
-        "scene: {name}\n\
-         outcome:                    {outcome}{arrested}\n\
-         initial mass:               {m0:.6e} kg\n\
-         fill height:                {z0:.6} m\n\
-         effective orifice size:     {h:.6e} m\n\
-         effective orifice area:     {a:.6e} m^2\n\
-         tan(phi) (Jenike):          {tan_phi:.6}\n\
-         redirection factor B:       {b:.6}\n\
-         wall stress ratio K_w:      {kw:.6}\n\
-         q = 2 mu alpha (1 - h/D_s): {q:.6}\n\
-         initial flow rate (Eq. 8):  {q0:.6e} kg/s\n\
-         Beverloo (C = {c:.4}):      {bev:.6e} kg/s\n\
-         Hagen:                      {hagen:.6e} kg/s\n\
-         inviscid at M0 (Eq. 9):     {inv:.6e} kg/s\n\
-         tall column (Eq. 17):       {tall}\n\
-         discharge time:             {t:.6} s\n\
-         residual mass:              {mr:.6e} kg\n\
-         flow-rate evaluations:      {n}\n",
-        outcome = s.outcome,
-        arrested = if s.arrested {
-            " (grains stay in the silo)"
-        } else {
-            ""
-        },
-        m0 = s.initial_mass,
-        z0 = s.fill_height,
-        h = s.effective_orifice_size,
-        a = s.orifice_area,
-        tan_phi = s.tan_phi,
-        b = s.redirection_factor,
-        kw = s.wall_stress_ratio,
-        q = s.converging_friction_number,
-        q0 = s.initial_flow_rate,
-        c = s.beverloo_prefactor,
-        bev = s.beverloo_flow_rate,
-        hagen = s.hagen_flow_rate,
-        inv = s.inviscid_flow_rate,
-        tall = optional(s.tall_column_flow_rate),
-        t = s.discharge_time,
-        mr = s.residual_mass,
-        n = s.evaluations,
-    );
-    std::io::stdout()
-        .lock()
-        .write_all(text.as_bytes())
-        .map_err(write_failure)
+    let mut lines = vec![
+        format!("scene: {name}"),
+        format!(
+            "outcome:                    {}{}",
+            s.outcome,
+            if s.arrested {
+                " (grains stay in the silo)"
+            } else {
+                ""
+            }
+        ),
+        format!("initial mass:               {:.6e} kg", s.initial_mass),
+        format!("fill height:                {:.6e} m", s.fill_height),
+        format!(
+            "effective orifice size:     {:.6e} m",
+            s.effective_orifice_size
+        ),
+        format!("effective orifice area:     {:.6e} m^2", s.orifice_area),
+        format!("tan(phi) (Jenike):          {:.6}", s.tan_phi),
+        format!("redirection factor B:       {:.6}", s.redirection_factor),
+        format!("wall stress ratio K_w:      {:.6}", s.wall_stress_ratio),
+        format!(
+            "q = 2 mu alpha (1 - h/D_s): {:.6}",
+            s.converging_friction_number
+        ),
+        format!(
+            "initial flow rate (Eq. 8):  {:.6e} kg/s",
+            s.initial_flow_rate
+        ),
+        format!(
+            "Beverloo (C = {:.4}):      {:.6e} kg/s",
+            s.beverloo_prefactor, s.beverloo_flow_rate
+        ),
+        format!("Hagen:                      {:.6e} kg/s", s.hagen_flow_rate),
+        format!(
+            "inviscid at M0 (Eq. 9):     {:.6e} kg/s",
+            s.inviscid_flow_rate
+        ),
+        format!(
+            "tall column (Eq. 17):       {}",
+            if s.tall_column_flow_rate.is_some() {
+                optional(s.tall_column_flow_rate, "kg/s")
+            } else {
+                "n/a (frictionless wall)".to_owned()
+            }
+        ),
+        format!("discharge time:             {:.6e} s", s.discharge_time),
+        format!("residual mass:              {:.6e} kg", s.residual_mass),
+    ];
+    if s.peak_flow_rate.is_some() {
+        lines.push(format!(
+            "peak flow rate (inertia):   {}",
+            optional(s.peak_flow_rate, "kg/s")
+        ));
+        lines.push(format!(
+            "start-up time (inertia):    {}",
+            optional(s.startup_time, "s")
+        ));
+    }
+    lines.push(format!("method:                     {}", s.method));
+    lines.push(format!("flow-rate evaluations:      {}", s.evaluations));
+    let mut text = lines.join("\n");
+    text.push('\n');
+    self::text(text.as_bytes())
 }

@@ -166,8 +166,8 @@ pub fn render(axes: &Axes, series: &[Series]) -> Result<String, Failure> {
     Ok(svg)
 }
 
-/// Render and write the chart to `path` atomically.
-pub fn write(path: &Path, axes: &Axes, series: &[Series]) -> Result<(), Failure> {
+/// Render and write the chart to `path` atomically; `inputs` may not be the output.
+pub fn write(path: &Path, inputs: &[&Path], axes: &Axes, series: &[Series]) -> Result<(), Failure> {
     let svg = render(axes, series)?;
-    files::write_atomically(path, svg.as_bytes())
+    files::write_atomically(path, inputs, svg.as_bytes())
 }

@@ -10,7 +10,11 @@ fn siloflow() -> Command {
     Command::cargo_bin("siloflow").unwrap()
 }
 
-const DEFAULT: &str = include_str!("../../core/scenes/default.toml");
+/// The fixtures: `bad/scenes/NAME.toml` (run with `siloflow run`), `bad/data/NAME.args` (the
+/// arguments of one command, run in that folder) and `good/*.toml`.
+fn fixtures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures")
+}
 
 fn dir(name: &str) -> PathBuf {
     let path = std::env::temp_dir().join(format!("siloflow-{name}-{}", std::process::id()));
@@ -18,120 +22,109 @@ fn dir(name: &str) -> PathBuf {
     path
 }
 
-/// (name, scene text) pairs: the default scene with one thing wrong.
-fn bad_scenes() -> Vec<(&'static str, String)> {
-    let edit = |from: &str, to: &str| DEFAULT.replacen(from, to, 1);
-    vec![
-        ("negative silo diameter", edit("diameter = 0.030 ", "diameter = -0.030 ")),
-        ("zero fill", edit("fill_height = 0.30 ", "fill_height = 0.0 ")),
-        ("both fills", edit("fill_height = 0.30 ", "fill_height = 0.30\ninitial_mass = 1.0 ")),
-        ("no fill", edit("fill_height = 0.30 ", "")),
-        ("nan grain", edit("grain_diameter = 0.001 ", "grain_diameter = nan ")),
-        ("infinite density", edit("bulk_density = 1475.0 ", "bulk_density = inf ")),
-        ("particles lighter than the bulk", edit("particle_density = 2500.0 ", "particle_density = 1000.0 ")),
-        ("zero gravity", edit("gravity = 9.81 ", "gravity = 0.0 ")),
-        ("orifice too wide", edit("diameter = 0.006 ", "diameter = 0.031 ")),
-        ("negative k", edit("k = 1.72 ", "k = -1.0 ")),
-        ("density ratio above 1", edit("density_ratio = 0.5 ", "density_ratio = 1.5 ")),
-        ("zero tan_delta", edit("tan_delta = 0.204 ", "tan_delta = 0.0 ")),
-        ("negative wall friction", edit("wall_friction = 0.5 ", "wall_friction = -0.5 ")),
-        ("negative mu", edit("mu = 0.2 ", "mu = -0.2 ")),
-        ("huge alpha", edit("alpha = 2.5 ", "alpha = 1e300 ")),
-        ("misspelled key", edit("grain_diameter", "grain_diamter")),
-        ("misspelled table", edit("[material]", "[materials]")),
-        ("unknown pressure type", edit("type = \"walters\"", "type = \"walter\"")),
-        ("unknown orifice type", edit("type = \"circle\"", "type = \"triangle\"")),
-        ("unknown dissipation type", edit("type = \"quasi_static\"", "type = \"quasistatic\"")),
-        ("text for a number", edit("diameter = 0.030 ", "diameter = \"wide\" ")),
-        ("text for a number in a model table", edit("tan_delta = 0.204 ", "tan_delta = \"steep\" ")),
-        ("missing table", DEFAULT.replace("[pressure]\ntype = \"walters\"            # Walters' dynamic stresses (Eq. 12)\ntan_delta = 0.204           # tan of the effective internal friction angle (> 0)\nwall_friction = 0.5         # grain-wall friction coefficient (>= 0; 0 is a frictionless wall)\n", "")),
-        ("not toml", "[silo\ndiameter = ".to_owned()),
-        ("square too wide", edit("type = \"circle\"             # \"circle\" (diameter = ... m) or \"square\" (side = ... m)\ndiameter = 0.006 ", "type = \"square\"\nside = 0.025 ")),
-        ("negative load", format!("{DEFAULT}\n[load]\ntype = \"overweight\"\nmass = -1.0\n")),
-        ("bad solver tolerance", format!("{DEFAULT}\n[solver]\ntolerance = 0.5\n")),
-        ("unknown solver method", format!("{DEFAULT}\n[solver]\nmethod = \"euler\"\n")),
-        ("janssen without lateral ratio", edit("type = \"walters\" ", "type = \"janssen\" ")),
-        ("mu_i preset and values", edit("type = \"quasi_static\"       # constant effective friction (Eq. 5); or \"none\" (inviscid, Eq. 9)\nmu = 0.2 ", "type = \"mu_i\"\npreset = \"glass_beads\"\nmu_s = 0.3 ")),
-        ("friction table out of range", edit("type = \"quasi_static\"       # constant effective friction (Eq. 5); or \"none\" (inviscid, Eq. 9)\nmu = 0.2 ", "type = \"friction_table\"\ntable = [[0.1, 0.12], [0.4, 0.2]]\nparticle_friction = 0.9\n#")),
-        ("friction table not increasing", edit("type = \"quasi_static\"       # constant effective friction (Eq. 5); or \"none\" (inviscid, Eq. 9)\nmu = 0.2 ", "type = \"friction_table\"\ntable = [[0.4, 0.12], [0.1, 0.2]]\nparticle_friction = 0.2\n#")),
-    ]
-}
-
-/// (name, command-line arguments after the data file, data text).
-fn bad_data() -> Vec<(&'static str, &'static [&'static str], &'static str)> {
-    vec![
-        (
-            "one point",
-            &["fit", "orifice"],
-            "orifice_size,flow_rate\n0.006,0.003\n",
-        ),
-        (
-            "nan rate",
-            &["fit", "orifice"],
-            "orifice_size,flow_rate\n0.006,nan\n0.008,0.008\n",
-        ),
-        (
-            "wrong columns",
-            &["fit", "orifice"],
-            "size,rate\n0.006,0.003\n0.008,0.008\n",
-        ),
-        (
-            "negative rate",
-            &["fit", "orifice"],
-            "orifice_size,flow_rate\n0.006,-0.003\n0.008,0.008\n",
-        ),
-        (
-            "unsorted times",
-            &["fit", "discharge"],
-            "time,mass\n0,0.3\n2,0.2\n1,0.25\n",
-        ),
-        (
-            "negative mass",
-            &["fit", "discharge"],
-            "time,mass\n0,0.3\n1,-0.2\n2,0.1\n",
-        ),
-        (
-            "ragged rows",
-            &["fit", "discharge"],
-            "time,mass\n0,0.3\n1\n",
-        ),
-        (
-            "no stress column",
-            &["fit", "pressure"],
-            "mass,pressure\n0.1,100\n0.2,200\n",
-        ),
-    ]
-}
-
-fn message(output: &std::process::Output, dir: &Path) -> String {
-    let text = String::from_utf8_lossy(&output.stderr).replace(dir.to_str().unwrap(), "<dir>");
+/// What a user sees: the exit code, then standard error.
+fn seen(output: &std::process::Output) -> String {
     format!(
-        "exit {}: {}",
+        "exit {}\n{}",
         output.status.code().unwrap_or(-1),
-        text.trim()
+        String::from_utf8_lossy(&output.stderr)
     )
 }
 
+/// The cases of `folder` with extension `ext`, sorted, each with its expected output
+/// `NAME.expected`; with `SILOFLOW_BLESS=1` the expected files are rewritten, for review in the
+/// diff.
+fn check_cases(folder: &str, ext: &str, command: impl Fn(&Path) -> Command) {
+    let folder = fixtures().join(folder);
+    let mut cases: Vec<PathBuf> = std::fs::read_dir(&folder)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == ext))
+        .collect();
+    cases.sort();
+    assert!(!cases.is_empty(), "no cases in {}", folder.display());
+    let bless = std::env::var_os("SILOFLOW_BLESS").is_some();
+    let mut wrong = Vec::new();
+    for case in &cases {
+        let output = command(case).current_dir(&folder).output().unwrap();
+        let got = seen(&output);
+        let expected_path = case.with_extension("expected");
+        if bless {
+            std::fs::write(&expected_path, &got).unwrap();
+            continue;
+        }
+        let expected = std::fs::read_to_string(&expected_path).unwrap_or_default();
+        if got != expected || output.status.code() != Some(2) {
+            wrong.push(format!(
+                "{}:\n  expected: {expected:?}\n  got:      {got:?}",
+                case.display()
+            ));
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "{} of {} cases differ:\n{}",
+        wrong.len(),
+        cases.len(),
+        wrong.join("\n")
+    );
+}
+
 #[test]
-fn bad_inputs_have_clear_messages() {
-    let dir = dir("bad-inputs");
-    let mut report = String::new();
-    for (name, text) in bad_scenes() {
-        let path = dir.join(format!("{}.toml", name.replace(' ', "_")));
-        std::fs::write(&path, text).unwrap();
-        let output = siloflow().arg("run").arg(&path).output().unwrap();
-        assert_eq!(output.status.code(), Some(2), "{name}");
-        report.push_str(&format!("{name}\n  {}\n", message(&output, &dir)));
+fn bad_scenes_have_clear_messages() {
+    check_cases("bad/scenes", "toml", |case| {
+        let mut command = siloflow();
+        command.arg("run").arg(case.file_name().unwrap());
+        command
+    });
+}
+
+#[test]
+fn bad_data_have_clear_messages() {
+    check_cases("bad/data", "args", |case| {
+        let args = std::fs::read_to_string(case).unwrap();
+        let mut command = siloflow();
+        command.args(args.split_whitespace());
+        command
+    });
+}
+
+/// Every good scene (the fixtures and the shipped examples) solves, with finite numbers only.
+#[test]
+fn good_scenes_solve_with_finite_outputs() {
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenes");
+    let mut scenes = Vec::new();
+    for folder in [fixtures().join("good"), examples] {
+        for entry in std::fs::read_dir(folder).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "toml") {
+                scenes.push(path);
+            }
+        }
     }
-    for (name, args, text) in bad_data() {
-        let path = dir.join(format!("{}.csv", name.replace(' ', "_")));
-        std::fs::write(&path, text).unwrap();
-        let output = siloflow().args(args).arg(&path).output().unwrap();
-        assert_eq!(output.status.code(), Some(2), "{name}");
-        report.push_str(&format!("{name}\n  {}\n", message(&output, &dir)));
+    scenes.sort();
+    for scene in &scenes {
+        let output = siloflow()
+            .args(["run", "--format", "json"])
+            .arg(scene)
+            .output()
+            .unwrap();
+        assert_eq!(
+            output.status.code(),
+            Some(0),
+            "{}: {}",
+            scene.display(),
+            seen(&output)
+        );
+        let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+        for (field, value) in summary.as_object().unwrap() {
+            assert!(
+                !value.is_null() && value.as_f64().is_none_or(f64::is_finite),
+                "{}: {field} = {value}",
+                scene.display()
+            );
+        }
     }
-    std::fs::remove_dir_all(&dir).unwrap();
-    insta::assert_snapshot!(report);
 }
 
 #[test]
@@ -149,7 +142,8 @@ fn exit_codes() {
             .code(),
         Some(2)
     );
-    // An output that cannot be written is siloflow's failure, not the user's input: exit 1.
+    // An output path that cannot be written (a missing folder) is the user's error: exit 2,
+    // naming the path given.
     let out = siloflow()
         .args([
             "plot",
@@ -160,13 +154,12 @@ fn exit_codes() {
         ])
         .output()
         .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(1),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("/nonexistent-siloflow-dir/x.svg: cannot write the output"),
+        "{stderr}"
     );
-    assert!(String::from_utf8_lossy(&out.stderr).contains("internal error"));
 }
 
 #[test]

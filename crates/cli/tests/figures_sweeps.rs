@@ -151,20 +151,21 @@ fn rows(csv_text: &str) -> Vec<Vec<String>> {
 #[test]
 fn sweep_rows_equal_individual_runs() {
     let dir = Dir::new("sweep");
-    let out = dir.file("sweep.json");
+    let out = dir.file("sweep.jsonl");
     ok(&[
         "sweep",
         "--vary",
         "orifice.diameter=0.005,0.008",
         "--vary",
         "dissipation.mu=0.15,0.2",
-        "--format",
-        "json",
         "--out",
         path(&out),
     ]);
-    let sweep: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
-    let sweep = sweep.as_array().unwrap();
+    let sweep: Vec<Value> = std::fs::read_to_string(&out)
+        .unwrap()
+        .lines()
+        .map(|line| serde_json::from_str(line).unwrap())
+        .collect();
     assert_eq!(sweep.len(), 4);
     let example = String::from_utf8(ok(&["example"])).unwrap();
     for (i, row) in sweep.iter().enumerate() {
@@ -193,8 +194,15 @@ fn sweep_rows_equal_individual_runs() {
 
 #[test]
 fn shards_partition_the_grid_and_merge_back() {
-    let dir = Dir::new("shards");
-    let whole = dir.file("whole.csv");
+    for extension in ["csv", "jsonl"] {
+        shards_merge_back(extension);
+    }
+}
+
+/// Shards of a sweep written as `extension` merge back byte for byte into the whole sweep.
+fn shards_merge_back(extension: &str) {
+    let dir = Dir::new(&format!("shards-{extension}"));
+    let whole = dir.file(&format!("whole.{extension}"));
     let grid = [
         "--vary",
         "orifice.diameter=0.004:0.012:7",
@@ -212,16 +220,23 @@ fn shards_partition_the_grid_and_merge_back() {
     ok(&with(&["--out", path(&whole)]));
     let mut parts = Vec::new();
     for k in 1..=3 {
-        let part = dir.file(&format!("part{k}.csv"));
+        let part = dir.file(&format!("part{k}.{extension}"));
         ok(&with(&["--shard", &format!("{k}/3"), "--out", path(&part)]));
         parts.push(part);
     }
     let counts: Vec<usize> = parts
         .iter()
-        .map(|p| rows(&std::fs::read_to_string(p).unwrap()).len())
+        .map(|p| {
+            let text = std::fs::read_to_string(p).unwrap();
+            if extension == "csv" {
+                rows(&text).len()
+            } else {
+                text.lines().count()
+            }
+        })
         .collect();
     assert_eq!(counts.iter().sum::<usize>(), 14);
-    let merged = dir.file("merged.csv");
+    let merged = dir.file(&format!("merged.{extension}"));
     ok(&[
         "merge",
         path(&parts[2]),
@@ -235,7 +250,7 @@ fn shards_partition_the_grid_and_merge_back() {
         std::fs::read_to_string(&whole).unwrap()
     );
     // A gap and an overlap are refused, and leave no output behind.
-    let refused = dir.file("refused.csv");
+    let refused = dir.file(&format!("refused.{extension}"));
     for inputs in [
         vec![&parts[0], &parts[2]],
         vec![&parts[0], &parts[0], &parts[1], &parts[2]],
@@ -254,9 +269,9 @@ fn bad_vary_specs_are_clear_errors() {
     let dir = Dir::new("badvary");
     let out = dir.file("x.csv");
     for (spec, message) in [
-        ("orifice.diamter=1,2", "no such field"),
-        ("orifice.type=1,2", "not a number"),
-        ("orifice.diameter=0.004:0.01:0", "empty"),
+        ("orifice.diamter=1,2", "did you mean `orifice.diameter`"),
+        ("orifice.type=1,2", "no such numeric field"),
+        ("orifice.diameter=0.004:0.01:0", "the count must be in [1, "),
         ("orifice.diameter=abc", "not a finite number"),
         ("orifice.diameter", "FIELD=SPEC"),
     ] {

@@ -73,10 +73,12 @@ fn sweep_row(c: &mut Criterion) {
     )
     .unwrap();
     let mut i = 0;
+    let mut values = Vec::new();
     c.bench_function("sweep/row", |b| {
         b.iter(|| {
             i = (i + 7919) % grid.len();
-            black_box(grid.run(i).unwrap().discharge_time)
+            grid.point_into(i, &mut values);
+            black_box(grid.run_at(&values).unwrap().discharge_time)
         })
     });
 }

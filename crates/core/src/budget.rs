@@ -112,7 +112,8 @@ impl Model {
     }
 
     /// dQ/dz (kg/s/m) of the quasi-static flow rate: K beta'/(2 sqrt(beta)) for a constant friction;
-    /// for mu(I), a central difference of relative step 1e-6 (0 where nothing flows).
+    /// for mu(I), a difference of step h = 1e-6 max(z, h_o), central where z > h and forward
+    /// below, so that the empty silo (z = 0) has a finite slope (0 where nothing flows).
     pub fn flow_rate_slope(&self, z: f64) -> f64 {
         let balance = &self.balance;
         let q = balance.flow_rate(z);
@@ -122,8 +123,12 @@ impl Model {
         match balance.rate_dependence {
             None => balance.flow_scale * balance.flow_scale * balance.head_slope(z) / (2.0 * q),
             Some(_) => {
-                let h = 1e-6 * z;
-                (balance.flow_rate(z + h) - balance.flow_rate(z - h)) / (2.0 * h)
+                let h = 1e-6 * z.max(self.orifice.effective_size);
+                if z > h {
+                    (balance.flow_rate(z + h) - balance.flow_rate(z - h)) / (2.0 * h)
+                } else {
+                    (balance.flow_rate(z + h) - q) / h
+                }
             }
         }
     }

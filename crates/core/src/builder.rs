@@ -1,7 +1,8 @@
 //! Building a scene in code, no TOML needed, starting from the paper's silo.
 
+use siloflow_check::FieldError;
 use siloflow_dissipation::DissipationLaw;
-use siloflow_pressure::{FieldError, PressureLaw};
+use siloflow_pressure::PressureLaw;
 
 use crate::load::Load;
 use crate::orifice::Orifice;

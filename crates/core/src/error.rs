@@ -1,6 +1,6 @@
 //! Typed errors of the core crate.
 
-use siloflow_pressure::FieldError;
+use siloflow_check::FieldError;
 
 use crate::Method;
 
@@ -39,9 +39,10 @@ impl std::fmt::Display for Location {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SceneError {
     /// The text is not valid TOML or does not have the scene's shape.
-    #[error("{}{message}", field.as_ref().map(|f| format!("`{f}`: ")).unwrap_or_default())]
+    #[error("{message}")]
     Syntax {
-        /// What the parser found, with the closest valid name for a misspelled key or type.
+        /// What the parser found, naming the field, with the closest valid name for a misspelled
+        /// key or type.
         message: String,
         /// Where, when known.
         location: Option<Location>,

@@ -1,11 +1,13 @@
 //! Top loads: a free overweight or an applied pressure on the free surface (model notes §5).
 
 use serde::{Deserialize, Serialize};
-use siloflow_pressure::{FieldError, check};
+use siloflow_check::{self as check, FieldError};
 
 /// A load on the free surface, selected in a scene by `[load] type = "..."`.
 #[typetag::serde(tag = "type")]
-pub trait Load: std::fmt::Debug + Send + Sync {
+pub trait Load:
+    std::fmt::Debug + Send + Sync + siloflow_check::NumericFields + dyn_clone::DynClone
+{
     /// P_t, the surcharge the load puts on the free surface (Pa), for a silo of cross-section
     /// `silo_area` (m^2) under gravity `gravity` (m/s^2); field paths relative to `[load]`.
     fn top_pressure(&self, silo_area: f64, gravity: f64) -> Result<f64, FieldError>;
@@ -14,6 +16,8 @@ pub trait Load: std::fmt::Debug + Send + Sync {
     fn moving_mass(&self) -> f64;
 }
 
+dyn_clone::clone_trait_object!(Load);
+
 /// A free overweight of mass m_w resting on the column: P_t = m_w g / A_s (model notes §5).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -21,6 +25,9 @@ pub struct Overweight {
     /// m_w (kg), >= 0.
     pub mass: f64,
 }
+
+siloflow_check::numeric_fields!(Overweight { mass });
+siloflow_check::numeric_fields!(AppliedPressure { pressure });
 
 /// The largest surcharge a load may put on the free surface (Pa): an applied pressure's range,
 /// and the bound on an overweight's m_w g/A_s.

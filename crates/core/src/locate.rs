@@ -44,32 +44,6 @@ pub fn path_at(text: &str, offset: usize) -> Option<String> {
     search(document.get_ref(), offset).map(|path| path.join("."))
 }
 
-/// For serde's "invalid type: string \"x\"" inside the table at `table_path` (model tables lose
-/// the key's position when typetag buffers them), the key holding that string and where its value
-/// starts.
-pub fn key_of_invalid_string(
-    text: &str,
-    table_path: &str,
-    message: &str,
-) -> Option<(String, usize)> {
-    let rest = message.strip_prefix("invalid type: string \"")?;
-    let (value, _) = rest.split_once('"')?;
-    let document = DeTable::parse(text).ok()?;
-    let mut table = document.get_ref();
-    for key in table_path.split('.') {
-        match table.get(key)?.get_ref() {
-            DeValue::Table(inner) => table = inner,
-            _ => return None,
-        }
-    }
-    table.iter().find_map(|(key, v)| match v.get_ref() {
-        DeValue::String(s) if s.as_ref() == value => {
-            Some((format!("{table_path}.{}", key.get_ref()), v.span().start))
-        }
-        _ => None,
-    })
-}
-
 /// For serde's "unknown field `x`, expected one of `a`, `b`" (or variant), the closest valid name.
 pub fn closest_name(message: &str) -> Option<String> {
     let rest = message
@@ -132,14 +106,5 @@ mod tests {
             None
         );
         assert_eq!(closest_name("invalid type"), None);
-        let text = "[pressure]\ntype = \"walters\"\ntan_delta = \"big\"\n";
-        let (path, offset) = key_of_invalid_string(
-            text,
-            "pressure",
-            "invalid type: string \"big\", expected f64",
-        )
-        .unwrap();
-        assert_eq!(path, "pressure.tan_delta");
-        assert_eq!(&text[offset..offset + 5], "\"big\"");
     }
 }

@@ -2,8 +2,9 @@
 
 use std::f64::consts::PI;
 
+use siloflow_check::{self as check, FieldError};
 use siloflow_dissipation::Friction;
-use siloflow_pressure::{FieldError, SliceSolution, check};
+use siloflow_pressure::SliceSolution;
 
 use crate::inertia::Inertia;
 use crate::orifice::EffectiveOrifice;
@@ -135,9 +136,8 @@ impl Model {
         );
         if friction.rheology.is_some() {
             let particle_density = particle_density.ok_or_else(|| {
-                FieldError::new(
+                FieldError::missing(
                     "material.particle_density",
-                    siloflow_pressure::error::MISSING,
                     "given (kg/m^3): dissipation type mu_i needs it for the inertial number",
                 )
             })?;

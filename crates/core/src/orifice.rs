@@ -3,7 +3,7 @@
 use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
-use siloflow_pressure::{FieldError, check};
+use siloflow_check::{self as check, FieldError};
 
 /// Default Beverloo k, the paper's fit for C = pi sqrt(2)/8 (model notes §2).
 pub const DEFAULT_K: f64 = 1.72;
@@ -40,7 +40,9 @@ impl EffectiveOrifice {
 
 /// An orifice shape, selected in a scene by `[orifice] type = "..."`.
 #[typetag::serde(tag = "type")]
-pub trait Orifice: std::fmt::Debug + Send + Sync {
+pub trait Orifice:
+    std::fmt::Debug + Send + Sync + siloflow_check::NumericFields + dyn_clone::DynClone
+{
     /// The effective orifice for grains of `grain_diameter` (m) in a silo of `silo_diameter` (m),
     /// or the first parameter out of range (field paths relative to `[orifice]`).
     fn effective(
@@ -49,6 +51,8 @@ pub trait Orifice: std::fmt::Debug + Send + Sync {
         silo_diameter: f64,
     ) -> Result<EffectiveOrifice, FieldError>;
 }
+
+dyn_clone::clone_trait_object!(Orifice);
 
 /// Shape-independent checks of k and density_ratio, and the effective size h = size - k d.
 fn corrected_size(
@@ -92,6 +96,12 @@ impl Circle {
         }
     }
 }
+
+siloflow_check::numeric_fields!(Circle {
+    diameter,
+    k,
+    density_ratio
+});
 
 #[typetag::serde(name = "circle")]
 impl Orifice for Circle {
@@ -143,6 +153,12 @@ impl Square {
         }
     }
 }
+
+siloflow_check::numeric_fields!(Square {
+    side,
+    k,
+    density_ratio
+});
 
 #[typetag::serde(name = "square")]
 impl Orifice for Square {

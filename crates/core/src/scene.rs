@@ -1,17 +1,22 @@
 //! Scenes: the silo, the grains, the orifice and the models, as written in TOML or built in code.
 
 use serde::{Deserialize, Serialize};
+use siloflow_check::{self as check, FieldError};
 use siloflow_dissipation::{DissipationLaw, QuasiStatic};
-use siloflow_pressure::{FieldError, PressureLaw, Walters, check};
+use siloflow_pressure::{PressureLaw, Walters};
 
+use crate::discharge::Plan;
+use crate::explain;
 use crate::inertia::BalanceOptions;
 use crate::load::Load;
-use crate::locate::{closest_name, key_of_invalid_string, path_at};
 use crate::orifice::{Circle, Orifice};
-use crate::{Location, Model, SceneError, SolverOptions, locate};
+use crate::{Model, SceneError, SolveError, SolverOptions, locate};
 
 /// The embedded default scene: the paper's silo (Sections III and VII), as commented TOML.
 pub const DEFAULT_SCENE: &str = include_str!("../scenes/default.toml");
+
+/// The fill heights a scene may have (m): from well below a grain to far above any silo.
+pub const FILL_HEIGHT_RANGE: (f64, f64) = (1e-12, 1e5);
 
 /// Default gravity (m/s^2).
 pub const DEFAULT_GRAVITY: f64 = 9.81;
@@ -21,7 +26,7 @@ fn default_gravity() -> f64 {
 }
 
 /// A complete scene. Each model is a trait object chosen by its table's `type`.
-#[derive(Debug, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
     /// The silo and its fill.
@@ -81,11 +86,14 @@ impl Silo {
     pub fn initial_height(&self, bulk_density: f64) -> Result<f64, FieldError> {
         let area = std::f64::consts::PI * self.diameter * self.diameter / 4.0;
         match (self.fill_height, self.initial_mass) {
-            (Some(height), None) => check::in_range("silo.fill_height", height, 1e-12, 1e5, "m"),
+            (Some(height), None) => {
+                let (lo, hi) = FILL_HEIGHT_RANGE;
+                check::in_range("silo.fill_height", height, lo, hi, "m")
+            }
             (None, Some(mass)) => {
                 let mass = check::positive_at_most("silo.initial_mass", mass, 1e15, "kg")?;
                 let height = mass / (bulk_density * area);
-                if (1e-12..=1e5).contains(&height) {
+                if (FILL_HEIGHT_RANGE.0..=FILL_HEIGHT_RANGE.1).contains(&height) {
                     Ok(height)
                 } else {
                     Err(FieldError::new(
@@ -95,14 +103,13 @@ impl Silo {
                     ))
                 }
             }
-            (Some(_), Some(mass)) => Err(FieldError::new(
+            (Some(_), Some(mass)) => Err(FieldError::not_allowed(
                 "silo.initial_mass",
-                mass,
+                siloflow_check::number(mass),
                 "absent when silo.fill_height is given: give exactly one of the two",
             )),
-            (None, None) => Err(FieldError::new(
+            (None, None) => Err(FieldError::missing(
                 "silo.fill_height",
-                siloflow_pressure::error::MISSING,
                 "given (m), or silo.initial_mass (kg): exactly one of the two",
             )),
         }
@@ -138,24 +145,12 @@ impl Scene {
 
     /// Parse a scene from TOML text (shape only: ranges are checked by [`Scene::resolve`]).
     pub fn from_toml(text: &str) -> Result<Self, SceneError> {
+        if let Some(explained) = explain::array_of_tables(text) {
+            return Err(explained.into_error(text));
+        }
         toml::from_str(text).map_err(|error| {
-            let mut message = error.message().trim_end().to_owned();
-            if let Some(name) = closest_name(&message) {
-                message.push_str(&format!(" (did you mean `{name}`?)"));
-            }
-            let mut start = error.span().map(|span| span.start);
-            let mut field = start.and_then(|offset| path_at(text, offset));
-            if let Some((key, offset)) = field
-                .as_deref()
-                .and_then(|t| key_of_invalid_string(text, t, &message))
-            {
-                (field, start) = (Some(key), Some(offset));
-            }
-            SceneError::Syntax {
-                message,
-                location: start.map(|offset| Location::of_offset(text, offset)),
-                field,
-            }
+            let start = error.span().map(|span| span.start);
+            explain::explain(text, error.message().trim_end(), start).into_error(text)
         })
     }
 
@@ -164,16 +159,25 @@ impl Scene {
         Model::new(self)
     }
 
-    /// Parse and resolve TOML text; a range error carries the location of its field in `text`.
+    /// Parse and resolve TOML text, and check that `[solver] method` applies to the scene; a
+    /// range error carries the location of its field in `text`.
     pub fn load(text: &str) -> Result<(Self, Model), SceneError> {
         let scene = Self::from_toml(text)?;
-        match scene.resolve() {
-            Ok(model) => Ok((scene, model)),
-            Err(error) => {
-                let location = locate(text, &error.field);
-                Err(SceneError::Field { error, location })
-            }
+        let located = |error: FieldError| SceneError::Field {
+            location: locate(text, &error.field),
+            error,
+        };
+        let model = scene.resolve().map_err(located)?;
+        if let Err(SolveError::MethodNotApplicable { method, reason }) =
+            Plan::resolve(scene.solver.method, &model)
+        {
+            return Err(located(FieldError::not_allowed(
+                "solver.method",
+                format!("\"{method}\""),
+                &format!("a method that applies to this scene: {reason}"),
+            )));
         }
+        Ok((scene, model))
     }
 }
 

@@ -4,6 +4,21 @@ use serde::Serialize;
 
 use crate::{Discharge, Method, Model, Outcome};
 
+/// One value of a summary, typed for table writers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Cell {
+    /// A finite number in the field's SI unit.
+    Number(f64),
+    /// A yes/no field.
+    Flag(bool),
+    /// A name (outcome, method).
+    Name(&'static str),
+    /// A count.
+    Count(u64),
+    /// An optional field that does not apply.
+    Absent,
+}
+
 /// A scene's predictions, as `siloflow run --format json` prints them.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
@@ -83,6 +98,43 @@ impl Summary {
         "evaluations",
     ];
 
+    /// The SI unit of each field of [`Summary::FIELDS`] (`1` for a pure number, `-` for a name
+    /// or a flag).
+    pub const UNITS: [&'static str; 22] = [
+        "kg", "m", "m", "m^2", "1", "1", "1", "1", "kg/s", "kg/s", "1", "kg/s", "kg/s", "kg/s",
+        "s", "kg", "-", "-", "kg/s", "s", "-", "1",
+    ];
+
+    /// The value of each field of [`Summary::FIELDS`], in order, with -0 written as 0.
+    pub fn cells(&self) -> [Cell; 22] {
+        let number = |v: f64| Cell::Number(v + 0.0);
+        let optional = |v: Option<f64>| v.map_or(Cell::Absent, number);
+        [
+            number(self.initial_mass),
+            number(self.fill_height),
+            number(self.effective_orifice_size),
+            number(self.orifice_area),
+            number(self.tan_phi),
+            number(self.redirection_factor),
+            number(self.wall_stress_ratio),
+            number(self.converging_friction_number),
+            number(self.initial_flow_rate),
+            number(self.beverloo_flow_rate),
+            number(self.beverloo_prefactor),
+            number(self.hagen_flow_rate),
+            number(self.inviscid_flow_rate),
+            optional(self.tall_column_flow_rate),
+            number(self.discharge_time),
+            number(self.residual_mass),
+            Cell::Flag(self.arrested),
+            Cell::Name(self.outcome.into()),
+            optional(self.peak_flow_rate),
+            optional(self.startup_time),
+            Cell::Name(self.method.into()),
+            Cell::Count(self.evaluations as u64),
+        ]
+    }
+
     /// The summary of a solved discharge.
     pub fn new(discharge: &Discharge) -> Self {
         let model: &Model = discharge.model();
@@ -134,5 +186,28 @@ mod tests {
             .map(String::as_str)
             .collect();
         assert_eq!(keys, Summary::FIELDS);
+    }
+
+    #[test]
+    fn cells_match_the_serialised_summary() {
+        for inertia in [false, true] {
+            let mut scene = Scene::paper();
+            scene.balance.inertia = inertia;
+            scene.solver.tolerance = 1e-6;
+            let discharge = Discharge::solve_with(&scene.resolve().unwrap(), scene.solver).unwrap();
+            let summary = Summary::new(&discharge);
+            let value = serde_json::to_value(&summary).unwrap();
+            for (field, cell) in Summary::FIELDS.iter().zip(summary.cells()) {
+                let expected = value.get(*field);
+                let matches = match cell {
+                    Cell::Number(v) => expected.and_then(|e| e.as_f64()) == Some(v),
+                    Cell::Flag(b) => expected.and_then(|e| e.as_bool()) == Some(b),
+                    Cell::Name(n) => expected.and_then(|e| e.as_str()) == Some(n),
+                    Cell::Count(c) => expected.and_then(|e| e.as_u64()) == Some(c),
+                    Cell::Absent => expected.is_none(),
+                };
+                assert!(matches, "{field}: {cell:?} against {expected:?}");
+            }
+        }
     }
 }

@@ -1,37 +1,28 @@
-//! Parameter sweeps: a Cartesian grid of scenes that differ in a few dotted fields.
+//! Parameter sweeps: a Cartesian grid of scenes that differ in a few dotted numeric fields.
 //!
-//! The base scene is serialised once to a TOML value (every field, defaults included); each grid
-//! point sets its fields in a copy and deserialises it back, so any numeric field of any law can
-//! be swept by its dotted path, e.g. `orifice.diameter` or `dissipation.mu`.
+//! Each grid point sets its fields on a copy of the typed base scene ([`Scene::set_field`]), so
+//! any numeric field of any law can be swept by its dotted path, e.g. `orifice.diameter` or
+//! `dissipation.mu`. Axes are computed point by point, never stored: a grid of 10^12 points, or
+//! one shard of it, costs the memory of its rows in flight only.
 
 use std::ops::Range;
 use std::str::FromStr;
 
-use crate::{Discharge, Scene, Summary};
+use crate::fields::UnknownField;
+use crate::{Discharge, Scene, SolveError, Summary};
+use siloflow_check::FieldError;
+
+/// The most points a grid may have.
+pub const MAX_POINTS: u64 = 1 << 40;
 
 /// A sweep that cannot be set up.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SweepError {
-    /// The field is not in the scene.
-    #[error("--vary {field}: no such field in the scene; fields of `{table}` are: {known}")]
-    UnknownField {
-        /// The dotted path given.
-        field: String,
-        /// The deepest table that exists.
-        table: String,
-        /// Its fields.
-        known: String,
-    },
-    /// The field holds something other than a number.
-    #[error("--vary {field}: the field holds {value}, not a number")]
-    NotNumeric {
-        /// The dotted path.
-        field: String,
-        /// What it holds.
-        value: String,
-    },
+    /// The field is not a numeric field of the scene.
+    #[error(transparent)]
+    UnknownField(#[from] UnknownField),
     /// The values cannot be read.
-    #[error("--vary {spec}: {reason}")]
+    #[error("`{spec}`: {reason}")]
     BadSpec {
         /// The whole `FIELD=SPEC`.
         spec: String,
@@ -39,13 +30,13 @@ pub enum SweepError {
         reason: String,
     },
     /// The grid has more points than can be indexed.
-    #[error("the grid has more than {max} points")]
+    #[error("the grid has {points} points, more than {MAX_POINTS}")]
     TooLarge {
-        /// The limit.
-        max: usize,
+        /// Its size (saturating).
+        points: u128,
     },
     /// The shard is out of range.
-    #[error("--shard {spec}: {reason}")]
+    #[error("`{spec}`: {reason}")]
     BadShard {
         /// The spec given.
         spec: String,
@@ -54,13 +45,86 @@ pub enum SweepError {
     },
 }
 
+/// Why one grid point has no summary.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PointError {
+    /// The scene at that point is not valid.
+    #[error(transparent)]
+    Scene(#[from] FieldError),
+    /// Its discharge could not be solved.
+    #[error(transparent)]
+    Solve(#[from] SolveError),
+}
+
+/// The values of one swept field.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Values {
+    /// `count` values from `start` to `stop`, both exact, evenly spaced or (log) geometrically.
+    Range {
+        /// First value.
+        start: f64,
+        /// Last value.
+        stop: f64,
+        /// How many (>= 1).
+        count: u64,
+        /// Geometric spacing.
+        log: bool,
+    },
+    /// Values listed one by one.
+    List(Vec<f64>),
+}
+
+impl Values {
+    /// How many values.
+    pub fn len(&self) -> u64 {
+        match self {
+            Self::Range { count, .. } => *count,
+            Self::List(values) => values.len() as u64,
+        }
+    }
+
+    /// Whether there are none (never, once parsed).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The `i`-th value: the ends are exact; between them a + f (b - a), or for a log range
+    /// exp(ln a + f (ln b - ln a)) (which neither overflows nor loses subnormal ends).
+    pub fn value(&self, i: u64) -> f64 {
+        match self {
+            Self::List(values) => values[i as usize],
+            Self::Range {
+                start, stop, count, ..
+            } if i == 0 || *count == 1 => {
+                let _ = stop;
+                *start
+            }
+            Self::Range { stop, count, .. } if i + 1 == *count => *stop,
+            Self::Range {
+                start,
+                stop,
+                count,
+                log,
+            } => {
+                let f = i as f64 / (count - 1) as f64;
+                if *log {
+                    let (a, b) = (start.ln(), stop.ln());
+                    (a + f * (b - a)).exp()
+                } else {
+                    start + f * (stop - start)
+                }
+            }
+        }
+    }
+}
+
 /// One swept field and its values.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Variation {
     /// Dotted path, e.g. `orifice.diameter`.
     pub field: String,
     /// The values, in order.
-    pub values: Vec<f64>,
+    pub values: Values,
 }
 
 impl FromStr for Variation {
@@ -90,39 +154,33 @@ impl FromStr for Variation {
                 _ => return Err(bad("a range is start:stop:count or start:stop:count:log")),
             };
             let (start, stop) = (number(parts[0])?, number(parts[1])?);
-            let count: usize = parts[2]
-                .trim()
-                .parse()
-                .map_err(|_| bad("the count must be a whole number >= 1"))?;
-            if count == 0 {
-                return Err(bad("the range is empty: the count must be >= 1"));
+            let count: u64 = parts[2].trim().parse().map_err(|_| {
+                bad(&format!(
+                    "the count must be a whole number in [1, {MAX_POINTS}]"
+                ))
+            })?;
+            if count == 0 || count > MAX_POINTS {
+                return Err(bad(&format!("the count must be in [1, {MAX_POINTS}]")));
             }
             if log && !(start > 0.0 && stop > 0.0) {
                 return Err(bad("a log range needs start > 0 and stop > 0"));
             }
-            (0..count)
-                .map(|i| {
-                    let f = if count == 1 {
-                        0.0
-                    } else {
-                        i as f64 / (count - 1) as f64
-                    };
-                    if log {
-                        (start.ln() + f * (stop / start).ln()).exp()
-                    } else {
-                        start + f * (stop - start)
-                    }
-                })
-                .collect()
+            Values::Range {
+                start,
+                stop,
+                count,
+                log,
+            }
         } else {
-            values
+            let list = values
                 .split(',')
                 .map(number)
-                .collect::<Result<Vec<f64>, _>>()?
+                .collect::<Result<Vec<f64>, _>>()?;
+            if list.is_empty() {
+                return Err(bad("no values"));
+            }
+            Values::List(list)
         };
-        if values.is_empty() {
-            return Err(bad("no values"));
-        }
         Ok(Self {
             field: field.trim().to_owned(),
             values,
@@ -133,77 +191,34 @@ impl FromStr for Variation {
 /// The Cartesian grid of a sweep, the last variation varying fastest.
 #[derive(Debug, Clone)]
 pub struct Grid {
-    base: toml::Table,
+    base: Scene,
     variations: Vec<Variation>,
-    len: usize,
+    len: u64,
 }
 
-/// The most points a grid may have.
-pub const MAX_POINTS: usize = 1 << 40;
-
 impl Grid {
-    /// The grid of `variations` around `scene`, after checking that each field exists and is a
-    /// number.
+    /// The grid of `variations` around `scene`, after checking that each field is a numeric
+    /// field of the scene.
     pub fn new(scene: &Scene, variations: Vec<Variation>) -> Result<Self, SweepError> {
-        let base = toml::Table::try_from(scene).map_err(|e| SweepError::BadSpec {
-            spec: "scene".into(),
-            reason: e.to_string(),
-        })?;
+        let base = scene.clone();
         for variation in &variations {
-            Self::check_field(&base, &variation.field)?;
+            base.check_field(&variation.field)?;
         }
-        let len = variations
+        let size = variations
             .iter()
-            .try_fold(1usize, |n, v| {
-                n.checked_mul(v.values.len()).filter(|&n| n <= MAX_POINTS)
-            })
-            .ok_or(SweepError::TooLarge { max: MAX_POINTS })?;
+            .fold(1u128, |n, v| n.saturating_mul(u128::from(v.values.len())));
+        if size > u128::from(MAX_POINTS) {
+            return Err(SweepError::TooLarge { points: size });
+        }
         Ok(Self {
             base,
             variations,
-            len,
-        })
-    }
-
-    fn check_field(base: &toml::Table, field: &str) -> Result<(), SweepError> {
-        let mut table = base;
-        let mut path = Vec::new();
-        let keys: Vec<&str> = field.split('.').collect();
-        for (i, key) in keys.iter().enumerate() {
-            let unknown = |table: &toml::Table, path: &[&str]| SweepError::UnknownField {
-                field: field.to_owned(),
-                table: if path.is_empty() {
-                    "the scene".to_owned()
-                } else {
-                    path.join(".")
-                },
-                known: table.keys().cloned().collect::<Vec<_>>().join(", "),
-            };
-            let value = table.get(*key).ok_or_else(|| unknown(table, &path))?;
-            let last = i + 1 == keys.len();
-            match value {
-                toml::Value::Table(inner) if !last => {
-                    path.push(*key);
-                    table = inner;
-                }
-                toml::Value::Float(_) | toml::Value::Integer(_) if last => return Ok(()),
-                other if last => {
-                    return Err(SweepError::NotNumeric {
-                        field: field.to_owned(),
-                        value: other.to_string(),
-                    });
-                }
-                _ => return Err(unknown(table, &path)),
-            }
-        }
-        Err(SweepError::BadSpec {
-            spec: field.to_owned(),
-            reason: "an empty field path".to_owned(),
+            len: size as u64,
         })
     }
 
     /// The number of grid points.
-    pub fn len(&self) -> usize {
+    pub fn len(&self) -> u64 {
         self.len
     }
 
@@ -217,87 +232,65 @@ impl Grid {
         &self.variations
     }
 
-    /// The varied values at grid point `index`.
-    pub fn point(&self, index: usize) -> Vec<f64> {
+    /// The varied values at grid point `index`, into `values` (one per variation).
+    pub fn point_into(&self, index: u64, values: &mut Vec<f64>) {
+        values.clear();
+        values.resize(self.variations.len(), 0.0);
         let mut rest = index;
-        let mut values = vec![0.0; self.variations.len()];
         for (slot, variation) in values.iter_mut().zip(&self.variations).rev() {
             let n = variation.values.len();
-            *slot = variation.values[rest % n];
+            *slot = variation.values.value(rest % n);
             rest /= n;
         }
+    }
+
+    /// The varied values at grid point `index`.
+    pub fn point(&self, index: u64) -> Vec<f64> {
+        let mut values = Vec::new();
+        self.point_into(index, &mut values);
         values
     }
 
-    /// The scene at grid point `index`.
-    pub fn scene(&self, index: usize) -> Result<Scene, String> {
-        let fields: Vec<&str> = self.variations.iter().map(|v| v.field.as_str()).collect();
-        scene_with(&self.base, &fields, &self.point(index))
+    /// The scene at the grid point whose varied values are `values`.
+    pub fn scene_at(&self, values: &[f64]) -> Scene {
+        let mut scene = self.base.clone();
+        for (variation, &value) in self.variations.iter().zip(values) {
+            // Checked in `new`: every field exists.
+            let _ = scene.set_field(&variation.field, value);
+        }
+        scene
     }
 
-    /// The summary of grid point `index`, or why the scene there cannot be solved.
-    pub fn run(&self, index: usize) -> Result<Summary, String> {
-        let scene = self.scene(index)?;
-        let model = scene.resolve().map_err(|e| e.to_string())?;
-        let discharge = Discharge::solve_with(&model, scene.solver).map_err(|e| e.to_string())?;
+    /// The summary of the grid point whose varied values are `values`, or why there is none.
+    pub fn run_at(&self, values: &[f64]) -> Result<Summary, PointError> {
+        let scene = self.scene_at(values);
+        let model = scene.resolve()?;
+        let discharge = Discharge::solve_with(&model, scene.solver)?;
         Ok(Summary::new(&discharge))
     }
 }
 
-/// A scene as a TOML table with every field written out, defaults included: the base that
-/// [`scene_with`] edits.
-pub fn scene_table(scene: &Scene) -> Result<toml::Table, SweepError> {
-    toml::Table::try_from(scene).map_err(|e| SweepError::BadSpec {
-        spec: "scene".into(),
-        reason: e.to_string(),
-    })
-}
-
-/// Check that every dotted field exists in `base` and holds a number.
-pub fn check_fields(base: &toml::Table, fields: &[&str]) -> Result<(), SweepError> {
-    fields
-        .iter()
-        .try_for_each(|field| Grid::check_field(base, field))
-}
-
-/// The scene `base` with each dotted field of `fields` set to the matching value of `values`.
-pub fn scene_with(base: &toml::Table, fields: &[&str], values: &[f64]) -> Result<Scene, String> {
-    let mut table = base.clone();
-    for (field, value) in fields.iter().zip(values) {
-        let mut inner = &mut table;
-        let keys: Vec<&str> = field.split('.').collect();
-        for key in &keys[..keys.len() - 1] {
-            match inner.get_mut(*key) {
-                Some(toml::Value::Table(t)) => inner = t,
-                _ => return Err(format!("{field}: not a table")),
-            }
-        }
-        inner.insert(keys[keys.len() - 1].to_owned(), toml::Value::Float(*value));
-    }
-    table.try_into::<Scene>().map_err(|e| e.to_string())
-}
-
-/// The `k`-th (from 1) of `n` contiguous blocks of `0..len`: block sizes differ by at most one.
-pub fn shard(len: usize, spec: &str) -> Result<Range<usize>, SweepError> {
+/// The `k`-th (from 1) of `n` contiguous blocks of `0..len`, given as `K/N`: block sizes differ by
+/// at most one, and every index is in exactly one block (exact integer arithmetic).
+pub fn shard(len: u64, spec: &str) -> Result<Range<u64>, SweepError> {
     let bad = |reason: &str| SweepError::BadShard {
         spec: spec.to_owned(),
         reason: reason.to_owned(),
     };
     let (k, n) = spec.split_once('/').ok_or_else(|| bad("expected K/N"))?;
-    let k: usize = k
+    let k: u64 = k
         .trim()
         .parse()
         .map_err(|_| bad("K must be a whole number"))?;
-    let n: usize = n
+    let n: u64 = n
         .trim()
         .parse()
         .map_err(|_| bad("N must be a whole number"))?;
     if n == 0 || k == 0 || k > n {
         return Err(bad("need 1 <= K <= N"));
     }
-    let start = len * (k - 1) / n;
-    let end = len * k / n;
-    Ok(start..end)
+    let at = |k: u64| (u128::from(len) * u128::from(k) / u128::from(n)) as u64;
+    Ok(at(k - 1)..at(k))
 }
 
 #[cfg(test)]
@@ -309,18 +302,25 @@ mod tests {
         let v: Variation = "orifice.diameter=0.004:0.012:5".parse().unwrap();
         assert_eq!(v.field, "orifice.diameter");
         assert_eq!(v.values.len(), 5);
-        assert_eq!((v.values[0], v.values[4]), (0.004, 0.012));
-        let v: Variation = "dissipation.mu=1e-3:1e-1:3:log".parse().unwrap();
-        assert!((v.values[1] - 1e-2).abs() < 1e-17);
+        assert_eq!((v.values.value(0), v.values.value(4)), (0.004, 0.012));
+        let v: Variation = "dissipation.mu=1e-3:1e3:7:log".parse().unwrap();
+        assert!((v.values.value(3) - 1.0).abs() < 1e-15);
+        // The ends are exact, the largest included.
+        assert_eq!((v.values.value(0), v.values.value(6)), (1e-3, 1e3));
+        // A subnormal start neither overflows nor turns into NaN.
+        let v: Variation = "dissipation.mu=1e-310:1:3:log".parse().unwrap();
+        assert!(v.values.value(1).is_finite() && v.values.value(1) > 0.0);
+        assert_eq!(v.values.value(0), 1e-310);
         let v: Variation = "a.b=1,2.5,3".parse().unwrap();
-        assert_eq!(v.values, vec![1.0, 2.5, 3.0]);
+        assert_eq!(v.values, Values::List(vec![1.0, 2.5, 3.0]));
         assert!(
             "a.b=1:2:0"
                 .parse::<Variation>()
                 .unwrap_err()
                 .to_string()
-                .contains("empty")
+                .contains("[1, ")
         );
+        assert!("a.b=1:2:18446744073709551615".parse::<Variation>().is_err());
         assert!("a.b=0:2:3:log".parse::<Variation>().is_err());
         assert!("a.b=x".parse::<Variation>().is_err());
         assert!("a.b".parse::<Variation>().is_err());
@@ -339,6 +339,10 @@ mod tests {
                 assert_eq!(next, len);
             }
         }
+        // N near 2^64: the products do not overflow, and every index is in one shard.
+        let huge = u64::MAX;
+        assert_eq!(shard(100, &format!("{huge}/{huge}")).unwrap(), 99..100);
+        assert_eq!(shard(100, &format!("1/{huge}")).unwrap(), 0..0);
         assert!(
             shard(10, "0/3").is_err() && shard(10, "4/3").is_err() && shard(10, "1-3").is_err()
         );
@@ -354,10 +358,14 @@ mod tests {
         .unwrap();
         assert_eq!(grid.len(), 2);
         let err = Grid::new(&scene, vec!["orifice.diamter=1".parse().unwrap()]).unwrap_err();
-        assert!(err.to_string().contains("diameter"), "{err}");
+        assert!(
+            err.to_string().contains("did you mean `orifice.diameter`"),
+            "{err}"
+        );
         let err = Grid::new(&scene, vec!["orifice.type=1".parse().unwrap()]).unwrap_err();
-        assert!(matches!(err, SweepError::NotNumeric { .. }), "{err}");
-        let err = Grid::new(&scene, vec!["nothing.here=1".parse().unwrap()]).unwrap_err();
-        assert!(matches!(err, SweepError::UnknownField { .. }), "{err}");
+        assert!(matches!(err, SweepError::UnknownField(_)), "{err}");
+        let big = "silo.diameter=1:2:1099511627776";
+        let err = Grid::new(&scene, vec![big.parse().unwrap(), big.parse().unwrap()]).unwrap_err();
+        assert!(matches!(err, SweepError::TooLarge { .. }), "{err}");
     }
 }

@@ -1,7 +1,7 @@
 //! An effective friction read off a table against the particle friction (the paper's Fig. 7b).
 
 use serde::{Deserialize, Serialize};
-use siloflow_pressure::{FieldError, check};
+use siloflow_check::{self as check, FieldError};
 
 use crate::{DissipationLaw, Friction};
 
@@ -22,7 +22,7 @@ impl FrictionTable {
     /// mu_eff at `particle_friction`, after checking the table.
     pub fn interpolate(&self, particle_friction: f64) -> Result<f64, FieldError> {
         if self.table.len() < 2 {
-            return Err(FieldError::new(
+            return Err(FieldError::not_allowed(
                 "table",
                 format!("{} nodes", self.table.len()),
                 "at least 2 [particle_friction, mu_eff] nodes",
@@ -34,7 +34,7 @@ impl FrictionTable {
             if i > 0 && *mu_p <= self.table[i - 1][0] {
                 return Err(FieldError::new(
                     &format!("table[{i}][0]"),
-                    mu_p,
+                    *mu_p,
                     &format!(
                         "> table[{}][0] = {} (strictly increasing)",
                         i - 1,
@@ -63,6 +63,11 @@ impl FrictionTable {
         Ok(y0 + (y1 - y0) * (particle_friction - x0) / (x1 - x0))
     }
 }
+
+siloflow_check::numeric_fields!(FrictionTable {
+    particle_friction,
+    alpha
+});
 
 #[typetag::serde(name = "friction_table")]
 impl DissipationLaw for FrictionTable {

@@ -1,7 +1,7 @@
 //! No dissipation: the inviscid limit of Eq. (9).
 
 use serde::{Deserialize, Serialize};
-use siloflow_pressure::FieldError;
+use siloflow_check::FieldError;
 
 use crate::{DissipationLaw, Friction};
 
@@ -10,6 +10,8 @@ use crate::{DissipationLaw, Friction};
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Inviscid {}
+
+siloflow_check::numeric_fields!(Inviscid {});
 
 #[typetag::serde(name = "none")]
 impl DissipationLaw for Inviscid {

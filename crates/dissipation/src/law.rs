@@ -1,6 +1,6 @@
 //! The dissipation-law trait.
 
-use siloflow_pressure::FieldError;
+use siloflow_check::{FieldError, NumericFields};
 
 /// The effective friction and converging-zone weight, as they enter Eq. (5).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,13 +68,12 @@ impl Friction {
 
 /// A dissipation law, selected in a scene by `[dissipation] type = "..."`.
 #[typetag::serde(tag = "type")]
-pub trait DissipationLaw: std::fmt::Debug + Send + Sync {
+pub trait DissipationLaw:
+    std::fmt::Debug + Send + Sync + NumericFields + dyn_clone::DynClone
+{
     /// The friction this law gives, or the first parameter out of its range (field paths relative
     /// to the `[dissipation]` table).
     fn friction(&self) -> Result<Friction, FieldError>;
-
-    /// Whether the law needs the scene's `material.particle_density` (mu(I) does).
-    fn needs_particle_density(&self) -> bool {
-        false
-    }
 }
+
+dyn_clone::clone_trait_object!(DissipationLaw);

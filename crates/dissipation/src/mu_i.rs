@@ -1,7 +1,7 @@
 //! mu(I) rheology (model notes §4): an effective friction that grows with the inertial number.
 
 use serde::{Deserialize, Serialize};
-use siloflow_pressure::{FieldError, check};
+use siloflow_check::{self as check, FieldError};
 
 use crate::{DissipationLaw, Friction, Rheology};
 
@@ -50,6 +50,8 @@ pub struct MuI {
     pub alpha: f64,
 }
 
+siloflow_check::numeric_fields!(MuI { alpha } optional { mu_s, mu_2, i0 });
+
 #[typetag::serde(name = "mu_i")]
 impl DissipationLaw for MuI {
     fn friction(&self) -> Result<Friction, FieldError> {
@@ -62,19 +64,15 @@ impl DissipationLaw for MuI {
                     (None, Some(v)) => ("mu_2", v),
                     _ => ("i0", self.i0.unwrap_or(f64::NAN)),
                 };
-                return Err(FieldError::new(
+                return Err(FieldError::not_allowed(
                     field,
-                    value,
+                    siloflow_check::number(value),
                     "absent when a preset is given: give a preset or explicit values, not both",
                 ));
             }
             (None, mu_s, mu_2, i0) => {
                 let missing = |field: &str| {
-                    FieldError::new(
-                        field,
-                        siloflow_pressure::error::MISSING,
-                        "given, or a preset such as \"glass_beads\"",
-                    )
+                    FieldError::missing(field, "given, or a preset such as \"glass_beads\"")
                 };
                 (
                     mu_s.ok_or_else(|| missing("mu_s"))?,
@@ -95,10 +93,6 @@ impl DissipationLaw for MuI {
             alpha,
             rheology: (mu_2 > mu_s).then_some(Rheology { mu_2, i0 }),
         })
-    }
-
-    fn needs_particle_density(&self) -> bool {
-        true
     }
 }
 

@@ -1,7 +1,7 @@
 //! The paper's quasi-static dissipation: a constant mu(I) = mu (Eq. 5, model notes §4).
 
 use serde::{Deserialize, Serialize};
-use siloflow_pressure::{FieldError, check};
+use siloflow_check::{self as check, FieldError};
 
 use crate::{DissipationLaw, Friction};
 
@@ -24,6 +24,8 @@ fn default_mu() -> f64 {
 fn default_alpha() -> f64 {
     2.5
 }
+
+siloflow_check::numeric_fields!(QuasiStatic { mu, alpha });
 
 #[typetag::serde(name = "quasi_static")]
 impl DissipationLaw for QuasiStatic {

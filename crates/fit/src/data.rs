@@ -2,10 +2,12 @@
 
 use std::path::Path;
 
+use siloflow_core::Scene;
+
 use crate::FitError;
 
-/// The largest LIGGGHTS file read (bytes).
-pub const MAX_DEM_BYTES: u64 = 1 << 30;
+/// The largest LIGGGHTS file or CSV table read (bytes).
+pub const MAX_DATA_BYTES: u64 = 1 << 28;
 
 /// Rows one data file may hold.
 pub const MAX_ROWS: usize = 10_000_000;
@@ -29,7 +31,9 @@ impl Table {
     /// Read `path`: a header row, then rows of finite numbers (SI units).
     pub fn read(path: &Path) -> Result<Self, FitError> {
         let source = path.display().to_string();
-        let mut reader = csv::Reader::from_path(path).map_err(|e| bad(format!("{source}: {e}")))?;
+        let text = siloflow_core::text_file::read_text(path, MAX_DATA_BYTES, "a data table")
+            .map_err(|e| bad(e.to_string()))?;
+        let mut reader = csv::Reader::from_reader(text.as_bytes());
         let columns: Vec<String> = reader
             .headers()
             .map_err(|e| bad(format!("{source}: {e}")))?
@@ -137,7 +141,8 @@ impl DemRun {
         gravity: f64,
     ) -> Result<Self, FitError> {
         let source = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| bad(format!("{source}: {e}")))?;
+        let text = siloflow_core::text_file::read_text(path, MAX_DATA_BYTES, "a LIGGGHTS run")
+            .map_err(|e| bad(e.to_string()))?;
         let (mut times, mut masses, mut base_force) = (Vec::new(), Vec::new(), Vec::new());
         let mut first_pe = None;
         for (i, line) in text.lines().enumerate() {
@@ -197,13 +202,90 @@ impl DemRun {
         })
     }
 
-    /// The orifice size written in the file name as `Do<number>mm` (m), if any.
-    pub fn orifice_size_from_name(&self) -> Option<f64> {
-        let name = Path::new(&self.source).file_name()?.to_str()?;
-        let start = name.find("Do")? + 2;
-        let rest = &name[start..];
-        let end = rest.find("mm")?;
-        rest[..end].parse::<f64>().ok().map(|mm| mm * 1e-3)
+    /// Read `path` as a run of the grains of `scene` in its silo: the grain mass
+    /// pi d^3 rho_p/6 needs `material.particle_density`.
+    pub fn read_for(path: &Path, scene: &Scene) -> Result<Self, FitError> {
+        let d = scene.material.grain_diameter;
+        let rho = scene.material.particle_density.ok_or_else(|| {
+            bad(format!(
+                "{}: a LIGGGHTS run counts grains: the scene needs material.particle_density \
+                 (kg/m^3) for the grain mass",
+                path.display()
+            ))
+        })?;
+        let grain_mass = std::f64::consts::PI * d * d * d / 6.0 * rho;
+        let silo_area = std::f64::consts::PI * scene.silo.diameter * scene.silo.diameter / 4.0;
+        Self::read(path, grain_mass, silo_area, scene.material.gravity)
+    }
+
+    /// The orifice diameter written in the file name as `Do<number>mm` (m): digits with an
+    /// optional decimal point, no sign, between 0 and the silo's diameter `silo_diameter` (m)
+    /// exclusive.
+    pub fn orifice_size(&self, silo_diameter: f64) -> Result<f64, FitError> {
+        let name = Path::new(&self.source)
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default();
+        let written: Vec<&str> = name
+            .match_indices("Do")
+            .filter_map(|(at, _)| {
+                let rest = &name[at + 2..];
+                rest.find("mm").map(|end| &rest[..end])
+            })
+            .collect();
+        let plain = |number: &&&str| {
+            !number.is_empty()
+                && number.chars().all(|c| c.is_ascii_digit() || c == '.')
+                && number.chars().filter(|c| *c == '.').count() <= 1
+        };
+        let size = match (written.iter().find(plain), written.first()) {
+            (Some(number), _) => number.parse::<f64>().unwrap_or(f64::NAN) * 1e-3,
+            (None, Some(number)) => {
+                return Err(bad(format!(
+                    "{}: `Do{number}mm` in the file name: `{number}` is not a plain number of \
+                     millimetres (digits and at most one decimal point, no sign)",
+                    self.source
+                )));
+            }
+            (None, None) => {
+                return Err(bad(format!(
+                    "{}: the file name carries no orifice diameter `Do<N>mm` (e.g. \
+                     liggghts_mu0.5_Do6mm.txt): rename the file so that each run's orifice is \
+                     known",
+                    self.source
+                )));
+            }
+        };
+        if size > 0.0 && size < silo_diameter {
+            Ok(size)
+        } else {
+            Err(bad(format!(
+                "{}: the orifice diameter in the file name, {} mm, must be > 0 and < the silo \
+                 diameter {} mm",
+                self.source,
+                siloflow_check::number(size * 1e3),
+                siloflow_check::number(silo_diameter * 1e3)
+            )))
+        }
+    }
+
+    /// The scene of this run: `base` with the run's initial mass, its bulk density and the
+    /// orifice diameter of its file name.
+    pub fn scene(&self, base: &Scene) -> Result<Scene, FitError> {
+        let mut scene = base.clone();
+        let diameter = self.orifice_size(scene.silo.diameter)?;
+        scene.silo.initial_mass = Some(self.masses[0]);
+        scene.silo.fill_height = None;
+        scene.material.bulk_density = self.bulk_density;
+        scene.set_field("orifice.diameter", diameter).map_err(|_| {
+            bad(format!(
+                "{}: the run's orifice is a circle of {} mm, but the scene's orifice is not a \
+                     circle",
+                self.source,
+                siloflow_check::number(diameter * 1e3)
+            ))
+        })?;
+        Ok(scene)
     }
 
     /// The mean flow rate between 80 % and 20 % of the initial mass (kg/s): the steady part.

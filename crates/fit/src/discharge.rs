@@ -1,18 +1,17 @@
 //! mu, alpha and/or k from discharge curves M(t), with a free time offset per data set.
 
-use siloflow_core::sweep::scene_with;
-use siloflow_core::{DEFAULT_TOLERANCE, Discharge};
+use siloflow_core::{DEFAULT_TOLERANCE, Discharge, Scene};
 
 use crate::least_squares::{Parameter, Transform, fit};
 use crate::{Fit, FitError};
 
-/// One measured discharge and the scene (as a TOML table) that describes it.
-#[derive(Debug, Clone, PartialEq)]
+/// One measured discharge and the scene that describes it.
+#[derive(Debug, Clone)]
 pub struct Curve {
     /// Label for messages and offsets.
     pub name: String,
-    /// The scene, every field written out (see `siloflow_core::sweep::scene_table`).
-    pub scene: toml::Table,
+    /// The scene of the run.
+    pub scene: Scene,
     /// t (s).
     pub times: Vec<f64>,
     /// M (kg).
@@ -54,6 +53,13 @@ pub fn fit_discharge(curves: &[Curve], free: &[&str], window: (f64, f64)) -> Res
             .masses
             .first()
             .ok_or_else(|| FitError::BadData(format!("{}: no rows", curve.name)))?;
+        if !(m0 > 0.0) {
+            return Err(FitError::BadData(format!(
+                "{}: the first mass is {} kg: a discharge to fit starts with grains inside",
+                curve.name,
+                siloflow_check::number(m0)
+            )));
+        }
         let points: Vec<(f64, f64)> = curve
             .times
             .iter()
@@ -73,17 +79,18 @@ pub fn fit_discharge(curves: &[Curve], free: &[&str], window: (f64, f64)) -> Res
     let start_values: Vec<f64> = fields
         .iter()
         .map(|f| {
-            let (table, key) = f.split_once('.').unwrap_or(("", f));
             curves[0]
                 .scene
-                .get(table)
-                .and_then(|t| t.get(key))
-                .and_then(|v| v.as_float().or(v.as_integer().map(|i| i as f64)))
-                .ok_or_else(|| FitError::Model(format!("the scene has no {f}")))
+                .field_value(f)
+                .map_err(|e| FitError::Model(e.to_string()))?
+                .ok_or_else(|| FitError::Model(format!("the scene does not give `{f}`")))
         })
         .collect::<Result<_, _>>()?;
     let solve = |curve: &Curve, values: &[f64]| -> Result<Discharge, String> {
-        let model = scene_with(&curve.scene, &fields, values)?
+        let model = curve
+            .scene
+            .with_fields(&fields, values)
+            .map_err(|e| e.to_string())?
             .resolve()
             .map_err(|e| e.to_string())?;
         Discharge::solve(&model, DEFAULT_TOLERANCE).map_err(|e| e.to_string())

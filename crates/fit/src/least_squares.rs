@@ -19,9 +19,56 @@ pub enum FitError {
     /// The model cannot be evaluated at the starting parameters or during the fit.
     #[error("the model cannot be evaluated: {0}")]
     Model(String),
-    /// The parameters are not determined by the data.
+    /// The fit did not converge.
     #[error("the fit did not converge ({0})")]
     NotConverged(String),
+    /// The data do not determine these parameters (or a combination of them).
+    #[error(
+        "the data cannot identify {}: the residuals barely change along a combination of them \
+         (more distinct data points, or fewer free parameters, are needed)",
+        parameters.join(" and ")
+    )]
+    NotIdentifiable {
+        /// The parameters involved.
+        parameters: Vec<String>,
+    },
+}
+
+/// The smallest ratio of singular values of the column-scaled Jacobian for which the parameters
+/// count as identified: below it, standard errors would be 1/ratio times the noise at least.
+const IDENTIFIABLE_CONDITION: f64 = 1e-7;
+
+/// The parameters the column-scaled Jacobian `jacobian` does not identify: those with a weight
+/// above 0.1 in its weakest right singular vector, if its singular values' ratio falls below
+/// [`IDENTIFIABLE_CONDITION`] (or a column vanishes).
+fn unidentified(jacobian: &DMatrix<f64>, names: &[String]) -> Vec<String> {
+    let mut scaled = jacobian.clone();
+    for (j, name) in names.iter().enumerate() {
+        let norm = scaled.column(j).norm();
+        if !(norm > 0.0) {
+            return vec![name.clone()];
+        }
+        scaled.column_mut(j).unscale_mut(norm);
+    }
+    let svd = scaled.svd(false, true);
+    let (Some(v_t), values) = (svd.v_t, svd.singular_values) else {
+        return names.to_vec();
+    };
+    let (weakest, smallest) = values
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))
+        .map_or((0, 0.0), |(i, v)| (i, *v));
+    let largest = values.max();
+    if smallest >= IDENTIFIABLE_CONDITION * largest {
+        return Vec::new();
+    }
+    names
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| v_t[(weakest, *j)].abs() > 0.1)
+        .map(|(_, name)| name.clone())
+        .collect()
 }
 
 /// How a parameter is kept in its physical range.
@@ -210,6 +257,13 @@ pub fn fit(parameters: &[Parameter], residuals: &Residuals) -> Result<Fit, FitEr
     let jacobian = problem
         .jacobian_at(&free)
         .ok_or_else(|| FitError::Model("the Jacobian at the optimum".into()))?;
+    let names: Vec<String> = parameters.iter().map(|p| p.name.clone()).collect();
+    let unidentified = unidentified(&jacobian, &names);
+    if !unidentified.is_empty() {
+        return Err(FitError::NotIdentifiable {
+            parameters: unidentified,
+        });
+    }
     let ssr = r.norm_squared();
     let s2 = ssr / (m - n) as f64;
     let normal = jacobian.transpose() * &jacobian;
@@ -281,6 +335,42 @@ mod tests {
         assert!((fa.value - a).abs() < 1e-9 && (fb.value - b).abs() < 1e-9);
         assert!((fa.stderr / (s * (1.0 / n + xbar * xbar / sxx).sqrt()) - 1.0).abs() < 1e-5);
         assert!((fb.stderr / (s / sxx.sqrt()) - 1.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn parameters_the_data_cannot_separate_are_named() {
+        // y = (a + b) x: only the sum is determined.
+        let x = [1.0, 2.0, 3.0, 4.0];
+        let residuals = |p: &[f64]| -> Result<Vec<f64>, String> {
+            Ok(x.iter()
+                .map(|x| (p[0] + p[1]) * x - 3.0 * x - 0.01 * x * x)
+                .collect())
+        };
+        let parameter = |name: &str| Parameter {
+            name: name.into(),
+            start: 1.0,
+            transform: Transform::Free,
+        };
+        let error = fit(&[parameter("a"), parameter("b")], &residuals).unwrap_err();
+        assert_eq!(
+            error,
+            FitError::NotIdentifiable {
+                parameters: vec!["a".into(), "b".into()]
+            }
+        );
+        // A parameter the residuals ignore.
+        let residuals = |p: &[f64]| -> Result<Vec<f64>, String> {
+            Ok(x.iter()
+                .map(|x| p[0] * x - 2.0 * x - 0.01 * x * x)
+                .collect())
+        };
+        let error = fit(&[parameter("a"), parameter("c")], &residuals).unwrap_err();
+        assert_eq!(
+            error,
+            FitError::NotIdentifiable {
+                parameters: vec!["c".into()]
+            }
+        );
     }
 
     #[test]

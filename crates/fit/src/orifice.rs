@@ -1,7 +1,6 @@
 //! k (and C) from flow rates against orifice size: Beverloo's Eq. (1), or Eq. (8) at the fill.
 
 use siloflow_core::Scene;
-use siloflow_core::sweep::{scene_table, scene_with};
 
 use crate::least_squares::{Parameter, Transform, fit};
 use crate::{Fit, FitError};
@@ -10,7 +9,7 @@ use crate::{Fit, FitError};
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum OrificeModel {
     /// Beverloo's rule Q = C rho_b sqrt(g) (D - k d)^{5/2} (Eq. 1); C is the theory's for the
-    /// scene's shape and density ratio (model notes §8) unless freed.
+    /// scene's shape and density ratio (docs/model.md §8) unless freed.
     Beverloo,
     /// Eq. (8) at the scene's fill, with the orifice size and k varied.
     Eq8,
@@ -19,10 +18,10 @@ pub enum OrificeModel {
 /// The flow rate a scene predicts for a given orifice size, k and C.
 #[derive(Debug, Clone)]
 pub struct OrificeRates {
-    base: toml::Table,
+    base: Scene,
     size_field: &'static str,
     model: OrificeModel,
-    /// The theory's C for the scene's shape and density ratio (model notes §8).
+    /// The theory's C for the scene's shape and density ratio (docs/model.md §8).
     pub prefactor: f64,
     bulk_density: f64,
     gravity: f64,
@@ -32,16 +31,15 @@ pub struct OrificeRates {
 impl OrificeRates {
     /// The predictor of `scene` under `model`.
     pub fn new(scene: &Scene, model: OrificeModel) -> Result<Self, FitError> {
-        let base = scene_table(scene).map_err(|e| FitError::Model(e.to_string()))?;
-        let size_field = match base
-            .get("orifice")
-            .and_then(|o| o.get("type"))
-            .and_then(|t| t.as_str())
-        {
-            Some("square") => "orifice.side",
-            _ => "orifice.diameter",
+        let base = scene.clone();
+        let size_field = if base.check_field("orifice.side").is_ok() {
+            "orifice.side"
+        } else {
+            "orifice.diameter"
         };
-        let reference = scene_with(&base, &["orifice.k"], &[0.0])
+        let reference = base
+            .with_fields(&["orifice.k"], &[0.0])
+            .map_err(|e| e.to_string())
             .and_then(|s| s.resolve().map_err(|e| e.to_string()))
             .map_err(FitError::Model)?;
         Ok(Self {
@@ -68,13 +66,63 @@ impl OrificeRates {
                 })
             }
             OrificeModel::Eq8 => {
-                let model = scene_with(&self.base, &[self.size_field, "orifice.k"], &[size, k])?
+                let model = self
+                    .base
+                    .with_fields(&[self.size_field, "orifice.k"], &[size, k])
+                    .map_err(|e| e.to_string())?
                     .resolve()
                     .map_err(|e| e.to_string())?;
                 Ok(model.flow_rate(model.initial_mass()))
             }
         }
     }
+}
+
+/// The most a measured rate may exceed Beverloo's rate with k = 0 (a factor), and the least it
+/// may be of it: outside, the row is not a flow rate through that orifice in SI units.
+const RATE_FACTORS: (f64, f64) = (1e-6, 10.0);
+
+/// Each orifice size inside (d, D_s) and each rate within [`RATE_FACTORS`] of Beverloo's rate
+/// with k = 0 (Eq. 1) at that size.
+fn check_data(
+    scene: &Scene,
+    predictor: &OrificeRates,
+    sizes: &[f64],
+    rates: &[f64],
+) -> Result<(), FitError> {
+    let (d, silo) = (scene.material.grain_diameter, scene.silo.diameter);
+    let number = siloflow_check::number;
+    for (row, (&size, &rate)) in sizes.iter().zip(rates).enumerate() {
+        if !(size > d && size < silo) {
+            return Err(FitError::BadData(format!(
+                "row {}: orifice_size {} m must be larger than a grain ({} m) and smaller than \
+                 the silo ({} m)",
+                row + 2,
+                number(size),
+                number(d),
+                number(silo)
+            )));
+        }
+        let open = predictor.prefactor
+            * predictor.bulk_density
+            * predictor.gravity.sqrt()
+            * size.powf(2.5);
+        let (lo, hi) = (RATE_FACTORS.0 * open, RATE_FACTORS.1 * open);
+        if !(rate >= lo && rate <= hi) {
+            return Err(FitError::BadData(format!(
+                "row {}: flow_rate {} kg/s is not a flow rate through an orifice of {} m: it must \
+                 be in [{:.2e}, {:.2e}] kg/s ({:e} to {} times Beverloo's rate with k = 0)",
+                row + 2,
+                number(rate),
+                number(size),
+                lo,
+                hi,
+                RATE_FACTORS.0,
+                RATE_FACTORS.1
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Fit k (and C with `free_c`, Beverloo only) to (`sizes` (m), `rates` (kg/s)), with relative
@@ -86,14 +134,8 @@ pub fn fit_orifice(
     model: OrificeModel,
     free_c: bool,
 ) -> Result<Fit, FitError> {
-    if let Some(i) = rates.iter().position(|q| *q <= 0.0) {
-        return Err(FitError::BadData(format!(
-            "row {}: flow_rate {} is not positive",
-            i + 2,
-            rates[i]
-        )));
-    }
     let predictor = OrificeRates::new(scene, model)?;
+    check_data(scene, &predictor, sizes, rates)?;
     let mut parameters = vec![Parameter {
         name: "k".into(),
         start: 1.5,

@@ -1,7 +1,6 @@
 //! tan(delta) from stresses against mass (the paper's Fig. 3), Jenike's rule applied by the law.
 
 use siloflow_core::Scene;
-use siloflow_core::sweep::{scene_table, scene_with};
 
 use crate::least_squares::{Parameter, Transform, fit};
 use crate::{Fit, FitError};
@@ -36,14 +35,15 @@ pub fn fit_pressure(scene: &Scene, data: &StressData) -> Result<Fit, FitError> {
             )));
         }
     }
-    let base = scene_table(scene).map_err(|e| FitError::Model(e.to_string()))?;
-    let start = base
-        .get("pressure")
-        .and_then(|p| p.get("tan_delta"))
-        .and_then(|t| t.as_float())
+    let start = scene
+        .field_value("pressure.tan_delta")
+        .ok()
+        .flatten()
         .ok_or_else(|| FitError::Model("the scene's pressure law has no tan_delta".into()))?;
     let residuals = |p: &[f64]| -> Result<Vec<f64>, String> {
-        let model = scene_with(&base, &["pressure.tan_delta"], p)?
+        let model = scene
+            .with_fields(&["pressure.tan_delta"], p)
+            .map_err(|e| e.to_string())?
             .resolve()
             .map_err(|e| e.to_string())?;
         let mut r = Vec::new();

@@ -2,7 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{FieldError, InternalFriction, PressureLaw, SliceCoefficients, check};
+use siloflow_check as check;
+
+use crate::{FieldError, InternalFriction, PressureLaw, SliceCoefficients};
 
 /// The name that selects Jaky's rule in a scene.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -13,13 +15,47 @@ pub enum LateralRule {
 }
 
 /// Janssen's K: a number, or `"jaky"` for 1 - sin(delta).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum LateralRatio {
     /// K given (> 0).
     Value(f64),
     /// K from a rule.
     Rule(LateralRule),
+}
+
+impl<'de> Deserialize<'de> for LateralRatio {
+    /// A number, or the name `"jaky"`; anything else is reported in those words.
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Ratio;
+        impl serde::de::Visitor<'_> for Ratio {
+            type Value = LateralRatio;
+
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("a number > 0 or \"jaky\"")
+            }
+
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<LateralRatio, E> {
+                Ok(LateralRatio::Value(v))
+            }
+
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<LateralRatio, E> {
+                Ok(LateralRatio::Value(v as f64))
+            }
+
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<LateralRatio, E> {
+                Ok(LateralRatio::Value(v as f64))
+            }
+
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<LateralRatio, E> {
+                match v {
+                    "jaky" => Ok(LateralRatio::Rule(LateralRule::Jaky)),
+                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(v), &self)),
+                }
+            }
+        }
+        deserializer.deserialize_any(Ratio)
+    }
 }
 
 /// Janssen's static slice law: B = K mu_wall with `wall_friction` as given (no Jenike cap),
@@ -33,6 +69,31 @@ pub struct Janssen {
     pub wall_friction: f64,
     /// K = sigma_rr/sigma_zz: a number > 0, or `"jaky"`.
     pub lateral_ratio: LateralRatio,
+}
+
+impl siloflow_check::NumericFields for Janssen {
+    fn numeric_fields(&self) -> Vec<&'static str> {
+        vec!["tan_delta", "wall_friction", "lateral_ratio"]
+    }
+
+    fn numeric_value(&self, name: &str) -> Option<f64> {
+        match (name, self.lateral_ratio) {
+            ("tan_delta", _) => Some(self.tan_delta),
+            ("wall_friction", _) => Some(self.wall_friction),
+            ("lateral_ratio", LateralRatio::Value(k)) => Some(k),
+            _ => None,
+        }
+    }
+
+    fn set_numeric(&mut self, name: &str, value: f64) -> bool {
+        match name {
+            "tan_delta" => self.tan_delta = value,
+            "wall_friction" => self.wall_friction = value,
+            "lateral_ratio" => self.lateral_ratio = LateralRatio::Value(value),
+            _ => return false,
+        }
+        true
+    }
 }
 
 #[typetag::serde(name = "janssen")]

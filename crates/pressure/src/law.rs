@@ -1,5 +1,7 @@
 //! The pressure-law trait: what a law supplies to the shared slice solution.
 
+use siloflow_check::NumericFields;
+
 use crate::FieldError;
 
 /// The three numbers a slice law supplies (model notes §3).
@@ -15,8 +17,10 @@ pub struct SliceCoefficients {
 
 /// A pressure law for a vertical-walled silo, selected in a scene by `[pressure] type = "..."`.
 #[typetag::serde(tag = "type")]
-pub trait PressureLaw: std::fmt::Debug + Send + Sync {
+pub trait PressureLaw: std::fmt::Debug + Send + Sync + NumericFields + dyn_clone::DynClone {
     /// The slice coefficients of this law, or the first parameter out of its range (field paths
     /// relative to the `[pressure]` table).
     fn coefficients(&self) -> Result<SliceCoefficients, FieldError>;
 }
+
+dyn_clone::clone_trait_object!(PressureLaw);

@@ -11,8 +11,6 @@
 //! assert!((c.redirection_factor - 0.25099).abs() < 5e-6); // model notes §9
 //! ```
 
-pub mod check;
-pub mod error;
 pub mod janssen;
 pub mod jenike;
 pub mod law;
@@ -21,10 +19,10 @@ pub mod state;
 pub mod walker;
 pub mod walters;
 
-pub use error::FieldError;
 pub use janssen::{Janssen, LateralRatio, LateralRule};
 pub use jenike::InternalFriction;
 pub use law::{PressureLaw, SliceCoefficients};
+pub use siloflow_check::FieldError;
 pub use slice::{SliceSolution, phi1, phi2};
 pub use state::StressState;
 pub use walker::Walker;

@@ -3,7 +3,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::state::is_passive;
-use crate::{FieldError, InternalFriction, PressureLaw, SliceCoefficients, StressState, check};
+use siloflow_check as check;
+
+use crate::{FieldError, InternalFriction, PressureLaw, SliceCoefficients, StressState};
 
 /// Walker's slice law (Walker 1966): sin(omega) = sin(phi)/sin(delta); passive
 /// B = s sin(omega + phi)/(1 - s cos(omega + phi)), K_w = (1 + s cos(omega + phi))/(1 - s cos(omega + phi));
@@ -30,6 +32,11 @@ impl Walker {
         }
     }
 }
+
+siloflow_check::numeric_fields!(Walker {
+    tan_delta,
+    wall_friction
+});
 
 #[typetag::serde(name = "walker")]
 impl PressureLaw for Walker {

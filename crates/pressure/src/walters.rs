@@ -3,7 +3,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::state::is_passive;
-use crate::{FieldError, InternalFriction, PressureLaw, SliceCoefficients, StressState, check};
+use siloflow_check as check;
+
+use crate::{FieldError, InternalFriction, PressureLaw, SliceCoefficients, StressState};
 
 /// Walters' dynamic stresses for a discharging silo (Eq. 12); passive unless `state = "active"`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -61,6 +63,11 @@ impl Walters {
         }
     }
 }
+
+siloflow_check::numeric_fields!(Walters {
+    tan_delta,
+    wall_friction
+});
 
 #[typetag::serde(name = "walters")]
 impl PressureLaw for Walters {

@@ -1,7 +1,7 @@
 //! Solver choice and tolerance, from a scene's `[solver]` table or the command line.
 
 use serde::{Deserialize, Serialize};
-use siloflow_pressure::FieldError;
+use siloflow_check::FieldError;
 
 /// Default relative tolerance of the discharge time and of M(t) (relative to M0).
 pub const DEFAULT_TOLERANCE: f64 = 1e-12;
