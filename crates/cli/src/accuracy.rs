@@ -269,14 +269,15 @@ pub fn run(options: &Options) -> Result<(), Failure> {
     let references: References = serde_json::from_str(REFERENCES)
         .map_err(|e| Failure::Internal(format!("embedded references: {e}")))?;
     let known: Vec<&str> = references.cases.iter().map(|c| c.name.as_str()).collect();
-    for name in options
+    let named = options
         .cases
         .iter()
-        .chain(std::iter::once(&options.plot_case))
-    {
+        .map(|name| ("--cases", name))
+        .chain(std::iter::once(("--plot-case", &options.plot_case)));
+    for (flag, name) in named {
         if !known.contains(&name.as_str()) {
             return Err(Failure::BadInput(format!(
-                "--cases: unknown case `{name}`: known cases are {}",
+                "{flag}: unknown case `{name}`: known cases are {}",
                 known.join(", ")
             )));
         }
@@ -343,7 +344,7 @@ pub fn run(options: &Options) -> Result<(), Failure> {
         .filter(|r| r.tolerance == siloflow::core::DEFAULT_TOLERANCE)
         .cloned()
         .collect();
-    print!(
+    let mut report = format!(
         "# Speed against error\n\nReferences: {}.\nTimes: this command's own loop of repeated solves (mean over at least {} ms and 3 solves, each solve plus M at the reference times); `cargo bench -p siloflow-core` is the benchmark of record.\nEvent floor: for the classic methods, the relative time from their stop mass (1e-12 M0 above a square-root end) to the end.\n\n## Every case at tolerance {:e}\n\n{}\n## Every case and tolerance\n\n{}",
         references.generator,
         options.min_time.as_millis(),
@@ -352,10 +353,10 @@ pub fn run(options: &Options) -> Result<(), Failure> {
         markdown(&rows)
     );
     if options.inertial {
-        print!(
+        report.push_str(&format!(
             "\n## The inertial balance (model notes §7)\n\nThe narrow-silo example (`examples/scenes/narrow_inertia.toml`) in wider and wider silos: the relaxation time tau = M0 r^2 (A_o/A_s)^2/Q shrinks against the discharge time T, and the explicit method's steps, bound by stability, grow with T/tau while the L-stable Rosenbrock pair's do not. Reference: explicit Dormand-Prince at tolerance 1e-12 (an independent method).\n\n{}",
             inertial_markdown(&inertial)
-        );
+        ));
     }
-    Ok(())
+    crate::output::text(report.as_bytes())
 }

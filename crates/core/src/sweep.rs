@@ -89,7 +89,8 @@ impl Values {
     }
 
     /// The `i`-th value: the ends are exact; between them a + f (b - a), or for a log range
-    /// exp(ln a + f (ln b - ln a)) (which neither overflows nor loses subnormal ends).
+    /// 10^(lg a + f (lg b - lg a)) (which neither overflows nor loses subnormal ends, and hits
+    /// the decades of a range such as 1e-3:1e3 exactly).
     pub fn value(&self, i: u64) -> f64 {
         match self {
             Self::List(values) => values[i as usize],
@@ -108,8 +109,8 @@ impl Values {
             } => {
                 let f = i as f64 / (count - 1) as f64;
                 if *log {
-                    let (a, b) = (start.ln(), stop.ln());
-                    (a + f * (b - a)).exp()
+                    let (a, b) = (start.log10(), stop.log10());
+                    10f64.powf(a + f * (b - a))
                 } else {
                     start + f * (stop - start)
                 }
@@ -304,7 +305,9 @@ mod tests {
         assert_eq!(v.values.len(), 5);
         assert_eq!((v.values.value(0), v.values.value(4)), (0.004, 0.012));
         let v: Variation = "dissipation.mu=1e-3:1e3:7:log".parse().unwrap();
-        assert!((v.values.value(3) - 1.0).abs() < 1e-15);
+        // The decades of a decade-aligned log range are exact.
+        let decades: Vec<f64> = (0..7).map(|i| v.values.value(i)).collect();
+        assert_eq!(decades, [1e-3, 1e-2, 1e-1, 1.0, 1e1, 1e2, 1e3]);
         // The ends are exact, the largest included.
         assert_eq!((v.values.value(0), v.values.value(6)), (1e-3, 1e3));
         // A subnormal start neither overflows nor turns into NaN.

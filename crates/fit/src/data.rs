@@ -172,6 +172,13 @@ impl DemRun {
             }
             first_pe.get_or_insert(fields[5]);
             times.push(fields[0]);
+            if fields[1] < 0.0 {
+                return Err(bad(format!(
+                    "{source}: line {}, column `grains_inside`: {} grains is negative",
+                    i + 1,
+                    siloflow_check::number(fields[1])
+                )));
+            }
             masses.push(fields[1] * grain_mass);
             base_force.push(-fields[2]);
         }
@@ -182,7 +189,6 @@ impl DemRun {
             )));
         }
         increasing(&source, "t", &times)?;
-        non_negative(&source, "grains_inside", &masses)?;
         let t0 = times[0];
         times.iter_mut().for_each(|t| *t -= t0);
         let m0 = masses[0];

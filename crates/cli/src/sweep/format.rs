@@ -22,11 +22,21 @@ pub enum RowFormat {
 }
 
 impl RowFormat {
-    /// The format named by the extension of `path` (`.csv` or `.jsonl`), or why there is none.
+    /// The format named by the extension of `path` (`.csv` or `.jsonl`; CSV for a device or a
+    /// FIFO without one, such as `/dev/null`), or why there is none.
     pub fn of(path: &Path, flag: &str) -> Result<Self, Failure> {
+        let meta = std::fs::metadata(path).ok();
+        if meta.as_ref().is_some_and(std::fs::Metadata::is_dir) {
+            return Err(Failure::BadInput(format!(
+                "{}: cannot write the output: it is a folder",
+                path.display()
+            )));
+        }
+        let special = meta.is_some_and(|m| !m.is_file());
         match path.extension().and_then(|e| e.to_str()) {
             Some("csv") => Ok(Self::Csv),
             Some("jsonl") => Ok(Self::JsonLines),
+            None if special => Ok(Self::Csv),
             other => Err(Failure::BadInput(format!(
                 "{flag} {}: the extension {} names no sweep format: use .csv or .jsonl",
                 path.display(),

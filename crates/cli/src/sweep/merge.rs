@@ -176,6 +176,8 @@ fn open_shard(path: &Path, format: RowFormat) -> Result<Box<dyn Shard>, Failure>
 /// Join the shard outputs `inputs` (all `.csv` or all `.jsonl`, as `out`) in grid order into
 /// `out`, refusing overlaps, gaps, mismatched columns and grid sizes.
 pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<(), Failure> {
+    let input_paths: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
+    files::refuse_input_as_output(out, &input_paths)?;
     let format = RowFormat::of(out, "--out")?;
     for input in inputs {
         if RowFormat::of(input, "merge")? != format {
@@ -207,7 +209,6 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<(), Failure> {
         }
     }
     shards.sort_by_key(|(first, _)| *first);
-    let input_paths: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
     files::write_output(out, &input_paths, |writer| {
         if let Some(header) = &header {
             let mut csv_writer = csv::Writer::from_writer(&mut *writer);

@@ -91,6 +91,8 @@ fn progress_bar(len: u64) -> ProgressBar {
 
 /// Run a sweep, streaming its rows to `options.out` (written whole or not at all).
 pub fn run(options: &Options) -> Result<(), Failure> {
+    let inputs: Vec<&std::path::Path> = options.scene.iter().map(PathBuf::as_path).collect();
+    files::refuse_input_as_output(&options.out, &inputs)?;
     let format = RowFormat::of(&options.out, "--out")?;
     let (scene, _) = input::load_scene(options.scene.as_deref())?;
     let variations = options
@@ -108,7 +110,6 @@ pub fn run(options: &Options) -> Result<(), Failure> {
         None => 0..grid.len(),
     };
     let names: Vec<String> = grid.variations().iter().map(|v| v.field.clone()).collect();
-    let inputs: Vec<&std::path::Path> = options.scene.iter().map(PathBuf::as_path).collect();
     let progress = progress_bar(range.end - range.start);
     let block = CHUNK * CHUNKS_PER_THREAD * rayon::current_num_threads() as u64;
     let started = Instant::now();
