@@ -227,6 +227,33 @@ fn check_sane(discharge: &Discharge) -> Result<(), String> {
     Ok(())
 }
 
+/// The promise of a chosen method's error message: `method = "auto"` solves the scene.
+fn auto_solves(
+    model: &siloflow::core::Model,
+    options: siloflow::core::SolverOptions,
+    fail: &mut impl FnMut(String, &str),
+    text: &str,
+) {
+    let auto = siloflow::core::SolverOptions {
+        method: Method::Auto,
+        ..options
+    };
+    match Discharge::solve_with(model, auto) {
+        Ok(discharge) => {
+            if let Err(why) = check_sane(&discharge) {
+                fail(
+                    format!("auto, after the chosen method stopped: {why}"),
+                    text,
+                );
+            }
+        }
+        Err(error) => fail(
+            format!("auto, after the chosen method stopped, failed: {error}"),
+            text,
+        ),
+    }
+}
+
 /// Generate `count` scenes from `seed`; panic on the first that breaks the rule (or, with
 /// `SILOFLOW_COLLECT` set, write each to `target/broken_scenes/` and go on). Returns the counts of
 /// what happened, by kind.
@@ -280,10 +307,12 @@ fn run(seed: u64, count: usize) -> BTreeMap<String, usize> {
                         .take(60)
                         .collect(),
                 );
+                auto_solves(&model, scene.solver, &mut fail, &text);
             }
             Err(error) => match error.stopped_method() {
                 Some(method) if method == chosen => {
                     tally(format!("{chosen} stopped at its own limit"));
+                    auto_solves(&model, scene.solver, &mut fail, &text);
                 }
                 _ => fail(
                     format!("{chosen} failed with an internal error: {error}"),
