@@ -307,3 +307,33 @@ fn mu_i_budget_of_the_empty_silo_under_a_load_is_finite() {
     assert!(rel(budget.kinetic_power, expected) < 1e-12, "{budget:?}");
     assert!(budget.kinetic_power_per_flow_rate.is_finite());
 }
+
+/// The inertial number and mu(I) at a state, written out here from their definitions (model
+/// reference §4): I = Q d sqrt(rho_p) / (rho_b A_s R_s sqrt(<sigma_rr>)) with R_s = D_s/2 the
+/// silo's radius, and Jop et al.'s mu_s = tan 20.9 deg, mu_2 = tan 32.76 deg, I_0 = 0.279. A
+/// radius taken for the diameter, or a wrong density, moves mu by far more than 1e-12.
+#[test]
+fn mu_i_inertial_number_and_friction_match_their_definitions() {
+    let (_, model) = Scene::load(include_str!("../examples/scenes/mu_i.toml")).unwrap();
+    let (d, rho_p, rho_b, silo) = (0.001f64, 2500.0f64, 1475.0f64, 0.030f64);
+    let (mu_s, mu_2, i0) = (
+        20.9f64.to_radians().tan(),
+        32.76f64.to_radians().tan(),
+        0.279,
+    );
+    let area = std::f64::consts::PI * silo * silo / 4.0;
+    for fraction in [1.0, 0.5, 0.05] {
+        let m = fraction * model.initial_mass();
+        let z = model.height_of_mass(m);
+        for q in [1e-4, 3e-3, 2e-2] {
+            let sigma = model.stresses.sigma_rr_mean(z);
+            let i = q * d * rho_p.sqrt() / (rho_b * area * (0.5 * silo) * sigma.sqrt());
+            let expected = mu_s + (mu_2 - mu_s) * i / (i + i0);
+            let mu = model.effective_friction(z, q);
+            assert!(
+                rel(mu, expected) < 1e-12,
+                "M = {m}, Q = {q}: {mu} against {expected}"
+            );
+        }
+    }
+}

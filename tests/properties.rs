@@ -5,12 +5,18 @@ mod common;
 
 use common::{Params, rel, textbook_flow_rate};
 use proptest::prelude::*;
-use siloflow::core::{DEFAULT_TOLERANCE, Discharge, Outcome};
+use siloflow::core::{DEFAULT_TOLERANCE, Discharge, Outcome, Square};
 use siloflow::pressure::InternalFriction;
 
+/// Bounded cases; a failing case is saved under `target/`, not in the source tree.
 fn config() -> ProptestConfig {
     ProptestConfig {
         cases: 48,
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::Direct(
+                "target/proptest-regressions/properties.txt",
+            ),
+        )),
         ..ProptestConfig::default()
     }
 }
@@ -46,12 +52,23 @@ proptest! {
     #![proptest_config(config())]
 
     /// Dissipation "none": v_out = sqrt(2 g z) (Eq. 9), so sqrt(M) falls linearly in time
-    /// (Torricelli): T = 2 sqrt(z0) rho_b A_s / (sqrt(2 g) rho_o A_o).
+    /// (Torricelli): T = 2 sqrt(z0) rho_b A_s / (sqrt(2 g) rho_o A_o), with both areas written
+    /// out here (pi D_s^2/4; pi (D_o - k d)^2/4 or (L - k d)^2), for both shapes and k != 0.
     #[test]
-    fn inviscid_limit_is_torricelli(p in any_params()) {
+    fn inviscid_limit_is_torricelli(p in any_params(), square in any::<bool>()) {
         let p = Params { mu: 0.0, alpha: 0.0, ..p };
-        let model = p.model();
-        let (area_s, area_o) = (model.silo_area, model.orifice.area);
+        let mut scene = p.scene();
+        let h = if square {
+            let side = 0.7 * p.orifice_diameter;
+            scene.orifice = Box::new(Square { side, k: p.k, density_ratio: p.density_ratio });
+            side - p.k * p.grain_diameter
+        } else {
+            p.orifice_diameter - p.k * p.grain_diameter
+        };
+        prop_assume!(h > 0.0);
+        let area_o = if square { h * h } else { std::f64::consts::PI * h * h / 4.0 };
+        let area_s = std::f64::consts::PI * p.silo_diameter * p.silo_diameter / 4.0;
+        let model = scene.resolve().unwrap();
         let r_rho = p.density_ratio * p.bulk_density;
         for fraction in [1.0, 0.3, 1e-6] {
             let z = fraction * p.fill_height;

@@ -348,6 +348,43 @@ mod tests {
         assert!(integral.evaluations() < 2000);
     }
 
+    /// The running integral starts at 0, ends at the total, matches the exact antiderivative
+    /// everywhere (joints included) to a few ulps, and does not jump at the joints: an error in
+    /// the nodes, the coefficients or the antiderivative shows here long before the tolerance.
+    #[test]
+    fn running_integral_is_exact_at_the_ends_and_continuous_at_joints() {
+        let eps: f64 = 1e-9;
+        let exact = |t: f64| (t / eps.sqrt()).asinh();
+        let integral =
+            PiecewiseIntegral::build(|t| 1.0 / (eps + t * t).sqrt(), 0.0, 1.0, 1e-13).unwrap();
+        let total = exact(1.0);
+        let joints = integral.breakpoints();
+        assert!(
+            joints.len() > 10,
+            "the peak needs many pieces: {}",
+            joints.len()
+        );
+        assert!(integral.running(0.0).abs() <= 4.0 * f64::EPSILON * total);
+        assert_eq!(integral.running(1.0), integral.total());
+        assert!((integral.total() / total - 1.0).abs() < 4.0 * f64::EPSILON);
+        let samples = (0..=1000).map(|i| (f64::from(i) / 1000.0).powi(4));
+        for t in samples.chain(joints.iter().copied()) {
+            let error = (integral.running(t) - exact(t)).abs() / total;
+            assert!(error < 8.0 * f64::EPSILON, "t = {t}: {error:e}");
+        }
+        for &joint in &joints[1..joints.len() - 1] {
+            let jump = (integral.running(joint) - integral.running(joint.next_up())).abs();
+            assert!(jump < 4.0 * f64::EPSILON * total, "joint {joint}: {jump:e}");
+        }
+        // A smooth integrand: e^t on [0, 2], everywhere to a few ulps.
+        let integral = PiecewiseIntegral::build(f64::exp, 0.0, 2.0, 1e-14).unwrap();
+        for i in 0..=200 {
+            let t = 2.0 * f64::from(i) / 200.0;
+            let error = (integral.running(t) - t.exp_m1()).abs() / 2f64.exp_m1();
+            assert!(error < 4.0 * f64::EPSILON, "t = {t}: {error:e}");
+        }
+    }
+
     #[test]
     fn gives_up_on_a_non_integrable_function_with_an_error() {
         let result = PiecewiseIntegral::build(|t| 1.0 / t, 0.0, 1.0, 1e-12);

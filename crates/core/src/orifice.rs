@@ -27,11 +27,18 @@ pub struct EffectiveOrifice {
     pub area: f64,
     /// r = rho_o/rho_b.
     pub density_ratio: f64,
-    /// A_o/h^2: pi/4 for a circle, 1 for a square.
-    pub area_factor: f64,
 }
 
 impl EffectiveOrifice {
+    /// A_o/h^2, derived from the area (pi/4 for a circle, 1 for a square); 0 when blocked.
+    pub fn area_factor(&self) -> f64 {
+        if self.is_blocked() {
+            0.0
+        } else {
+            self.area / (self.effective_size * self.effective_size)
+        }
+    }
+
     /// Whether the boundary layer closes the orifice (h <= 0, model notes §2).
     pub fn is_blocked(&self) -> bool {
         self.effective_size <= 0.0
@@ -124,7 +131,6 @@ impl Orifice for Circle {
             effective_size: h,
             area: if h > 0.0 { PI * h * h / 4.0 } else { 0.0 },
             density_ratio,
-            area_factor: PI / 4.0,
         })
     }
 }
@@ -184,7 +190,6 @@ impl Orifice for Square {
             effective_size: h,
             area: if h > 0.0 { h * h } else { 0.0 },
             density_ratio,
-            area_factor: 1.0,
         })
     }
 }
@@ -198,17 +203,27 @@ mod tests {
         let c = Circle::new(0.006).effective(0.001, 0.03).unwrap();
         assert!((c.effective_size - 0.00428).abs() < 1e-17);
         assert!((c.area - PI * 0.00428f64.powi(2) / 4.0).abs() < 1e-20);
+        // k != 0, areas written out independently: a square of side 10 mm - 1.5 x 2 mm grains.
         let s = Square {
             side: 0.01,
-            k: 0.0,
-            density_ratio: 1.0,
+            k: 1.5,
+            density_ratio: 0.7,
         }
-        .effective(0.001, 0.03)
+        .effective(0.002, 0.03)
         .unwrap();
-        assert_eq!(
-            (s.effective_size, s.area, s.density_ratio),
-            (0.01, 1e-4, 1.0)
-        );
+        assert!((s.effective_size - 0.007).abs() < 1e-17);
+        assert!((s.area - 4.9e-5).abs() < 1e-20);
+        assert_eq!(s.density_ratio, 0.7);
+        assert!((s.area_factor() - 1.0).abs() < 1e-15);
+        let c = Circle {
+            diameter: 0.01,
+            k: 1.5,
+            density_ratio: 0.7,
+        }
+        .effective(0.002, 0.03)
+        .unwrap();
+        assert!((c.area - 0.25 * PI * 4.9e-5).abs() < 1e-20);
+        assert!((c.area_factor() - 0.25 * PI).abs() < 1e-15);
     }
 
     #[test]

@@ -11,7 +11,7 @@ impl Model {
         if self.orifice.is_blocked() {
             0.0
         } else {
-            SQRT_2 * self.orifice.density_ratio * self.orifice.area_factor
+            SQRT_2 * self.orifice.density_ratio * self.orifice.area_factor()
         }
     }
 
