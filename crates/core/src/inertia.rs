@@ -166,8 +166,9 @@ impl<'a> InertialSystem<'a> {
         Vector2::new(-y[1], self.column() * force / moving)
     }
 
-    /// The Jacobian of [`Self::velocity`]: analytic in Q (under mu(I) too, through d mu/dQ);
-    /// in M analytic for a constant friction, by a central difference under mu(I).
+    /// The Jacobian of [`Self::velocity`], analytic: in Q through d mu/dQ under mu(I), in M
+    /// through beta'(z) and, under mu(I), the friction term's slope (a difference quotient would
+    /// drown in the rounding of a large load head).
     fn jacobian(&mut self, y: Vector2<f64>) -> Matrix2<f64> {
         let model = self.model;
         let column = self.column();
@@ -179,17 +180,15 @@ impl<'a> InertialSystem<'a> {
         } else {
             0.0
         };
-        let d_mass = if model.balance.rate_dependence.is_none() {
-            // f2 = C F/m with m = a M + m_w: dF/dM = g beta'(z).
-            column
-                * (model.gravity * model.balance.head_slope(m / column) / moving
-                    - force * a / (moving * moving))
-        } else {
-            let step = 1e-7 * m.abs().max(self.mass_floor);
-            let up = self.velocity(y + Vector2::new(step, 0.0))[1];
-            let down = self.velocity(y - Vector2::new(step, 0.0))[1];
-            (up - down) / (2.0 * step)
-        };
+        // f2 = C F/m with m = a M + m_w: dF/dM = g d beta/dz.
+        let z = m / column;
+        let head_slope = model.balance.head_slope(z)
+            - model
+                .balance
+                .rate_dependence
+                .as_ref()
+                .map_or(0.0, |rate| rate.friction_head_slope(z, y[1].abs()));
+        let d_mass = column * (model.gravity * head_slope / moving - force * a / (moving * moving));
         Matrix2::new(0.0, -1.0, d_mass, d_flow)
     }
 }
@@ -227,14 +226,31 @@ mod tests {
     use super::*;
     use crate::Scene;
 
+    /// The paper's scene, the mu(I) example, and the mu(I) example under an applied pressure.
+    fn jacobian_scenes() -> Vec<Model> {
+        let mu_i = include_str!("../../../examples/scenes/mu_i.toml");
+        let loaded = format!("{mu_i}\n[load]\ntype = \"pressure\"\npressure = 300.0\n");
+        vec![
+            Scene::paper().resolve().unwrap(),
+            Scene::load(mu_i).unwrap().1,
+            Scene::load(&loaded).unwrap().1,
+        ]
+    }
+
     #[test]
     fn analytic_jacobian_matches_central_differences() {
-        let model = Scene::paper().resolve().unwrap();
-        let mut system = InertialSystem::new(&model, Inertia::new(KineticEnergy::PlugFlow));
+        for model in jacobian_scenes() {
+            jacobian_matches(&model);
+        }
+    }
+
+    fn jacobian_matches(model: &Model) {
+        let mut system = InertialSystem::new(model, Inertia::new(KineticEnergy::PlugFlow));
         let m0 = model.initial_mass();
         for (m, q) in [
             (m0, 0.5 * model.flow_rate(m0)),
             (0.1 * m0, 1.1 * model.flow_rate(0.1 * m0)),
+            (1e-3 * m0, 0.9 * model.flow_rate(1e-3 * m0)),
         ] {
             let y = Vector2::new(m, q);
             let analytic = system.jacobian(y);

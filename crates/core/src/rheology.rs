@@ -44,6 +44,44 @@ impl RateDependence {
         wall + converging
     }
 
+    /// dD/dz (dimensionless), with d(z phi1(bz))/dz = e^{-bz},
+    /// d(z^2 phi2(bz))/dz = z phi1(bz) and d(p z phi1(bz))/dz = p e^{-bz} (docs/model.md §4),
+    /// `w (z phi1 + p e^{-x}) + c e^{-x} (1 - b p)`.
+    pub fn dissipation_head_slope(&self, z: f64) -> f64 {
+        let b = self.stresses.decay_rate();
+        let x = b * z;
+        let p = self.stresses.top_pressure / self.stresses.unit_weight;
+        let decay = (-x).exp();
+        self.wall_weight * (z * phi1(x) + p * decay)
+            + self.converging_weight * decay * (1.0 - b * p)
+    }
+
+    /// d<sigma_rr>/dz (Pa/m): K_w (phi1 - phi2)(bz) (rho_b g - b P_t), since
+    /// d(z phi2(bz))/dz = phi1 - phi2 and d(phi1(bz))/dz = -b (phi1 - phi2).
+    fn wall_stress_slope(&self, z: f64) -> f64 {
+        let stresses = &self.stresses;
+        let b = stresses.decay_rate();
+        let x = b * z;
+        stresses.coefficients.wall_stress_ratio
+            * (phi1(x) - phi2(x))
+            * (stresses.unit_weight - b * stresses.top_pressure)
+    }
+
+    /// d/dz [(mu(I) - mu_s) D(z)] at height `z` (m) and flow rate `q` (kg/s): the friction term's
+    /// share of the head's slope, analytic (I = s Q/sqrt(<sigma_rr>) falls as the stresses
+    /// grow: dI/dz = -I sigma'/(2 sigma)).
+    pub fn friction_head_slope(&self, z: f64, q: f64) -> f64 {
+        let sigma = self.stresses.sigma_rr_mean(z);
+        let (excess, slope_in_q) = self.friction_excess(q, sigma);
+        let d_excess = if sigma > 0.0 {
+            // d(excess)/dz = (d excess/dI)(dI/dz) = slope_in_q (dQ-equivalent) I/Q dI/dz.
+            -0.5 * slope_in_q * q * self.wall_stress_slope(z) / sigma
+        } else {
+            0.0
+        };
+        d_excess * self.dissipation_head(z) + excess * self.dissipation_head_slope(z)
+    }
+
     /// mu(I) - mu_s for a flow rate `q` where `<sigma_rr>` is `sigma`, and its derivative in q.
     fn friction_excess(&self, q: f64, sigma: f64) -> (f64, f64) {
         let f = &self.friction;
