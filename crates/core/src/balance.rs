@@ -71,10 +71,12 @@ impl Balance {
             let load = self.one_minus_q - self.kappa * z * phi1(x);
             self.load_head * load + column
         } else {
+            // For x > 1, e^{-x} < 0.37, so 1 - e^{-x} loses under one bit: one exp serves both.
             let (s, b) = (self.tall_column_slope, self.decay_rate);
             let excess = self.wall_excess();
-            let column = s * z - excess / b * (-x).exp_m1();
-            let load = excess * (-x).exp() + s;
+            let decay = (-x).exp();
+            let column = s * z + excess / b * (1.0 - decay);
+            let load = excess * decay + s;
             self.load_head * load + column
         }
     }

@@ -63,8 +63,12 @@ fn clenshaw_pair(
 /// Newton steps in an inversion before falling back to the safeguarded iteration.
 const NEWTON_STEPS: usize = 8;
 
-/// A Newton correction below this (in x on [-1, 1]) leaves an error far below one ulp after it.
-const NEWTON_CONVERGED: f64 = 1e-10;
+/// The error in x on [-1, 1] at which an inversion stops: a quarter of an ulp of 1.
+const INVERSION_TARGET: f64 = 0.25 * f64::EPSILON;
+
+/// Segments of the inverse's Hermite guide on a piece, evenly spaced in x: enough that the
+/// first Newton step is, in most cases, already below the piece's converged step.
+const GUIDE_SEGMENTS: usize = 4;
 
 /// One accepted piece on `[lo, hi]`.
 #[derive(Debug, Clone, PartialEq)]
@@ -77,9 +81,12 @@ struct Piece {
     antiderivative: [f64; NODES + 1],
     /// Integral over the piece.
     integral: f64,
-    /// dx/dF at the two ends, x in [-1, 1] against F in local units: the slopes of the cubic
-    /// Hermite guess of the inverse.
-    inverse_slopes: (f64, f64),
+    /// The inverse's guide: F (in units of the half-width) and dx/dF = 1/f at evenly spaced x
+    /// from -1 to 1, for a piecewise cubic Hermite first guess of x(F).
+    guide: [(f64, f64); GUIDE_SEGMENTS + 1],
+    /// A Newton step below this leaves an error below [`INVERSION_TARGET`]: after a step s the
+    /// error is at most C s^2 with C = max|f'|/(2 min f), so the bound is sqrt(target/C).
+    converged_step: f64,
 }
 
 impl Piece {
@@ -91,16 +98,24 @@ impl Piece {
         ((t - self.lo) / self.half_width() - 1.0).clamp(-1.0, 1.0)
     }
 
-    /// A cubic Hermite interpolant of x(F) through (0, -1) and (F(1), 1) with the end slopes 1/f,
-    /// for `local` = F in units of the half-width.
+    /// The first guess of x(F) for `local` = F in units of the half-width: the cubic Hermite
+    /// interpolant through the guide's values and slopes on the segment that holds it.
     fn inverse_guess(&self, local: f64) -> f64 {
-        let total = self.integral / self.half_width();
-        let u = local / total;
-        let (s0, s1) = (self.inverse_slopes.0 * total, self.inverse_slopes.1 * total);
+        let j = self.guide[1..GUIDE_SEGMENTS].partition_point(|(f, _)| *f <= local);
+        let ((f0, s0), (f1, s1)) = (self.guide[j], self.guide[j + 1]);
+        let width = f1 - f0;
+        if !(width > 0.0) {
+            return -1.0 + 2.0 * j as f64 / GUIDE_SEGMENTS as f64;
+        }
+        let u = ((local - f0) / width).clamp(0.0, 1.0);
         let v = 1.0 - u;
-        // Hermite basis on [0, 1] for values -1, 1 and slopes s0, s1 (in x per unit u).
-        let x =
-            -(v * v * (1.0 + 2.0 * u)) + u * u * (3.0 - 2.0 * u) + s0 * u * v * v - s1 * u * u * v;
+        let x0 = -1.0 + 2.0 * j as f64 / GUIDE_SEGMENTS as f64;
+        let dx = 2.0 / GUIDE_SEGMENTS as f64;
+        // Hermite basis on [0, 1] for values x0, x0 + dx and slopes s width (x per unit u).
+        let x = x0 * v * v * (1.0 + 2.0 * u)
+            + (x0 + dx) * u * u * (3.0 - 2.0 * u)
+            + s0 * width * u * v * v
+            - s1 * width * u * u * v;
         x.clamp(-1.0, 1.0)
     }
 
@@ -239,19 +254,48 @@ impl PiecewiseIntegral {
             .sum::<f64>();
         let half = 0.5 * (hi - lo);
         let integral = half * antiderivative.iter().sum::<f64>();
-        let at_left: f64 = integrand
+        let guide = std::array::from_fn(|j| {
+            let x = -1.0 + 2.0 * j as f64 / GUIDE_SEGMENTS as f64;
+            let (value, slope) = clenshaw_pair(&antiderivative, &integrand, x);
+            (value, 1.0 / slope)
+        });
+        // |f'| <= sum k^2 |a_k| (Markov); f at its smallest guide value stands for min f.
+        let steepest: f64 = integrand
             .iter()
             .enumerate()
-            .map(|(k, a)| if k % 2 == 0 { *a } else { -a })
+            .map(|(k, a)| (k * k) as f64 * a.abs())
             .sum();
-        let at_right: f64 = integrand.iter().sum();
+        let smallest = guide
+            .iter()
+            .map(|(_, dx)| 1.0 / dx)
+            .fold(f64::INFINITY, f64::min);
+        let curvature = steepest / (2.0 * smallest);
+        let converged_step = if curvature > 0.0 && curvature.is_finite() {
+            (INVERSION_TARGET / curvature).sqrt()
+        } else {
+            INVERSION_TARGET
+        };
         Piece {
             lo,
             hi,
             integrand,
             antiderivative,
             integral,
-            inverse_slopes: (1.0 / at_left, 1.0 / at_right),
+            guide,
+            converged_step,
+        }
+    }
+
+    /// A constant integrand on `[lo, hi]` whose integral is `total`.
+    pub fn constant(lo: f64, hi: f64, total: f64) -> Self {
+        let mut integrand = [0.0; NODES];
+        integrand[0] = total / (hi - lo);
+        let piece = Self::piece(lo, hi, integrand);
+        Self {
+            total: piece.integral,
+            pieces: vec![piece],
+            cumulative: vec![0.0],
+            evaluations: 0,
         }
     }
 
@@ -291,7 +335,8 @@ impl PiecewiseIntegral {
             .saturating_sub(1);
         let piece = &self.pieces[i];
         let local = (target - self.cumulative[i]) / piece.half_width();
-        // Newton from a cubic Hermite guess of the inverse x(F); F is monotone with F' = f > 0.
+        // Newton from a piecewise cubic Hermite guess of the inverse x(F); F is monotone with
+        // F' = f > 0, and a step below the piece's bound leaves an error below a quarter ulp.
         let mut x = piece.inverse_guess(local);
         for _ in 0..NEWTON_STEPS {
             let (value, slope) = clenshaw_pair(&piece.antiderivative, &piece.integrand, x);
@@ -301,7 +346,7 @@ impl PiecewiseIntegral {
                 break;
             }
             x = next;
-            if step.abs() <= NEWTON_CONVERGED {
+            if step.abs() <= piece.converged_step {
                 return piece.at_unit(x);
             }
         }
@@ -383,6 +428,14 @@ mod tests {
             let error = (integral.running(t) - t.exp_m1()).abs() / 2f64.exp_m1();
             assert!(error < 4.0 * f64::EPSILON, "t = {t}: {error:e}");
         }
+    }
+
+    #[test]
+    fn a_constant_integrand_has_a_linear_running_integral() {
+        let integral = PiecewiseIntegral::constant(1.0, 3.0, 5.0);
+        assert!((integral.total() - 5.0).abs() < 1e-15);
+        assert!((integral.running(2.0) - 2.5).abs() < 1e-15);
+        assert!((integral.invert(1.25) - 1.5).abs() < 1e-15);
     }
 
     #[test]

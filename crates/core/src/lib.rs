@@ -25,6 +25,7 @@ pub mod endpoint;
 pub mod error;
 mod explain;
 pub mod fields;
+mod gauss_kronrod;
 pub mod inertia;
 pub mod load;
 mod locate;

@@ -24,7 +24,7 @@ use nalgebra::Vector2;
 const NEGLIGIBLE: f64 = 0.05;
 
 /// A quasi-static discharge standing for an inertial one.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct NegligibleInertia {
     quasi_static: Quadrature,
     /// t(Q) during the start-up, from Q = 0 to 0.99 Q_qs(M0).

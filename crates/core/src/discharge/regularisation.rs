@@ -182,11 +182,12 @@ impl Regularisation {
     /// a tall column, where beta's tall form is).
     pub fn secant_slope(&self, w: f64) -> f64 {
         let e = &self.expansion;
-        let curved = e.curvature * w * phi2(e.decay_rate * w);
-        let expansion_size = (e.slope.abs() + curved.abs()) * w;
-        if e.decay_rate * w <= 1.0 || expansion_size <= self.balance.head_magnitude(self.origin + w)
-        {
-            curved + e.slope
+        let x = e.decay_rate * w;
+        // The expansion's terms are at most |slope| w and |curvature| w^2 phi2(x) <= |curvature| w/b
+        // (phi2(x) < 1/x): the bound decides without evaluating phi2, an exp for x > 1.
+        let expansion_size = (e.slope.abs() + e.curvature.abs() / e.decay_rate) * w;
+        if x <= 1.0 || expansion_size <= self.balance.head_magnitude(self.origin + w) {
+            e.curvature * w * phi2(x) + e.slope
         } else {
             (self.balance.head(self.origin + w) - self.offset - self.expansion.value) / w
         }
