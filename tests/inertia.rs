@@ -1,4 +1,4 @@
-//! Forced discharge and the inertial balance (model notes §5-§7), against derived formulas.
+//! Forced discharge and the inertial balance (docs/model.md §5-§7), against derived formulas.
 
 mod common;
 
@@ -29,7 +29,7 @@ fn solve(model: &Model, tolerance: f64) -> Discharge {
 #[test]
 fn inertial_flow_rate_follows_the_shifted_fixed_point_with_a_lag() {
     // Linearising (M + m_w) dQ/dt/(rho_b A_s) = F(Q, M) about its fixed point Q_f = f Q_qs(M),
-    // f = (1 - 2 c r^2 (A_o/A_s)^2)^{-1/2} (model notes §7), gives a relaxation time
+    // f = (1 - 2 c r^2 (A_o/A_s)^2)^{-1/2} (docs/model.md §7), gives a relaxation time
     // tau = m K^2/(2 g (rho_b A_s)^2 Q (1 - eps)) and, once the transient has died,
     // Q/Q_qs = f (1 + tau Q dln Q_qs/dM) to first order in tau/T.
     let model = narrow();
@@ -60,7 +60,7 @@ fn inertial_flow_rate_follows_the_shifted_fixed_point_with_a_lag() {
 
 #[test]
 fn energy_bookkeeping_closes_along_the_inertial_solution() {
-    // dK/dt = W_g + W_load - W_out - W_d with K = (M + m_w) v^2/2 (model notes §7).
+    // dK/dt = W_g + W_load - W_out - W_d with K = (M + m_w) v^2/2 (docs/model.md §7).
     let model = narrow();
     let discharge = solve(&model, 1e-10);
     let column = model.bulk_density * model.silo_area;
@@ -164,7 +164,7 @@ fn overweight_raises_the_end_of_discharge_flow_rate() {
 #[test]
 fn tall_column_overweight_head_cancels_its_wall_dissipation_when_mu_kw_equals_b() {
     // Deep in a tall column (x -> infinity) beta -> s z + kappa/b^2 + p s with s = 1 - mu K_w/B
-    // (model notes §6): the load's head p enters only through p s, so with mu K_w = B it cancels.
+    // (docs/model.md §6): the load's head p enters only through p s, so with mu K_w = B it cancels.
     let mut scene = Scene::paper();
     let tan_phi = scene.resolve().unwrap().stresses.coefficients.tan_phi;
     scene.dissipation = Box::new(QuasiStatic {

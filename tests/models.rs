@@ -1,4 +1,4 @@
-//! The model library (model notes §3, §4, Appendix B): each law against an independent result.
+//! The model library (docs/model.md §3, §4, Appendix B): each law against an independent result.
 
 mod common;
 
@@ -160,7 +160,7 @@ fn mu_i_needs_the_particle_density() {
 #[test]
 fn flow_rate_squared_is_affine_and_decreasing_in_friction() {
     // Eq. (8): Q^2 = 2 rho_o^2 A_o^2 g (z - mu D(z)/...), affine in mu with a negative slope
-    // (model notes §10: the paper's "Q scales as sqrt(mu(I))" has the direction wrong).
+    // (docs/model.md §10: the paper's "Q scales as sqrt(mu(I))" has the direction wrong).
     let q2 = |mu: f64| {
         let mut s = Scene::paper();
         s.dissipation = Box::new(QuasiStatic { mu, alpha: 2.5 });

@@ -1,4 +1,4 @@
-//! The paper's numbers (model notes §9), an independent textbook evaluation of Eq. (8), and
+//! The paper's numbers (docs/model.md §9), an independent textbook evaluation of Eq. (8), and
 //! discharge times against 50-digit mpmath references (`tools/reference/discharge_times.py`).
 
 mod common;

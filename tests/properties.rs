@@ -1,5 +1,5 @@
 //! Property tests of the balance and the discharge (bounded case counts), each against a closed
-//! form, a limit or an independent evaluation (model notes §6, Eq. 9).
+//! form, a limit or an independent evaluation (docs/model.md §6, Eq. 9).
 
 mod common;
 
@@ -87,7 +87,7 @@ proptest! {
         }
     }
 
-    /// If mu K_w = B and 2 mu alpha = 1, beta = (1 - e^{-x}) h/(4B) exactly (model notes §6); a
+    /// If mu K_w = B and 2 mu alpha = 1, beta = (1 - e^{-x}) h/(4B) exactly (docs/model.md §6); a
     /// tall column (x > 21) gives the Beverloo rate times (4B)^{-1/2} to 1e-9.
     #[test]
     fn hagen_identity(tan_delta in 0.05f64..2.0, wall_friction in 0.01f64..1.0, ds in 0.01f64..1.0, fraction in 0.05f64..0.6) {
@@ -112,7 +112,7 @@ proptest! {
         prop_assert!(rel(model.balance.flow_rate(tall), expected) < 1e-9);
     }
 
-    /// The end point of model notes §6 agrees with a brute-force sign scan (random scenes).
+    /// The end point of docs/model.md §6 agrees with a brute-force sign scan (random scenes).
     #[test]
     fn end_point_matches_a_sign_scan(p in any_params()) {
         check_end_point(&p)?;
@@ -183,7 +183,7 @@ proptest! {
     }
 }
 
-/// The end point of model notes §6 against a brute-force scan of the sign of the textbook Eq. (8)
+/// The end point of docs/model.md §6 against a brute-force scan of the sign of the textbook Eq. (8)
 /// on 2000 heights.
 fn check_end_point(p: &Params) -> Result<(), TestCaseError> {
     let model = p.model();

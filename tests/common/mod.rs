@@ -81,7 +81,7 @@ pub fn rel(a: f64, b: f64) -> f64 {
 }
 
 /// Eq. (8) closed by Eqs. (10)-(15) exactly as printed, with Eq. (12)'s textbook y and Jenike's
-/// rule (Eq. 13), the effective orifice of model notes §2 and rho_o = r rho_b.
+/// rule (Eq. 13), the effective orifice of docs/model.md §2 and rho_o = r rho_b.
 pub fn textbook_flow_rate(p: &Params, mass: f64) -> f64 {
     let s = p.tan_delta / (1.0 + p.tan_delta * p.tan_delta).sqrt();
     let tan_phi = if s >= p.wall_friction {

@@ -64,7 +64,7 @@ for t in ["0.01", "0.204", "1.0", "10.0", "100.0"]:
 
 
 def walker(tan_delta, wall_friction):
-    """Walker's passive B and K_w, textbook form (model notes §3)."""
+    """Walker's passive B and K_w, textbook form (docs/model.md §3)."""
     from mpmath import asin, atan, sin, cos
     s = tan_delta / sqrt(1 + tan_delta**2)
     tan_phi = wall_friction if s >= wall_friction else s

@@ -354,7 +354,7 @@ pub fn run(options: &Options) -> Result<(), Failure> {
     );
     if options.inertial {
         report.push_str(&format!(
-            "\n## The inertial balance (model notes §7)\n\nThe narrow-silo example (`examples/scenes/narrow_inertia.toml`) in wider and wider silos: the relaxation time tau = M0 r^2 (A_o/A_s)^2/Q shrinks against the discharge time T, and the explicit method's steps, bound by stability, grow with T/tau while the L-stable Rosenbrock pair's do not. Reference: explicit Dormand-Prince at tolerance 1e-12 (an independent method).\n\n{}",
+            "\n## The inertial balance (docs/model.md §7)\n\nThe narrow-silo example (`examples/scenes/narrow_inertia.toml`) in wider and wider silos: the relaxation time tau = M0 r^2 (A_o/A_s)^2/Q shrinks against the discharge time T, and the explicit method's steps, bound by stability, grow with T/tau while the L-stable Rosenbrock pair's do not. Reference: explicit Dormand-Prince at tolerance 1e-12 (an independent method).\n\n{}",
             inertial_markdown(&inertial)
         ));
     }

@@ -90,7 +90,7 @@ pub enum Command {
         format: TableFormat,
     },
     /// Stress profiles down the column with a given mass in the silo: columns depth [m] below the
-    /// free surface, sigma_zz [Pa], sigma_rr [Pa] (model notes §3).
+    /// free surface, sigma_zz [Pa], sigma_rr [Pa] (docs/model.md §3).
     #[command(
         after_help = "Examples:\n  siloflow pressure --mass 0.2\n  siloflow pressure my_silo.toml --mass 0.2 --points 50 --format json"
     )]

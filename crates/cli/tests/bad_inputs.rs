@@ -1,5 +1,6 @@
-//! Bad scenes and data files, each with the message the user sees, as one reviewed snapshot
-//! (insta); and the exit codes 0, 1 and 2; and outputs that survive a failed or killed run.
+//! Bad scenes and data files as fixture files, each beside the exit code and message a user sees
+//! (`tests/fixtures/bad/`); good scenes at the edges of the ranges (`tests/fixtures/good/`); the
+//! exit codes; and outputs that survive a failed or killed run.
 
 use std::path::{Path, PathBuf};
 use std::process::Command as Process;

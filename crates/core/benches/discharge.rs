@@ -38,6 +38,36 @@ fn full_solve(c: &mut Criterion) {
     });
 }
 
+/// The discharge time alone with the default method and tolerance (what a sweep row needs).
+fn time_only(c: &mut Criterion) {
+    let model = Scene::paper().resolve().unwrap();
+    c.bench_function("time_only/default", |b| {
+        b.iter(|| {
+            black_box(
+                Discharge::solve(black_box(&model), DEFAULT_TOLERANCE)
+                    .unwrap()
+                    .discharge_time(),
+            )
+        })
+    });
+}
+
+/// The default scene with `[balance] inertia = true` at tolerance 1e-12, default method.
+fn inertial(c: &mut Criterion) {
+    let mut scene = Scene::paper();
+    scene.balance.inertia = true;
+    let model = scene.resolve().unwrap();
+    c.bench_function("inertial/default", |b| {
+        b.iter(|| {
+            black_box(
+                Discharge::solve(black_box(&model), DEFAULT_TOLERANCE)
+                    .unwrap()
+                    .discharge_time(),
+            )
+        })
+    });
+}
+
 /// The discharge time alone, per method, at tolerance 1e-10.
 fn methods(c: &mut Criterion) {
     let model = Scene::paper().resolve().unwrap();
@@ -83,5 +113,7 @@ fn sweep_row(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, flow_rate, full_solve, methods, sweep_row);
+criterion_group!(
+    benches, flow_rate, time_only, full_solve, inertial, methods, sweep_row
+);
 criterion_main!(benches);

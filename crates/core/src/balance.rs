@@ -1,6 +1,6 @@
-//! The quasi-static energy balance: the driving head beta(z) and the flow rate Q (model notes §6).
+//! The quasi-static energy balance: the driving head beta(z) and the flow rate Q (docs/model.md §6).
 //!
-//! Eq. (8), generalised by model notes §6, is `Q = sqrt(2) rho_o A_o sqrt(g beta)` with
+//! Eq. (8), generalised by docs/model.md §6, is `Q = sqrt(2) rho_o A_o sqrt(g beta)` with
 //! `beta = z + P_t/(rho_b g) - F_d/(g rho_b A_s)`. With the slice stresses of §3 and a constant
 //! mu_eff, and writing `x = b z`, `b = 4B/D_s`, `q = 2 mu alpha (1 - h/D_s)`,
 //! `kappa = (4/D_s)(mu K_w - q B)` and `p = P_t/(rho_b g)`, it takes the form
@@ -25,7 +25,7 @@ use crate::rheology::RateDependence;
 /// The energy balance of one scene, reduced to plain numbers once.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Balance {
-    /// 1 - q, with q = 2 mu alpha (1 - h/D_s) = mu alpha A_2/A_s (model notes §6).
+    /// 1 - q, with q = 2 mu alpha (1 - h/D_s) = mu alpha A_2/A_s (docs/model.md §6).
     pub one_minus_q: f64,
     /// kappa = (4/D_s)(mu K_w - q B) (1/m).
     pub kappa: f64,
@@ -63,7 +63,7 @@ impl HeadExpansion {
 }
 
 impl Balance {
-    /// beta(z), the driving head at column height `z` (m), model notes §6.
+    /// beta(z), the driving head at column height `z` (m), docs/model.md §6.
     pub fn head(&self, z: f64) -> f64 {
         let x = self.decay_rate * z;
         if x <= 1.0 {

@@ -1,4 +1,4 @@
-//! The energy budget of the quasi-static balance (Appendix B, model notes §5), per mass.
+//! The energy budget of the quasi-static balance (Appendix B, docs/model.md §5), per mass.
 
 use serde::Serialize;
 
@@ -8,7 +8,7 @@ use crate::Model;
 ///
 /// In the quasi-static balance `gravity_power + load_power = outflow_power + dissipated_power`.
 /// `kinetic_power` is dK/dt along the quasi-static solution with the plug-flow K = M v^2/2
-/// (model notes §7): -(Q^2/(rho_b A_s)^2)(Q/2 + M dQ/dM), not part of the balance.
+/// (docs/model.md §7): -(Q^2/(rho_b A_s)^2)(Q/2 + M dQ/dM), not part of the balance.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PowerBudget {
     /// M (kg).
@@ -17,7 +17,7 @@ pub struct PowerBudget {
     pub flow_rate: f64,
     /// g M v (W), Eq. (B7).
     pub gravity_power: f64,
-    /// P_t A_s v = (g m_w + P_a A_s) v (W), model notes §5.
+    /// P_t A_s v = (g m_w + P_a A_s) v (W), docs/model.md §5.
     pub load_power: f64,
     /// Q^3/(2 rho_o^2 A_o^2) (W), Eq. (B9).
     pub outflow_power: f64,
@@ -103,7 +103,7 @@ impl PowerBudget {
 }
 
 impl Model {
-    /// mu_eff at height `z` (m) for flow rate `q` (kg/s): constant, or mu(I) (model notes §4).
+    /// mu_eff at height `z` (m) for flow rate `q` (kg/s): constant, or mu(I) (docs/model.md §4).
     pub fn effective_friction(&self, z: f64, q: f64) -> f64 {
         match &self.balance.rate_dependence {
             None => self.friction.mu,

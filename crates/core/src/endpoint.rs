@@ -1,4 +1,4 @@
-//! Where a discharge ends, found without a scan (model notes §6).
+//! Where a discharge ends, found without a scan (docs/model.md §6).
 //!
 //! beta(z) is a line plus one exponential, hence convex or concave, so its sign at the base and
 //! its slope there decide the outcome, and an arrest is the unique simple root of beta in
@@ -57,7 +57,7 @@ pub struct EndPoint {
 }
 
 impl EndPoint {
-    /// Classify the discharge of `model` from its initial height (model notes §6).
+    /// Classify the discharge of `model` from its initial height (docs/model.md §6).
     pub fn of(model: &Model) -> Self {
         let z0 = model.initial_height;
         let balance = &model.balance;

@@ -1,4 +1,4 @@
-//! The inertial balance (model notes §7): the two-state ODE for (M, Q), stiff, by Rosenbrock.
+//! The inertial balance (docs/model.md §7): the two-state ODE for (M, Q), stiff, by Rosenbrock.
 //!
 //! With the column moving as a plug at v = Q/(rho_b A_s) and K = (a M + m_w) v^2/2 (a = 1 plug
 //! flow, a = 1/4 the paper's centre-of-mass Eq. B2), the balance divided by v reads, while Q > 0,
@@ -8,7 +8,7 @@
 //! ```
 //!
 //! with c = 1/2 (plug flow) or 1/8 (centre of mass), K = sqrt(2 g) rho_o A_o and beta the head of
-//! model notes §6 (at the flow's own mu(I) under rheology). Q(0) = 0 when the orifice opens. The
+//! docs/model.md §6 (at the flow's own mu(I) under rheology). Q(0) = 0 when the orifice opens. The
 //! relaxation time onto the quasi-static Q is tau = (a M + m_w)(rho_o/rho_b)^2 (A_o/A_s)^2/Q,
 //! about 11 ms against a 117 s discharge in the default scene, and it vanishes as M -> 0 without
 //! an overweight: the system is stiff, hence the L-stable Rosenbrock pair of
@@ -21,7 +21,7 @@ use crate::discharge::radau::ImplicitSystem;
 use crate::discharge::stepping::StiffSystem;
 use crate::{Model, SolveError};
 
-/// Which kinetic energy the column carries (model notes §7).
+/// Which kinetic energy the column carries (docs/model.md §7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum KineticEnergy {
@@ -69,7 +69,7 @@ impl Inertia {
     }
 
     /// The relative shift of the fixed point above the quasi-static Q, exactly
-    /// (1 - 2 c r^2 (A_o/A_s)^2)^{-1/2} - 1 (model notes §7: about r^2 (A_o/A_s)^2/2).
+    /// (1 - 2 c r^2 (A_o/A_s)^2)^{-1/2} - 1 (docs/model.md §7: about r^2 (A_o/A_s)^2/2).
     pub fn fixed_point_factor(&self, model: &Model) -> f64 {
         let ratio = model.orifice.density_ratio * model.orifice.area / model.silo_area;
         1.0 / (1.0 - 2.0 * self.momentum_factor * ratio * ratio).sqrt()

@@ -1,4 +1,4 @@
-//! Top loads: a free overweight or an applied pressure on the free surface (model notes §5).
+//! Top loads: a free overweight or an applied pressure on the free surface (docs/model.md §5).
 
 use serde::{Deserialize, Serialize};
 use siloflow_check::{self as check, FieldError};
@@ -18,7 +18,7 @@ pub trait Load:
 
 dyn_clone::clone_trait_object!(Load);
 
-/// A free overweight of mass m_w resting on the column: P_t = m_w g / A_s (model notes §5).
+/// A free overweight of mass m_w resting on the column: P_t = m_w g / A_s (docs/model.md §5).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Overweight {
@@ -57,7 +57,7 @@ impl Load for Overweight {
     }
 }
 
-/// A constant pressure P_a applied to the free surface: P_t = P_a (model notes §5).
+/// A constant pressure P_a applied to the free surface: P_t = P_a (docs/model.md §5).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AppliedPressure {

@@ -26,19 +26,19 @@ pub struct Model {
     pub particle_density: Option<f64>,
     /// g (m/s^2).
     pub gravity: f64,
-    /// The effective orifice (model notes §2).
+    /// The effective orifice (docs/model.md §2).
     pub orifice: EffectiveOrifice,
-    /// The stresses of the pressure law (model notes §3).
+    /// The stresses of the pressure law (docs/model.md §3).
     pub stresses: SliceSolution,
-    /// The effective friction of the dissipation law (model notes §4).
+    /// The effective friction of the dissipation law (docs/model.md §4).
     pub friction: Friction,
     /// z(0) (m).
     pub initial_height: f64,
     /// m_w, the mass of a free overweight moving with the column (kg); 0 without one.
     pub overweight_mass: f64,
-    /// The inertial balance (model notes §7), when `[balance] inertia = true`.
+    /// The inertial balance (docs/model.md §7), when `[balance] inertia = true`.
     pub inertia: Option<Inertia>,
-    /// The energy balance in plain coefficients (model notes §6).
+    /// The energy balance in plain coefficients (docs/model.md §6).
     pub balance: Balance,
 }
 
@@ -174,7 +174,7 @@ impl Model {
         })
     }
 
-    /// The coefficients of beta (model notes §6; see [`Balance`]).
+    /// The coefficients of beta (docs/model.md §6; see [`Balance`]).
     fn balance(
         silo_diameter: f64,
         gravity: f64,
@@ -231,7 +231,7 @@ impl Model {
         self.balance.flow_rate(self.height_of_mass(mass))
     }
 
-    /// q = 2 mu alpha (1 - h/D_s) (model notes §6): the silo empties if q < 1.
+    /// q = 2 mu alpha (1 - h/D_s) (docs/model.md §6): the silo empties if q < 1.
     pub fn converging_friction_number(&self) -> f64 {
         1.0 - self.balance.one_minus_q
     }

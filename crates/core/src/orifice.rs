@@ -1,13 +1,13 @@
-//! Orifice shapes and their Beverloo boundary correction (model notes §2).
+//! Orifice shapes and their Beverloo boundary correction (docs/model.md §2).
 
 use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
 use siloflow_check::{self as check, FieldError};
 
-/// Default Beverloo k, the paper's fit for C = pi sqrt(2)/8 (model notes §2).
+/// Default Beverloo k, the paper's fit for C = pi sqrt(2)/8 (docs/model.md §2).
 pub const DEFAULT_K: f64 = 1.72;
-/// Default rho_o/rho_b, the paper's choice (Appendix C, model notes §2).
+/// Default rho_o/rho_b, the paper's choice (Appendix C, docs/model.md §2).
 pub const DEFAULT_DENSITY_RATIO: f64 = 0.5;
 
 fn default_k() -> f64 {
@@ -21,7 +21,7 @@ fn default_density_ratio() -> f64 {
 /// The orifice as the balance sees it: effective size, effective area and density ratio.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EffectiveOrifice {
-    /// h = nominal size - k d (m); h <= 0 means a blocked orifice (model notes §2).
+    /// h = nominal size - k d (m); h <= 0 means a blocked orifice (docs/model.md §2).
     pub effective_size: f64,
     /// A_o, the effective area (m^2); 0 when blocked.
     pub area: f64,
@@ -39,7 +39,7 @@ impl EffectiveOrifice {
         }
     }
 
-    /// Whether the boundary layer closes the orifice (h <= 0, model notes §2).
+    /// Whether the boundary layer closes the orifice (h <= 0, docs/model.md §2).
     pub fn is_blocked(&self) -> bool {
         self.effective_size <= 0.0
     }
@@ -79,7 +79,7 @@ fn corrected_size(
     Ok((k.mul_add(-grain_diameter, size), density_ratio))
 }
 
-/// A circular orifice of diameter D_o: h = D_o - k d, A_o = pi h^2/4 (model notes §2).
+/// A circular orifice of diameter D_o: h = D_o - k d, A_o = pi h^2/4 (docs/model.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Circle {
@@ -135,7 +135,7 @@ impl Orifice for Circle {
     }
 }
 
-/// A square orifice of side L: h = L - k d, A_o = h^2 (model notes §2).
+/// A square orifice of side L: h = L - k d, A_o = h^2 (docs/model.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Square {

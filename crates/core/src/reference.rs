@@ -1,11 +1,11 @@
-//! Reference flow rates to compare Eq. (8) with (model notes §8 and Eq. 17).
+//! Reference flow rates to compare Eq. (8) with (docs/model.md §8 and Eq. 17).
 
 use std::f64::consts::SQRT_2;
 
 use crate::Model;
 
 impl Model {
-    /// C of Beverloo's rule as the theory sets it (model notes §8): sqrt(2) r A_o/h^2, i.e.
+    /// C of Beverloo's rule as the theory sets it (docs/model.md §8): sqrt(2) r A_o/h^2, i.e.
     /// sqrt(2) r pi/4 (= pi sqrt(2)/8 for r = 0.5) for a circle and sqrt(2) r for a square.
     pub fn beverloo_prefactor(&self) -> f64 {
         if self.orifice.is_blocked() {
@@ -20,7 +20,7 @@ impl Model {
         SQRT_2 * self.hagen_flow_rate()
     }
 
-    /// Hagen's rate: Q = rho_o A_o sqrt(g h) (kg/s), model notes §8; 0 when blocked.
+    /// Hagen's rate: Q = rho_o A_o sqrt(g h) (kg/s), docs/model.md §8; 0 when blocked.
     pub fn hagen_flow_rate(&self) -> f64 {
         let h = self.orifice.effective_size.max(0.0);
         self.orifice.density_ratio
@@ -38,7 +38,7 @@ impl Model {
     }
 
     /// The tall-column limit of Eq. (8) at height `height`, Eq. (17) (kg/s):
-    /// beta -> (1 - mu K_w/B) z + (mu K_w/B - q)/b + p (1 - mu K_w/B) (model notes §6).
+    /// beta -> (1 - mu K_w/B) z + (mu K_w/B - q)/b + p (1 - mu K_w/B) (docs/model.md §6).
     /// `None` for a frictionless wall (B = 0), where the stresses never saturate, and where B is
     /// so small that the limit overflows.
     pub fn tall_column_flow_rate(&self, height: f64) -> Option<f64> {

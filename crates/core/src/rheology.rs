@@ -1,4 +1,4 @@
-//! The flow rate under mu(I) rheology: the root of a scalar equation (model notes §4, §6).
+//! The flow rate under mu(I) rheology: the root of a scalar equation (docs/model.md §4, §6).
 //!
 //! With beta(z; mu) = z + p - mu D(z), the head that friction mu removes per unit mu being
 //! `D(z) = (4/D_s) K_w (z^2 phi2(x) + p z phi1(x)) + 2 alpha (1 - h/D_s)(z phi1(x) + p e^{-x})`,

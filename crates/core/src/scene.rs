@@ -50,7 +50,7 @@ pub struct Scene {
     pub balance: BalanceOptions,
 }
 
-/// A cylindrical, flat-bottomed silo and its initial fill (model notes §1).
+/// A cylindrical, flat-bottomed silo and its initial fill (docs/model.md §1).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Silo {

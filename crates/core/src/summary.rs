@@ -36,11 +36,11 @@ pub struct Summary {
     pub redirection_factor: f64,
     /// K_w = sigma_rr/sigma_zz at the wall.
     pub wall_stress_ratio: f64,
-    /// q = 2 mu alpha (1 - h/D_s): the silo empties if q < 1 (model notes §6).
+    /// q = 2 mu alpha (1 - h/D_s): the silo empties if q < 1 (docs/model.md §6).
     pub converging_friction_number: f64,
     /// Q(M0), Eq. (8) (kg/s).
     pub initial_flow_rate: f64,
-    /// Beverloo's rule with the theory's C, model notes §8 (kg/s).
+    /// Beverloo's rule with the theory's C, docs/model.md §8 (kg/s).
     pub beverloo_flow_rate: f64,
     /// Beverloo's C for this shape and density ratio.
     pub beverloo_prefactor: f64,

@@ -13,7 +13,7 @@ pub struct Friction {
     pub rheology: Option<Rheology>,
 }
 
-/// mu(I) = mu_s + (mu_2 - mu_s)/(I_0/I + 1) (model notes §4; Jop, Forterre & Pouliquen 2006),
+/// mu(I) = mu_s + (mu_2 - mu_s)/(I_0/I + 1) (docs/model.md §4; Jop, Forterre & Pouliquen 2006),
 /// with mu_s = [`Friction::mu`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rheology {

@@ -1,4 +1,4 @@
-//! Dissipation laws for the silo energy balance (model notes §4, the paper's Eq. 5).
+//! Dissipation laws for the silo energy balance (docs/model.md §4, the paper's Eq. 5).
 //!
 //! A [`DissipationLaw`] resolves to a [`Friction`]: the effective friction mu_eff and the weight
 //! alpha of the converging zone in

@@ -1,4 +1,4 @@
-//! mu(I) rheology (model notes §4): an effective friction that grows with the inertial number.
+//! mu(I) rheology (docs/model.md §4): an effective friction that grows with the inertial number.
 
 use serde::{Deserialize, Serialize};
 use siloflow_check::{self as check, FieldError};
@@ -11,7 +11,7 @@ use crate::{DissipationLaw, Friction, Rheology};
 pub enum Preset {
     /// Jop, Forterre & Pouliquen (Nature 2006), glass beads in plane shear: mu_s = tan 20.9 deg,
     /// mu_2 = tan 32.76 deg, I_0 = 0.279. Plane-shear values, not a silo's effective friction
-    /// (model notes §4).
+    /// (docs/model.md §4).
     GlassBeads,
 }
 
@@ -28,8 +28,8 @@ impl Preset {
     }
 }
 
-/// mu(I) = mu_s + (mu_2 - mu_s)/(I_0/I + 1), I = v d sqrt(rho_p)/(R_s sqrt(<sigma_rr>)) (model notes
-/// §4). Give `mu_s`, `mu_2` and `i0`, or a `preset`, not both; `alpha` always. Needs the scene's
+/// mu(I) = mu_s + (mu_2 - mu_s)/(I_0/I + 1), I = v d sqrt(rho_p)/(R_s sqrt(<sigma_rr>))
+/// (docs/model.md §4). Give `mu_s`, `mu_2` and `i0`, or a `preset`, not both; `alpha` always. Needs the scene's
 /// `particle_density`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -1,4 +1,4 @@
-//! The paper's quasi-static dissipation: a constant mu(I) = mu (Eq. 5, model notes §4).
+//! The paper's quasi-static dissipation: a constant mu(I) = mu (Eq. 5, docs/model.md §4).
 
 use serde::{Deserialize, Serialize};
 use siloflow_check::{self as check, FieldError};

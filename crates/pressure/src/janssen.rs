@@ -1,4 +1,4 @@
-//! Janssen's static stresses (model notes §3): B = K mu_wall, K_w = K.
+//! Janssen's static stresses (docs/model.md §3): B = K mu_wall, K_w = K.
 
 use serde::{Deserialize, Serialize};
 

@@ -1,7 +1,7 @@
 //! The internal friction angle delta and Jenike's rule for the wall yield locus (Eq. 13).
 
 /// Trigonometric functions of the effective internal friction angle delta, in forms that keep
-/// their accuracy as delta approaches 90 degrees (model notes §3).
+/// their accuracy as delta approaches 90 degrees (docs/model.md §3).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct InternalFriction {
     /// tan(delta) (> 0).

@@ -4,7 +4,7 @@ use siloflow_check::NumericFields;
 
 use crate::FieldError;
 
-/// The three numbers a slice law supplies (model notes §3).
+/// The three numbers a slice law supplies (docs/model.md §3).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SliceCoefficients {
     /// B, the redirection factor: wall shear over vertical stress, times the wall friction.

@@ -1,14 +1,14 @@
 //! Slice (Janssen-type) stress solutions for a vertical-walled silo.
 //!
 //! A [`PressureLaw`] supplies the redirection factor `B`, the wall stress ratio `K_w` and the wall
-//! yield locus `tan(phi)` (model notes §3); [`SliceSolution`] turns them into the stresses at any
+//! yield locus `tan(phi)` (docs/model.md §3); [`SliceSolution`] turns them into the stresses at any
 //! depth and the two column averages the energy balance needs (Eqs. 14, 15).
 //!
 //! ```
 //! use siloflow_pressure::{PressureLaw, Walters};
 //! let law = Walters::new(0.204, 0.5);
 //! let c = law.coefficients().unwrap();
-//! assert!((c.redirection_factor - 0.25099).abs() < 5e-6); // model notes §9
+//! assert!((c.redirection_factor - 0.25099).abs() < 5e-6); // docs/model.md §9
 //! ```
 
 pub mod janssen;

@@ -1,4 +1,4 @@
-//! The slice solution shared by every pressure law (model notes §3).
+//! The slice solution shared by every pressure law (docs/model.md §3).
 //!
 //! With a top surcharge `P_t`, `x' = 4 B z'/D_s` and `sigma_rr = K_w sigma_zz`:
 //! `sigma_zz(z') = rho_b g z' phi1(x') + P_t e^{-x'}`.
@@ -21,12 +21,12 @@ const PHI2_SERIES: [f64; PHI2_TERMS] = {
     coefficients
 };
 
-/// phi1(x) = (1 - e^{-x})/x = -expm1(-x)/x, with phi1(0) = 1 (model notes §3).
+/// phi1(x) = (1 - e^{-x})/x = -expm1(-x)/x, with phi1(0) = 1 (docs/model.md §3).
 pub fn phi1(x: f64) -> f64 {
     if x == 0.0 { 1.0 } else { -(-x).exp_m1() / x }
 }
 
-/// phi2(x) = (x - 1 + e^{-x})/x^2, with phi2(0) = 1/2 (model notes §3).
+/// phi2(x) = (x - 1 + e^{-x})/x^2, with phi2(0) = 1/2 (docs/model.md §3).
 ///
 /// For `|x| < 1` the series `sum_{n>=0} (-x)^n/(n+2)!`; above, `(1 + expm1(-x)/x)/x`, which
 /// neither cancels nor overflows.
@@ -41,7 +41,7 @@ pub fn phi2(x: f64) -> f64 {
     }
 }
 
-/// Stresses in a column of bulk material in a vertical-walled silo (model notes §3, Eqs. 10-15).
+/// Stresses in a column of bulk material in a vertical-walled silo (docs/model.md §3, Eqs. 10-15).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SliceSolution {
     /// The law's coefficients B, K_w and tan(phi).

@@ -1,4 +1,4 @@
-//! The stress state of a slice law: passive (discharge) or active (filling), model notes §3.
+//! The stress state of a slice law: passive (discharge) or active (filling), docs/model.md §3.
 
 use serde::{Deserialize, Serialize};
 

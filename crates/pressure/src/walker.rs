@@ -1,4 +1,4 @@
-//! Walker's dynamic stresses with a uniform vertical stress across the slice (model notes §3).
+//! Walker's dynamic stresses with a uniform vertical stress across the slice (docs/model.md §3).
 
 use serde::{Deserialize, Serialize};
 

@@ -1,4 +1,4 @@
-//! Walters' dynamic (discharge) stresses, Eq. (12), in the cancellation-free forms of model notes §3.
+//! Walters' dynamic (discharge) stresses, Eq. (12), in the cancellation-free forms of docs/model.md §3.
 
 use serde::{Deserialize, Serialize};
 
@@ -21,7 +21,7 @@ pub struct Walters {
 }
 
 /// Walters' y and 1 - y at c = tan^2(phi)/tan^2(delta) in [0, 1], given `one_minus_c` = 1 - c
-/// (model notes §3): with t = sqrt(1 - c), y = (2/3)(1 + t + t^2)/(1 + t) and
+/// (docs/model.md §3): with t = sqrt(1 - c), y = (2/3)(1 + t + t^2)/(1 + t) and
 /// 1 - y = c (1 + 2t)/(3 (1 + t)^2), both free of the cancellation of Eq. (12)'s y as c -> 0.
 pub fn walters_y(c: f64, one_minus_c: f64) -> (f64, f64) {
     let t = one_minus_c.sqrt();
@@ -42,7 +42,7 @@ impl Walters {
 
     /// Eq. (12) for the given internal friction and tan(phi) <= sin(delta):
     /// B = tan(phi) cos^2(delta)/den and K_w = cos^2(delta)/den, with the passive
-    /// den = (1 - s)^2 + 2 s (1 - y) and the active den = (1 + s^2) + 2 y s (model notes §3).
+    /// den = (1 - s)^2 + 2 s (1 - y) and the active den = (1 + s^2) + 2 y s (docs/model.md §3).
     pub fn slice_coefficients(
         friction: &InternalFriction,
         tan_phi: f64,
@@ -157,7 +157,7 @@ mod tests {
 
     #[test]
     fn frictionless_wall_gives_passive_rankine_ratio() {
-        // mu_wall = 0: B = 0 and K_w = K_p = (1 + s)/(1 - s) (model notes §3).
+        // mu_wall = 0: B = 0 and K_w = K_p = (1 + s)/(1 - s) (docs/model.md §3).
         let c = Walters::new(0.75, 0.0).coefficients().unwrap();
         assert_eq!(c.redirection_factor, 0.0);
         assert!(rel(c.wall_stress_ratio, 1.6 / 0.4) < 4.0 * f64::EPSILON);

@@ -1,4 +1,4 @@
-//! The closed form for an affine head (model notes §6): sqrt(beta) falls linearly in time.
+//! The closed form for an affine head (docs/model.md §6): sqrt(beta) falls linearly in time.
 //!
 //! With kappa = 0, beta(z) = (1 - q)(z + p), and dz/dt = -sqrt(beta)/tau gives
 //! d sqrt(beta)/dt = -(1 - q)/(2 tau) =: -c. With beta_0 = (1 - q)(z0 + p) and

@@ -1,4 +1,4 @@
-//! The change of variable that makes t(M) and M(t) smooth near the end point (model notes §6).
+//! The change of variable that makes t(M) and M(t) smooth near the end point (docs/model.md §6).
 //!
 //! With `beta(z_e + w) = value + w S(w)` ([`HeadExpansion`]), dz/dt = -sqrt(beta)/tau where
 //! `tau = rho_b A_s/(sqrt(2 g) rho_o A_o)` (s/m^{1/2}). Three variables cover every end point:
