@@ -85,14 +85,18 @@ fn collocation(t0: f64, h: f64, y0: Vector2<f64>, z: &SVector<f64, 6>) -> DenseS
     DenseStep::from_coefficients(t0, h, [y0, z3, r3, r4, Vector2::zeros()])
 }
 
-/// The LU factors of I - h (A (x) J), or `None` if it is singular.
-fn newton_matrix(h: f64, jacobian: &Matrix2<f64>) -> Option<Lu6> {
+/// The LU factors of S^-1 (I - h (A (x) J)) S with S = diag(scale) per stage, or `None` if it
+/// is singular. The equilibration matters: on the slow manifold of a stiff balance dQ/dt
+/// depends on M through the huge -J_QQ dQ_qs/dM, and partial pivoting on the unscaled matrix
+/// loses the mass increments in that entry's rounding.
+fn newton_matrix(h: f64, jacobian: &Matrix2<f64>, scale: Vector2<f64>) -> Option<Lu6> {
     let mut matrix = SMatrix::<f64, 6, 6>::identity();
     for (i, row) in A.iter().enumerate() {
         for (j, a) in row.iter().enumerate() {
             for k in 0..2 {
                 for l in 0..2 {
-                    matrix[(2 * i + k, 2 * j + l)] -= h * a * jacobian[(k, l)];
+                    matrix[(2 * i + k, 2 * j + l)] -=
+                        h * a * jacobian[(k, l)] * scale[l] / scale[k];
                 }
             }
         }
@@ -125,7 +129,10 @@ fn newton<S: ImplicitSystem>(
             residual[2 * i] -= h * combined[0];
             residual[2 * i + 1] -= h * combined[1];
         }
-        let delta = lu.solve(&(-residual))?;
+        let stages_scale = SVector::<f64, 6>::from_fn(|r, _| scale[r % 2]);
+        let delta = lu
+            .solve(&(-residual).component_div(&stages_scale))?
+            .component_mul(&stages_scale);
         z += delta;
         let norm = weighted(&delta, scale);
         if !norm.is_finite() {
@@ -161,7 +168,7 @@ pub fn single_step<S: ImplicitSystem>(
     scale: Vector2<f64>,
 ) -> Option<Vector2<f64>> {
     let jacobian = system.jacobian(y);
-    let lu = newton_matrix(h, &jacobian)?;
+    let lu = newton_matrix(h, &jacobian, scale)?;
     let (z, _, _) = newton(system, y, h, &lu, SVector::zeros(), scale)?;
     Some(y + stage(&z, 2))
 }
@@ -196,7 +203,7 @@ pub fn radau5<S: ImplicitSystem>(
         let jacobian = system.jacobian(y);
         evaluations += 2;
         let scale = (controls.scale)(y);
-        let Some(lu) = newton_matrix(h, &jacobian) else {
+        let Some(lu) = newton_matrix(h, &jacobian, scale) else {
             h *= 0.5;
             rejected = true;
             continue;
