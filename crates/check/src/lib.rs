@@ -102,14 +102,81 @@ impl fmt::Display for FieldError {
 /// value, in scientific notation outside [1e-4, 1e6) (so 1e-300 is not printed with 300
 /// digits, nor 1e15 with 15 zeros), and 0 for either zero.
 pub fn number(value: f64) -> String {
-    let magnitude = value.abs();
+    let mut text = Vec::with_capacity(24);
+    write_number(&mut text, value);
+    String::from_utf8(text).unwrap_or_default()
+}
+
+/// Append [`number`]`(value)` to `out`, without allocating: the shortest digits from ryu. ryu
+/// writes decimals for 1e-5 <= |v| < 1e16 (`5.0`, `0.00001`) and `1.234e-7` beyond, so its text
+/// is kept where the notations agree (less an integer's `.0`) and rewritten in the two bands
+/// where they do not. Table writers call it for every cell.
+pub fn write_number(out: &mut Vec<u8>, value: f64) {
     if value == 0.0 {
-        "0".to_owned()
-    } else if !value.is_finite() || (1e-4..1e6).contains(&magnitude) {
-        format!("{value}")
-    } else {
-        format!("{value:e}")
+        out.push(b'0');
+        return;
     }
+    if !value.is_finite() {
+        let name: &[u8] = if value.is_nan() {
+            b"NaN"
+        } else if value > 0.0 {
+            b"inf"
+        } else {
+            b"-inf"
+        };
+        out.extend_from_slice(name);
+        return;
+    }
+    let mut buffer = ryu::Buffer::new();
+    let text = buffer.format_finite(value).as_bytes();
+    let magnitude = value.abs();
+    if (1e-4..1e6).contains(&magnitude) {
+        out.extend_from_slice(text.strip_suffix(b".0").unwrap_or(text));
+    } else if !(1e-5..1e16).contains(&magnitude) {
+        out.extend_from_slice(text);
+    } else {
+        write_scientific(out, text);
+    }
+}
+
+/// Rewrite ryu's decimal `text` (`-1234567.0`, `0.00001234`) in scientific notation
+/// (`-1.234567e6`, `1.234e-5`).
+fn write_scientific(out: &mut Vec<u8>, text: &[u8]) {
+    let (negative, text) = match text.split_first() {
+        Some((b'-', rest)) => (true, rest),
+        _ => (false, text),
+    };
+    let point = text.iter().position(|&c| c == b'.').unwrap_or(text.len());
+    let first = text
+        .iter()
+        .position(|&c| c != b'0' && c != b'.')
+        .unwrap_or(0);
+    // The exponent of the first significant digit.
+    let exponent = if first < point {
+        (point - first - 1) as i32
+    } else {
+        -((first - point) as i32)
+    };
+    let significant = text[first..].iter().filter(|&&c| c != b'.');
+    let mut digits = [0u8; 24];
+    let mut count = 0;
+    for (slot, &digit) in digits.iter_mut().zip(significant) {
+        *slot = digit;
+        count += 1;
+    }
+    while count > 1 && digits[count - 1] == b'0' {
+        count -= 1;
+    }
+    if negative {
+        out.push(b'-');
+    }
+    out.push(digits[0]);
+    if count > 1 {
+        out.push(b'.');
+        out.extend_from_slice(&digits[1..count]);
+    }
+    out.push(b'e');
+    out.extend_from_slice(itoa::Buffer::new().format(exponent).as_bytes());
 }
 
 /// `value` if it lies in `[lo, hi]` (NaN never does), with -0 made +0: the physically meaningful
@@ -216,6 +283,63 @@ mod tests {
         assert!(non_negative_at_most("a", f64::NAN, 1.0, "m").is_err());
     }
 
+    /// The notation [`number`] promises, from the standard library's shortest formatting.
+    fn standard_notation(value: f64) -> String {
+        if value == 0.0 {
+            "0".to_owned()
+        } else if !value.is_finite() || (1e-4..1e6).contains(&value.abs()) {
+            format!("{value}")
+        } else {
+            format!("{value:e}")
+        }
+    }
+
+    #[test]
+    fn numbers_are_written_as_the_standard_library_writes_them() {
+        let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut values = vec![
+            1e-4,
+            1e6,
+            999_999.999_999_9,
+            1e-4 * (1.0 - f64::EPSILON),
+            5.0,
+            1e300,
+            1e-320,
+        ];
+        for _ in 0..200_000 {
+            // xorshift64: every bit pattern, so every exponent and subnormals too.
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            values.push(f64::from_bits(state));
+            // And numbers of a physical size, with short and long digit strings.
+            let scale = 10f64.powi((state % 24) as i32 - 12);
+            values.push((state >> 40) as f64 * scale);
+        }
+        let mut ties = 0;
+        for value in values.into_iter().filter(|v| v.is_finite()) {
+            for v in [value, -value] {
+                let (ours, standard) = (number(v), standard_notation(v));
+                if ours != standard {
+                    // Where two shortest decimals are equally near (an exact tie at 17 digits),
+                    // ryu rounds half to even and the standard library may not: both read back.
+                    assert_eq!(
+                        ours.len(),
+                        standard.len(),
+                        "{v:e}: {ours} against {standard}"
+                    );
+                    assert_eq!(
+                        ours.parse::<f64>().map(f64::to_bits),
+                        Ok((v + 0.0).to_bits())
+                    );
+                    ties += 1;
+                }
+            }
+        }
+        // About 1 in 6,000 random doubles is such a tie.
+        assert!(ties < 1000, "{ties} differences");
+    }
+
     #[derive(Debug, Default)]
     struct Law {
         mu: f64,
@@ -255,6 +379,13 @@ mod tests {
             "`silo.diameter` = 1e-300 is out of range: it must be in [1e-6, 1e4] (m)"
         );
         assert_eq!(number(0.2), "0.2");
+        assert_eq!(number(5.0), "5");
+        assert_eq!(number(1e-4), "0.0001");
+        assert_eq!(number(999999.5), "999999.5");
+        assert_eq!(number(1e6), "1e6");
+        assert_eq!(number(-1.25e-7), "-1.25e-7");
+        assert_eq!(number(f64::MIN_POSITIVE / 8.0), "2.781342323134e-309");
+        assert_eq!(number(f64::INFINITY), "inf");
         assert_eq!(number(-0.0), "0");
         assert_eq!(number(1.5e20), "1.5e20");
         assert_eq!(number(f64::NAN), "NaN");

@@ -143,15 +143,16 @@ pub enum Command {
         /// start:stop:count, start:stop:count:log, or v1,v2,... (SI units). Repeat for a grid.
         #[arg(long, required = true)]
         vary: Vec<String>,
-        /// Output file, written whole or not at all; its extension picks the format: `.csv` or
-        /// `.jsonl` (one JSON object per line).
+        /// Output file, written whole or not at all; its extension picks the format: `.csv`,
+        /// `.jsonl` (one JSON object per line) or `.parquet` (typed columns, SI units in the
+        /// metadata key `siloflow.units`; pandas and polars read it).
         #[arg(long)]
         out: PathBuf,
         /// Run only the K-th of N contiguous blocks of the grid (K from 1 to N), for job arrays.
         #[arg(long)]
         shard: Option<String>,
     },
-    /// Join the outputs of sweep shards (all .csv or all .jsonl) back in grid order, streamed;
+    /// Join the outputs of sweep shards (all .csv, all .jsonl or all .parquet) back in grid order;
     /// refuses overlaps, gaps and mismatched columns.
     #[command(
         after_help = "Example:\n  siloflow merge part1.csv part2.csv part3.csv --out all.csv"

@@ -105,7 +105,7 @@ pub fn refuse_input_as_output(out: &Path, inputs: &[&Path]) -> Result<(), Failur
 pub fn write_output(
     path: &Path,
     inputs: &[&Path],
-    write: impl FnOnce(&mut dyn Write) -> Result<(), Failure>,
+    write: impl FnOnce(&mut (dyn Write + Send)) -> Result<(), Failure>,
 ) -> Result<(), Failure> {
     refuse_input_as_output(path, inputs)?;
     let fail = |e: io::Error| output_failure(path, e);

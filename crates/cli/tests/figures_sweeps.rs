@@ -264,6 +264,152 @@ fn shards_merge_back(extension: &str) {
     }
 }
 
+/// Every row of a Parquet file as (column name, cell) pairs, read by the parquet crate's own
+/// record reader (independent of the writer's column buffers).
+fn parquet_rows(file: &Path) -> Vec<Vec<(String, parquet::record::Field)>> {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let reader = SerializedFileReader::new(std::fs::File::open(file).unwrap()).unwrap();
+    reader
+        .get_row_iter(None)
+        .unwrap()
+        .map(|row| {
+            row.unwrap()
+                .get_column_iter()
+                .map(|(n, f)| (n.clone(), f.clone()))
+                .collect()
+        })
+        .collect()
+}
+
+/// The key-value metadata `key` of a Parquet file.
+fn parquet_metadata(file: &Path, key: &str) -> Option<String> {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let reader = SerializedFileReader::new(std::fs::File::open(file).unwrap()).unwrap();
+    let metadata = reader
+        .metadata()
+        .file_metadata()
+        .key_value_metadata()?
+        .clone();
+    metadata.into_iter().find(|kv| kv.key == key)?.value
+}
+
+#[test]
+fn parquet_sweeps_hold_the_csv_rows_typed_and_with_units() {
+    use parquet::record::Field;
+    let dir = Dir::new("parquet");
+    // Orifices up to 0.035 m in the 0.03 m silo: the widest points fail validation.
+    let grid = [
+        "sweep",
+        "--vary",
+        "orifice.diameter=0.004:0.035:9",
+        "--vary",
+        "dissipation.mu=0.1,0.3",
+    ];
+    let (csv_out, parquet_out) = (dir.file("s.csv"), dir.file("s.parquet"));
+    for out in [&csv_out, &parquet_out] {
+        let mut args: Vec<&str> = grid.to_vec();
+        args.extend(["--out", path(out)]);
+        ok(&args);
+    }
+    let text = std::fs::read_to_string(&csv_out).unwrap();
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let header: Vec<String> = reader
+        .headers()
+        .unwrap()
+        .iter()
+        .map(str::to_owned)
+        .collect();
+    let expected: Vec<Vec<String>> = rows(&text);
+    let actual = parquet_rows(&parquet_out);
+    assert_eq!(actual.len(), 18);
+    let mut failed = 0;
+    for (csv_row, parquet_row) in expected.iter().zip(&actual) {
+        let names: Vec<&str> = parquet_row.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, header);
+        for ((name, field), text) in parquet_row.iter().zip(csv_row) {
+            let same = match field {
+                Field::Null => text.is_empty(),
+                Field::Double(v) => text.parse::<f64>().ok() == Some(*v),
+                Field::Bool(b) => text == &b.to_string(),
+                Field::Str(s) => text == s,
+                Field::ULong(n) => text.parse::<u64>().ok() == Some(*n),
+                other => panic!("{name}: unexpected type {other:?}"),
+            };
+            assert!(same, "{name}: {field:?} against {text:?}");
+        }
+        let error = &parquet_row.last().unwrap().1;
+        if !matches!(error, Field::Str(s) if s.is_empty()) {
+            failed += 1;
+            assert!(matches!(&parquet_row[4].1, Field::Null), "{parquet_row:?}");
+        }
+    }
+    assert!(failed >= 2, "the grid should hold failing points");
+    let units: serde_json::Map<String, Value> =
+        serde_json::from_str(&parquet_metadata(&parquet_out, "siloflow.units").unwrap()).unwrap();
+    assert_eq!(
+        units.keys().collect::<Vec<_>>(),
+        header.iter().collect::<Vec<_>>()
+    );
+    assert_eq!(units["orifice.diameter"], "m");
+    assert_eq!(units["dissipation.mu"], "1");
+    assert_eq!(units["discharge_time"], "s");
+    assert_eq!(units["initial_flow_rate"], "kg/s");
+}
+
+#[test]
+fn parquet_shards_merge_back_across_row_groups() {
+    let dir = Dir::new("parquet-shards");
+    // 40,000 points: more than one row group of 32,768 rows, and shards that split one.
+    let grid = ["sweep", "--vary", "orifice.diameter=0.004:0.012:40000"];
+    let with = |extra: &[&str]| -> Vec<String> {
+        grid.iter().chain(extra).map(|s| (*s).to_owned()).collect()
+    };
+    let whole = dir.file("whole.parquet");
+    ok(&with(&["--out", path(&whole)]));
+    let parts: Vec<PathBuf> = (1..=3)
+        .map(|k| {
+            let part = dir.file(&format!("part{k}.parquet"));
+            ok(&with(&["--shard", &format!("{k}/3"), "--out", path(&part)]));
+            part
+        })
+        .collect();
+    let merged = dir.file("merged.parquet");
+    ok(&[
+        "merge",
+        path(&parts[1]),
+        path(&parts[2]),
+        path(&parts[0]),
+        "--out",
+        path(&merged),
+    ]);
+    let (whole_rows, merged_rows) = (parquet_rows(&whole), parquet_rows(&merged));
+    assert_eq!(whole_rows.len(), 40_000);
+    assert!(
+        whole_rows == merged_rows,
+        "the merged rows differ from the whole sweep's"
+    );
+    assert_eq!(
+        parquet_metadata(&merged, "siloflow.units"),
+        parquet_metadata(&whole, "siloflow.units")
+    );
+    let refused = dir.file("refused.parquet");
+    for (inputs, message) in [
+        (vec![&parts[0], &parts[2]], "is missing"),
+        (
+            vec![&parts[0], &parts[1], &parts[1], &parts[2]],
+            "appears twice",
+        ),
+    ] {
+        let mut args = vec!["merge".to_owned()];
+        args.extend(inputs.iter().map(|p| path(p).to_owned()));
+        args.extend(["--out".to_owned(), path(&refused).to_owned()]);
+        let out = siloflow().args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&out.stderr).contains(message));
+        assert!(!refused.exists());
+    }
+}
+
 #[test]
 fn bad_vary_specs_are_clear_errors() {
     let dir = Dir::new("badvary");

@@ -413,7 +413,7 @@ fn an_unknown_sweep_extension_is_refused() {
         ],
         2,
     );
-    assert!(stderr.contains(".csv or .jsonl"), "{stderr}");
+    assert!(stderr.contains(".csv, .jsonl or .parquet"), "{stderr}");
 }
 
 #[cfg(unix)]

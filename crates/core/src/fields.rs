@@ -30,6 +30,21 @@ siloflow_check::numeric_fields!(Material {
     gravity
 } optional { particle_density });
 
+/// The SI unit of the numeric field `field` (dotted), as the scene's reference states it (`1`
+/// for a pure number); `None` for a key that names no numeric field.
+pub fn field_unit(field: &str) -> Option<&'static str> {
+    Some(match field.rsplit('.').next()? {
+        "diameter" | "side" | "fill_height" | "grain_diameter" => "m",
+        "initial_mass" | "mass" => "kg",
+        "bulk_density" | "particle_density" => "kg/m^3",
+        "gravity" => "m/s^2",
+        "pressure" => "Pa",
+        "k" | "density_ratio" | "mu" | "alpha" | "i0" | "mu_s" | "mu_2" | "particle_friction"
+        | "tan_delta" | "wall_friction" | "lateral_ratio" | "tolerance" => "1",
+        _ => return None,
+    })
+}
+
 impl Scene {
     /// The names of the tables that hold numeric fields in this scene.
     fn table_names(&self) -> Vec<&'static str> {
@@ -168,6 +183,25 @@ mod tests {
             .unwrap();
         assert_eq!(varied.field_value("orifice.k"), Ok(Some(1.2)));
         assert_eq!(scene.field_value("orifice.k"), Ok(Some(1.72)));
+    }
+
+    #[test]
+    fn every_numeric_field_of_every_example_has_a_unit() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/scenes");
+        let mut scenes = vec![Scene::paper()];
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let text = std::fs::read_to_string(entry.unwrap().path()).unwrap();
+            scenes.push(Scene::from_toml(&text).unwrap());
+        }
+        assert!(scenes.len() > 10);
+        for scene in &scenes {
+            for field in scene.numeric_fields() {
+                assert!(field_unit(&field).is_some(), "{field}");
+            }
+        }
+        assert_eq!(field_unit("orifice.diameter"), Some("m"));
+        assert_eq!(field_unit("load.pressure"), Some("Pa"));
+        assert_eq!(field_unit("orifice.type"), None);
     }
 
     #[test]

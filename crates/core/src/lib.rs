@@ -51,4 +51,4 @@ pub use locate::locate;
 pub use model::Model;
 pub use orifice::{Circle, EffectiveOrifice, Orifice, Square};
 pub use scene::{DEFAULT_SCENE, FILL_HEIGHT_RANGE, Material, Scene, Silo};
-pub use summary::{Cell, Summary};
+pub use summary::{Cell, CellKind, Summary};

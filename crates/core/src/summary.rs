@@ -19,6 +19,32 @@ pub enum Cell {
     Absent,
 }
 
+/// The type of a [`Summary`] field, for writers of typed columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CellKind {
+    /// [`Cell::Number`], or [`Cell::Absent`] where the field is optional.
+    Number,
+    /// [`Cell::Flag`].
+    Flag,
+    /// [`Cell::Name`].
+    Name,
+    /// [`Cell::Count`].
+    Count,
+}
+
+impl Cell {
+    /// The kind of this cell; `None` for [`Cell::Absent`].
+    pub fn kind(&self) -> Option<CellKind> {
+        match self {
+            Self::Number(_) => Some(CellKind::Number),
+            Self::Flag(_) => Some(CellKind::Flag),
+            Self::Name(_) => Some(CellKind::Name),
+            Self::Count(_) => Some(CellKind::Count),
+            Self::Absent => None,
+        }
+    }
+}
+
 /// A scene's predictions, as `siloflow run --format json` prints them.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
@@ -105,6 +131,15 @@ impl Summary {
         "s", "kg", "-", "-", "kg/s", "s", "-", "1",
     ];
 
+    /// The kind of each field of [`Summary::FIELDS`].
+    pub const KINDS: [CellKind; 22] = {
+        use CellKind::{Count, Flag, Name, Number};
+        [
+            Number, Number, Number, Number, Number, Number, Number, Number, Number, Number, Number,
+            Number, Number, Number, Number, Number, Flag, Name, Number, Number, Name, Count,
+        ]
+    };
+
     /// The value of each field of [`Summary::FIELDS`], in order, with -0 written as 0.
     pub fn cells(&self) -> [Cell; 22] {
         let number = |v: f64| Cell::Number(v + 0.0);
@@ -186,6 +221,24 @@ mod tests {
             .map(String::as_str)
             .collect();
         assert_eq!(keys, Summary::FIELDS);
+    }
+
+    #[test]
+    fn cells_have_their_fields_kinds() {
+        for inertia in [false, true] {
+            let mut scene = Scene::paper();
+            scene.balance.inertia = inertia;
+            let discharge = Discharge::solve_with(&scene.resolve().unwrap(), scene.solver).unwrap();
+            let cells = Summary::new(&discharge).cells();
+            for ((field, kind), cell) in Summary::FIELDS.iter().zip(Summary::KINDS).zip(cells) {
+                // Only numbers may be absent (the optional fields).
+                let absent_number = kind == CellKind::Number && cell == Cell::Absent;
+                assert!(
+                    absent_number || cell.kind() == Some(kind),
+                    "{field}: {cell:?}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -1,12 +1,12 @@
 //! The row formats of a sweep, chosen by the output's extension: `.csv` (a header of field names,
-//! then one line per point) and `.jsonl` (one JSON object per line). Both carry `grid_index`,
+//! then one line per point), `.jsonl` (one JSON object per line) and `.parquet`
+//! ([`super::parquet_rows`]). All carry `grid_index`,
 //! `grid_size`, the varied fields, every summary field ([`Summary::FIELDS`], SI units as in
 //! [`Summary::UNITS`]) and `error` (empty when the point solved).
 
 use std::path::Path;
 
-use serde::ser::{SerializeMap, Serializer};
-use siloflow::check::number;
+use siloflow::check::write_number;
 use siloflow::core::sweep::PointError;
 use siloflow::core::{Cell, Summary};
 
@@ -19,10 +19,12 @@ pub enum RowFormat {
     Csv,
     /// JSON Lines: one object per row.
     JsonLines,
+    /// Apache Parquet: typed columns, units in the metadata.
+    Parquet,
 }
 
 impl RowFormat {
-    /// The format named by the extension of `path` (`.csv` or `.jsonl`; CSV for a device or a
+    /// The format named by the extension of `path` (`.csv`, `.jsonl` or `.parquet`; CSV for a device or a
     /// FIFO without one, such as `/dev/null`), or why there is none.
     pub fn of(path: &Path, flag: &str) -> Result<Self, Failure> {
         let meta = std::fs::metadata(path).ok();
@@ -36,9 +38,10 @@ impl RowFormat {
         match path.extension().and_then(|e| e.to_str()) {
             Some("csv") => Ok(Self::Csv),
             Some("jsonl") => Ok(Self::JsonLines),
+            Some("parquet") => Ok(Self::Parquet),
             None if special => Ok(Self::Csv),
             other => Err(Failure::BadInput(format!(
-                "{flag} {}: the extension {} names no sweep format: use .csv or .jsonl",
+                "{flag} {}: the extension {} names no sweep format: use .csv, .jsonl or .parquet",
                 path.display(),
                 other.map_or_else(|| "(none)".to_owned(), |e| format!("`.{e}`"))
             ))),
@@ -67,79 +70,127 @@ pub fn csv_header(varied: &[String]) -> Vec<String> {
     columns
 }
 
-/// A cell as CSV text: numbers in their shortest exact form, an absent value empty.
-fn cell_text(cell: Cell) -> String {
+/// Append `cell` as CSV text: a number in its shortest exact form, an absent value empty (names
+/// and flags never need quoting).
+fn write_cell(out: &mut Vec<u8>, cell: Cell) {
     match cell {
-        Cell::Number(v) => number(v),
-        Cell::Flag(b) => b.to_string(),
-        Cell::Name(n) => n.to_owned(),
-        Cell::Count(c) => c.to_string(),
-        Cell::Absent => String::new(),
+        Cell::Number(v) => write_number(out, v),
+        Cell::Flag(b) => out.extend_from_slice(if b { b"true" } else { b"false" }),
+        Cell::Name(n) => out.extend_from_slice(n.as_bytes()),
+        Cell::Count(c) => out.extend_from_slice(itoa::Buffer::new().format(c).as_bytes()),
+        Cell::Absent => {}
     }
 }
 
-/// Append `rows` as CSV lines (no header) to `out`.
-pub fn csv_rows(rows: &[Row<'_>], out: &mut Vec<u8>) -> Result<(), Failure> {
-    let fail = |e: csv::Error| Failure::Internal(format!("cannot format a CSV row: {e}"));
-    let mut writer = csv::WriterBuilder::new()
-        .buffer_capacity(1024)
-        .from_writer(out);
-    let mut record: Vec<String> = Vec::new();
+/// Append `text` as one CSV field, quoted (RFC 4180) where it holds a comma, a quote or a line
+/// break.
+fn write_text_field(out: &mut Vec<u8>, text: &str) {
+    if !text.contains([',', '"', '\n', '\r']) {
+        out.extend_from_slice(text.as_bytes());
+        return;
+    }
+    out.push(b'"');
+    for byte in text.bytes() {
+        if byte == b'"' {
+            out.push(b'"');
+        }
+        out.push(byte);
+    }
+    out.push(b'"');
+}
+
+/// Append `rows` as CSV lines (no header) to `out`, written directly (no per-cell allocation:
+/// formatting was most of a row's cost).
+pub fn csv_rows(rows: &[Row<'_>], out: &mut Vec<u8>) {
+    let mut integer = itoa::Buffer::new();
     for row in rows {
-        record.clear();
-        record.push(row.index.to_string());
-        record.push(row.size.to_string());
-        record.extend(row.varied.iter().map(|v| number(*v)));
+        out.extend_from_slice(integer.format(row.index).as_bytes());
+        out.push(b',');
+        out.extend_from_slice(integer.format(row.size).as_bytes());
+        for value in row.varied {
+            out.push(b',');
+            write_number(out, *value);
+        }
         match row.result {
             Ok(summary) => {
-                record.extend(summary.cells().into_iter().map(cell_text));
-                record.push(String::new());
+                for cell in summary.cells() {
+                    out.push(b',');
+                    write_cell(out, cell);
+                }
+                out.push(b',');
             }
             Err(error) => {
-                record.extend(Summary::FIELDS.iter().map(|_| String::new()));
-                record.push(error.to_string());
+                out.extend(std::iter::repeat_n(b',', Summary::FIELDS.len() + 1));
+                write_text_field(out, &error.to_string());
             }
         }
-        writer.write_record(&record).map_err(fail)?;
+        out.push(b'\n');
     }
-    writer
-        .flush()
-        .map_err(|e| Failure::Internal(format!("cannot format a CSV row: {e}")))
+}
+
+/// `"key":`, escaped as JSON.
+fn json_key(key: &str) -> Result<Vec<u8>, Failure> {
+    let mut text = serde_json::to_vec(key)
+        .map_err(|e| Failure::Internal(format!("cannot format a JSON key: {e}")))?;
+    text.push(b':');
+    Ok(text)
+}
+
+/// Append `value` as serde_json writes an f64: ryu's shortest digits, `null` if not finite.
+fn write_json_number(out: &mut Vec<u8>, value: f64) {
+    if value.is_finite() {
+        out.extend_from_slice(ryu::Buffer::new().format_finite(value + 0.0).as_bytes());
+    } else {
+        out.extend_from_slice(b"null");
+    }
 }
 
 /// Append `rows` as JSON lines to `out`, the varied fields named by `varied`: absent values are
-/// left out, numbers are JSON numbers.
+/// left out, numbers are JSON numbers. Written directly, with the keys escaped once.
 pub fn json_rows(varied: &[String], rows: &[Row<'_>], out: &mut Vec<u8>) -> Result<(), Failure> {
     let fail = |e: serde_json::Error| Failure::Internal(format!("cannot format a JSON row: {e}"));
+    let varied_keys = varied
+        .iter()
+        .map(|k| json_key(k))
+        .collect::<Result<Vec<_>, _>>()?;
+    let summary_keys = Summary::FIELDS
+        .iter()
+        .map(|k| json_key(k))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut integer = itoa::Buffer::new();
     for row in rows {
-        let mut serializer = serde_json::Serializer::new(&mut *out);
-        let mut map = serializer.serialize_map(None).map_err(fail)?;
-        map.serialize_entry("grid_index", &row.index)
-            .map_err(fail)?;
-        map.serialize_entry("grid_size", &row.size).map_err(fail)?;
-        for (field, value) in varied.iter().zip(row.varied) {
-            map.serialize_entry(field, &(value + 0.0)).map_err(fail)?;
+        out.extend_from_slice(b"{\"grid_index\":");
+        out.extend_from_slice(integer.format(row.index).as_bytes());
+        out.extend_from_slice(b",\"grid_size\":");
+        out.extend_from_slice(integer.format(row.size).as_bytes());
+        for (key, value) in varied_keys.iter().zip(row.varied) {
+            out.push(b',');
+            out.extend_from_slice(key);
+            write_json_number(out, *value);
         }
-        match row.result {
+        let error = match row.result {
             Ok(summary) => {
-                for (field, cell) in Summary::FIELDS.iter().zip(summary.cells()) {
-                    match cell {
-                        Cell::Number(v) => map.serialize_entry(field, &v),
-                        Cell::Flag(b) => map.serialize_entry(field, &b),
-                        Cell::Name(n) => map.serialize_entry(field, n),
-                        Cell::Count(c) => map.serialize_entry(field, &c),
-                        Cell::Absent => Ok(()),
+                for (key, cell) in summary_keys.iter().zip(summary.cells()) {
+                    if cell == Cell::Absent {
+                        continue;
                     }
-                    .map_err(fail)?;
+                    out.push(b',');
+                    out.extend_from_slice(key);
+                    match cell {
+                        Cell::Number(v) => write_json_number(out, v),
+                        Cell::Flag(b) => out.extend_from_slice(if b { b"true" } else { b"false" }),
+                        Cell::Name(n) => serde_json::to_writer(&mut *out, n).map_err(fail)?,
+                        Cell::Count(c) => out.extend_from_slice(integer.format(c).as_bytes()),
+                        Cell::Absent => {}
+                    }
                 }
-                map.serialize_entry("error", "").map_err(fail)?;
+                String::new()
             }
-            Err(error) => map
-                .serialize_entry("error", &error.to_string())
-                .map_err(fail)?,
-        }
-        map.end().map_err(fail)?;
-        out.push(b'\n');
+            Err(error) => error.to_string(),
+        };
+        out.extend_from_slice(b",\"error\":");
+        serde_json::to_writer(&mut *out, &error).map_err(fail)?;
+        out.extend_from_slice(b"}\n");
     }
     Ok(())
 }

@@ -166,15 +166,17 @@ impl Shard for JsonShard {
     }
 }
 
-fn open_shard(path: &Path, format: RowFormat) -> Result<Box<dyn Shard>, Failure> {
-    Ok(match format {
-        RowFormat::Csv => Box::new(CsvShard::open(path)?),
-        RowFormat::JsonLines => Box::new(JsonShard::open(path)?),
+/// A text shard: CSV if `csv`, else JSON Lines.
+fn open_shard(path: &Path, csv: bool) -> Result<Box<dyn Shard>, Failure> {
+    Ok(if csv {
+        Box::new(CsvShard::open(path)?)
+    } else {
+        Box::new(JsonShard::open(path)?)
     })
 }
 
-/// Join the shard outputs `inputs` (all `.csv` or all `.jsonl`, as `out`) in grid order into
-/// `out`, refusing overlaps, gaps, mismatched columns and grid sizes.
+/// Join the shard outputs `inputs` (all `.csv`, all `.jsonl` or all `.parquet`, as `out`) in
+/// grid order into `out`, refusing overlaps, gaps, mismatched columns and grid sizes.
 pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<(), Failure> {
     let input_paths: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
     files::refuse_input_as_output(out, &input_paths)?;
@@ -188,11 +190,14 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<(), Failure> {
             )));
         }
     }
+    if format == RowFormat::Parquet {
+        return super::parquet_merge::merge(inputs, out, &input_paths);
+    }
     // The header and first row of each shard, to order them.
     let mut header: Option<csv::ByteRecord> = None;
     let mut shards: Vec<(u64, &Path)> = Vec::new();
     for path in inputs {
-        let mut shard = open_shard(path, format)?;
+        let mut shard = open_shard(path, format == RowFormat::Csv)?;
         match (&header, shard.header()) {
             (None, Some(this)) => header = Some(this.clone()),
             (Some(first), Some(this)) if first != this => {
@@ -220,7 +225,7 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<(), Failure> {
         let mut next = 0u64;
         let mut size: Option<u64> = None;
         for (_, path) in &shards {
-            let mut shard = open_shard(path, format)?;
+            let mut shard = open_shard(path, format == RowFormat::Csv)?;
             while let Some(row) = shard.next_row()? {
                 let size = *size.get_or_insert(row.grid_size);
                 if row.grid_size != size {

@@ -7,21 +7,25 @@
 
 mod format;
 mod merge;
+mod parquet_merge;
+mod parquet_rows;
 
 use std::io::{IsTerminal, Write};
 use std::ops::Range;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
-use siloflow::core::sweep::{Grid, Variation, shard};
+use siloflow::core::Summary;
+use siloflow::core::sweep::{Grid, PointError, Variation, shard};
 
 use crate::failure::Failure;
 use crate::{files, input};
 use format::Row;
 pub use format::RowFormat;
 pub use merge::merge;
+use parquet_rows::ParquetRows;
 
 /// Rows solved and formatted by one task.
 const CHUNK: u64 = 64;
@@ -45,34 +49,85 @@ fn bad(error: impl std::fmt::Display) -> Failure {
     Failure::BadInput(error.to_string())
 }
 
-/// Solve and format the grid points `indices` as `format` rows.
-fn chunk_bytes(
+/// One solved grid point.
+struct Solved {
+    index: u64,
+    varied: Vec<f64>,
+    result: Result<Summary, PointError>,
+}
+
+/// A block's share of work: rows already formatted as text, or solved points for a columnar
+/// writer.
+enum Chunk {
+    Text(Vec<u8>),
+    Points(Vec<Solved>),
+}
+
+/// The rows of `solved`, in a grid of `size` points.
+fn rows(solved: &[Solved], size: u64) -> Vec<Row<'_>> {
+    solved
+        .iter()
+        .map(|point| Row {
+            index: point.index,
+            size,
+            varied: &point.varied,
+            result: &point.result,
+        })
+        .collect()
+}
+
+/// Solve the grid points `indices`, formatted as `format` text rows where the format is text.
+fn solve_chunk(
     grid: &Grid,
     names: &[String],
     indices: Range<u64>,
     format: RowFormat,
-) -> Result<Vec<u8>, Failure> {
-    let points: Vec<(u64, Vec<f64>)> = indices.map(|i| (i, grid.point(i))).collect();
-    let results: Vec<_> = points
-        .iter()
-        .map(|(_, values)| grid.run_at(values))
-        .collect();
-    let rows: Vec<Row<'_>> = points
-        .iter()
-        .zip(&results)
-        .map(|((index, values), result)| Row {
-            index: *index,
-            size: grid.len(),
-            varied: values,
-            result,
+) -> Result<Chunk, Failure> {
+    let solved: Vec<Solved> = indices
+        .map(|index| {
+            let varied = grid.point(index);
+            let result = grid.run_at(&varied);
+            Solved {
+                index,
+                varied,
+                result,
+            }
         })
         .collect();
-    let mut bytes = Vec::with_capacity(rows.len() * 512);
+    let mut bytes = Vec::with_capacity(solved.len() * 512);
     match format {
-        RowFormat::Csv => format::csv_rows(&rows, &mut bytes)?,
-        RowFormat::JsonLines => format::json_rows(names, &rows, &mut bytes)?,
+        RowFormat::Csv => format::csv_rows(&rows(&solved, grid.len()), &mut bytes),
+        RowFormat::JsonLines => format::json_rows(names, &rows(&solved, grid.len()), &mut bytes)?,
+        RowFormat::Parquet => return Ok(Chunk::Points(solved)),
     }
-    Ok(bytes)
+    Ok(Chunk::Text(bytes))
+}
+
+/// Where the rows go: text straight to the output, or a Parquet writer.
+enum Sink<'a> {
+    Text(&'a mut (dyn Write + Send)),
+    Parquet(Box<ParquetRows<&'a mut (dyn Write + Send)>>),
+}
+
+impl Sink<'_> {
+    fn write(&mut self, chunk: Chunk, size: u64, path: &Path) -> Result<(), Failure> {
+        match (self, chunk) {
+            (Self::Text(out), Chunk::Text(bytes)) => out
+                .write_all(&bytes)
+                .map_err(|e| files::output_failure(path, e)),
+            (Self::Parquet(writer), Chunk::Points(solved)) => writer.push(&rows(&solved, size)),
+            _ => Err(Failure::Internal(
+                "a chunk of one format reached the writer of another".into(),
+            )),
+        }
+    }
+
+    fn finish(self) -> Result<(), Failure> {
+        match self {
+            Self::Text(_) => Ok(()),
+            Self::Parquet(writer) => writer.finish(),
+        }
+    }
 }
 
 /// A progress bar on a terminal, nothing elsewhere.
@@ -115,36 +170,38 @@ pub fn run(options: &Options) -> Result<(), Failure> {
     let started = Instant::now();
     let out_path = &options.out;
     files::write_output(out_path, &inputs, |out| {
-        let write = |out: &mut dyn Write, bytes: &[u8]| {
-            out.write_all(bytes)
-                .map_err(|e| files::output_failure(out_path, e))
+        let mut sink = match format {
+            RowFormat::Parquet => Sink::Parquet(Box::new(ParquetRows::new(out, out_path, &names)?)),
+            RowFormat::Csv => {
+                let mut header = Vec::new();
+                let mut writer = csv::Writer::from_writer(&mut header);
+                writer
+                    .write_record(format::csv_header(&names))
+                    .and_then(|()| writer.flush().map_err(csv::Error::from))
+                    .map_err(|e| Failure::Internal(format!("cannot format the CSV header: {e}")))?;
+                drop(writer);
+                out.write_all(&header)
+                    .map_err(|e| files::output_failure(out_path, e))?;
+                Sink::Text(out)
+            }
+            RowFormat::JsonLines => Sink::Text(out),
         };
-        if format == RowFormat::Csv {
-            let mut header = Vec::new();
-            let mut writer = csv::Writer::from_writer(&mut header);
-            writer
-                .write_record(format::csv_header(&names))
-                .and_then(|()| writer.flush().map_err(csv::Error::from))
-                .map_err(|e| Failure::Internal(format!("cannot format the CSV header: {e}")))?;
-            drop(writer);
-            write(out, &header)?;
-        }
         let mut start = range.start;
         while start < range.end {
             let end = range.end.min(start.saturating_add(block));
-            let chunks: Vec<Result<Vec<u8>, Failure>> = (start..end)
+            let chunks: Vec<Result<Chunk, Failure>> = (start..end)
                 .step_by(CHUNK as usize)
                 .collect::<Vec<u64>>()
                 .into_par_iter()
-                .map(|from| chunk_bytes(&grid, &names, from..end.min(from + CHUNK), format))
+                .map(|from| solve_chunk(&grid, &names, from..end.min(from + CHUNK), format))
                 .collect();
             for chunk in chunks {
-                write(out, &chunk?)?;
+                sink.write(chunk?, grid.len(), out_path)?;
             }
             progress.inc(end - start);
             start = end;
         }
-        Ok(())
+        sink.finish()
     })?;
     progress.finish_and_clear();
     let points = range.end - range.start;

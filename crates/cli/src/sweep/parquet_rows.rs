@@ -1,0 +1,346 @@
+//! The `.parquet` row format of a sweep: typed columns in row groups of [`ROW_GROUP`] rows,
+//! written as the rows arrive, so that memory holds one row group whatever the grid's size.
+//!
+//! Columns: `grid_index` and `grid_size` (unsigned 64-bit), each varied field (double), each
+//! summary field ([`Summary::FIELDS`], typed by [`Summary::KINDS`]; null where the point failed
+//! or the field does not apply) and `error` (text, empty when the point solved). The file's
+//! key-value metadata holds `siloflow.units`, a JSON object of every column's SI unit, and
+//! `siloflow.version`. pandas (`pd.read_parquet`) and polars read it directly.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use parquet::basic::{Compression, IntType, LogicalType, Repetition, Type as PhysicalType};
+use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Type};
+use parquet::errors::ParquetError;
+use parquet::file::metadata::KeyValue;
+use parquet::file::properties::WriterProperties;
+use parquet::file::writer::{
+    SerializedColumnWriter, SerializedFileWriter, SerializedRowGroupWriter,
+};
+use parquet::schema::types::{Type, TypePtr};
+use siloflow::core::fields::field_unit;
+use siloflow::core::{Cell, CellKind, Summary};
+
+use super::format::Row;
+use crate::failure::Failure;
+use crate::files;
+
+/// Rows per row group: about 10 MB of column buffers.
+pub const ROW_GROUP: usize = 32_768;
+
+/// The metadata key of the columns' units.
+pub const UNITS_KEY: &str = "siloflow.units";
+
+fn internal(e: ParquetError) -> Failure {
+    Failure::Internal(format!("cannot build the Parquet schema: {e}"))
+}
+
+/// A write error: the output's own where the file system refused (a full disk, a closed FIFO).
+pub fn write_failure(path: &Path, e: ParquetError) -> Failure {
+    match e {
+        ParquetError::External(e) => match e.downcast::<std::io::Error>() {
+            Ok(io) => files::output_failure(path, *io),
+            Err(e) => Failure::Internal(format!("{}: cannot write Parquet: {e}", path.display())),
+        },
+        e => Failure::Internal(format!("{}: cannot write Parquet: {e}", path.display())),
+    }
+}
+
+/// The values of one optional column and its definition levels (1 present, 0 null).
+#[derive(Default)]
+struct Optional<T> {
+    values: Vec<T>,
+    defined: Vec<i16>,
+}
+
+impl<T> Optional<T> {
+    fn push(&mut self, value: Option<T>) {
+        self.defined.push(i16::from(value.is_some()));
+        self.values.extend(value);
+    }
+
+    fn clear(&mut self) {
+        self.values.clear();
+        self.defined.clear();
+    }
+}
+
+/// One summary column's buffer, of its field's kind.
+enum SummaryColumn {
+    Number(Optional<f64>),
+    Flag(Optional<bool>),
+    Name(Optional<ByteArray>),
+    Count(Optional<i64>),
+}
+
+impl SummaryColumn {
+    fn new(kind: CellKind) -> Self {
+        match kind {
+            CellKind::Number => Self::Number(Optional::default()),
+            CellKind::Flag => Self::Flag(Optional::default()),
+            CellKind::Name => Self::Name(Optional::default()),
+            CellKind::Count => Self::Count(Optional::default()),
+        }
+    }
+
+    /// Append `cell` (`None` for a point that failed).
+    fn push(&mut self, cell: Option<Cell>) {
+        match (self, cell) {
+            (Self::Number(c), Some(Cell::Number(v))) => c.push(Some(v)),
+            (Self::Flag(c), Some(Cell::Flag(b))) => c.push(Some(b)),
+            (Self::Name(c), Some(Cell::Name(n))) => c.push(Some(ByteArray::from(n))),
+            // Counts beyond 2^63 cannot occur (evaluations of one solve); saturate anyway.
+            (Self::Count(c), Some(Cell::Count(n))) => {
+                c.push(Some(i64::try_from(n).unwrap_or(i64::MAX)));
+            }
+            (Self::Number(c), _) => c.push(None),
+            (Self::Flag(c), _) => c.push(None),
+            (Self::Name(c), _) => c.push(None),
+            (Self::Count(c), _) => c.push(None),
+        }
+    }
+
+    fn clear(&mut self) {
+        match self {
+            Self::Number(c) => c.clear(),
+            Self::Flag(c) => c.clear(),
+            Self::Name(c) => c.clear(),
+            Self::Count(c) => c.clear(),
+        }
+    }
+}
+
+/// The schema: the grid's position, the varied fields, the summary, the error.
+fn schema(varied: &[String]) -> Result<TypePtr, Failure> {
+    let unsigned = Some(LogicalType::Integer(IntType {
+        bit_width: 64,
+        is_signed: false,
+    }));
+    let column = |name: &str, physical, repetition, logical: Option<LogicalType>| {
+        Type::primitive_type_builder(name, physical)
+            .with_repetition(repetition)
+            .with_logical_type(logical)
+            .build()
+            .map(Arc::new)
+            .map_err(internal)
+    };
+    let mut fields = vec![
+        column(
+            "grid_index",
+            PhysicalType::INT64,
+            Repetition::REQUIRED,
+            unsigned.clone(),
+        )?,
+        column(
+            "grid_size",
+            PhysicalType::INT64,
+            Repetition::REQUIRED,
+            unsigned.clone(),
+        )?,
+    ];
+    for name in varied {
+        fields.push(column(
+            name,
+            PhysicalType::DOUBLE,
+            Repetition::REQUIRED,
+            None,
+        )?);
+    }
+    for (name, kind) in Summary::FIELDS.iter().zip(Summary::KINDS) {
+        let (physical, logical) = match kind {
+            CellKind::Number => (PhysicalType::DOUBLE, None),
+            CellKind::Flag => (PhysicalType::BOOLEAN, None),
+            CellKind::Name => (PhysicalType::BYTE_ARRAY, Some(LogicalType::String)),
+            CellKind::Count => (PhysicalType::INT64, unsigned.clone()),
+        };
+        fields.push(column(name, physical, Repetition::OPTIONAL, logical)?);
+    }
+    fields.push(column(
+        "error",
+        PhysicalType::BYTE_ARRAY,
+        Repetition::REQUIRED,
+        Some(LogicalType::String),
+    )?);
+    Type::group_type_builder("siloflow_sweep")
+        .with_fields(fields)
+        .build()
+        .map(Arc::new)
+        .map_err(internal)
+}
+
+/// `{"column": "unit", ...}` for every column.
+fn units(varied: &[String]) -> String {
+    let mut units = serde_json::Map::new();
+    units.insert("grid_index".into(), "1".into());
+    units.insert("grid_size".into(), "1".into());
+    for name in varied {
+        units.insert(name.clone(), field_unit(name).unwrap_or("-").into());
+    }
+    for (name, unit) in Summary::FIELDS.iter().zip(Summary::UNITS) {
+        units.insert((*name).into(), unit.into());
+    }
+    units.insert("error".into(), "-".into());
+    serde_json::Value::Object(units).to_string()
+}
+
+/// The next column of `group`, which the schema guarantees.
+fn next_column<'a, W: Write + Send>(
+    group: &'a mut SerializedRowGroupWriter<'_, W>,
+    path: &Path,
+) -> Result<SerializedColumnWriter<'a>, Failure> {
+    group
+        .next_column()
+        .map_err(|e| write_failure(path, e))?
+        .ok_or_else(|| Failure::Internal("the Parquet schema ended early".into()))
+}
+
+/// A sweep's rows written to Parquet as they come.
+pub struct ParquetRows<W: Write + Send> {
+    writer: SerializedFileWriter<W>,
+    /// The output, for messages.
+    path: PathBuf,
+    grid_index: Vec<i64>,
+    grid_size: Vec<i64>,
+    varied: Vec<Vec<f64>>,
+    summary: Vec<SummaryColumn>,
+    error: Vec<ByteArray>,
+}
+
+impl<W: Write + Send> ParquetRows<W> {
+    /// A writer to `out` (the file `path`) of rows whose varied fields are `varied`.
+    pub fn new(out: W, path: &Path, varied: &[String]) -> Result<Self, Failure> {
+        let properties = WriterProperties::builder()
+            .set_compression(Compression::SNAPPY)
+            // Nearly every value of a sweep is distinct: a dictionary would only cost time.
+            .set_dictionary_enabled(false)
+            .set_key_value_metadata(Some(vec![
+                KeyValue::new(UNITS_KEY.to_owned(), units(varied)),
+                KeyValue::new(
+                    "siloflow.version".to_owned(),
+                    env!("CARGO_PKG_VERSION").to_owned(),
+                ),
+            ]))
+            .build();
+        let writer = SerializedFileWriter::new(out, schema(varied)?, Arc::new(properties))
+            .map_err(|e| write_failure(path, e))?;
+        Ok(Self {
+            writer,
+            path: path.to_owned(),
+            grid_index: Vec::new(),
+            grid_size: Vec::new(),
+            varied: vec![Vec::new(); varied.len()],
+            summary: Summary::KINDS.map(SummaryColumn::new).into(),
+            error: Vec::new(),
+        })
+    }
+
+    /// Append `rows`, writing a row group whenever [`ROW_GROUP`] rows are buffered.
+    pub fn push(&mut self, rows: &[Row<'_>]) -> Result<(), Failure> {
+        for row in rows {
+            // Stored as the bits of an unsigned 64-bit integer (the column's logical type).
+            self.grid_index.push(row.index as i64);
+            self.grid_size.push(row.size as i64);
+            for (column, value) in self.varied.iter_mut().zip(row.varied) {
+                column.push(value + 0.0);
+            }
+            match row.result {
+                Ok(summary) => {
+                    for (column, cell) in self.summary.iter_mut().zip(summary.cells()) {
+                        column.push(Some(cell));
+                    }
+                    self.error.push(ByteArray::from(""));
+                }
+                Err(error) => {
+                    for column in &mut self.summary {
+                        column.push(None);
+                    }
+                    self.error.push(ByteArray::from(error.to_string().as_str()));
+                }
+            }
+            if self.grid_index.len() >= ROW_GROUP {
+                self.flush()?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Write the buffered rows as one row group.
+    fn flush(&mut self) -> Result<(), Failure> {
+        if self.grid_index.is_empty() {
+            return Ok(());
+        }
+        let path = self.path.clone();
+        let fail = |e| write_failure(&path, e);
+        let mut group = self.writer.next_row_group().map_err(fail)?;
+        let mut column = next_column(&mut group, &path)?;
+        column
+            .typed::<Int64Type>()
+            .write_batch(&self.grid_index, None, None)
+            .map_err(fail)?;
+        column.close().map_err(fail)?;
+        let mut column = next_column(&mut group, &path)?;
+        column
+            .typed::<Int64Type>()
+            .write_batch(&self.grid_size, None, None)
+            .map_err(fail)?;
+        column.close().map_err(fail)?;
+        for values in &self.varied {
+            let mut column = next_column(&mut group, &path)?;
+            column
+                .typed::<DoubleType>()
+                .write_batch(values, None, None)
+                .map_err(fail)?;
+            column.close().map_err(fail)?;
+        }
+        for buffer in &self.summary {
+            let mut column = next_column(&mut group, &path)?;
+            match buffer {
+                SummaryColumn::Number(c) => {
+                    column
+                        .typed::<DoubleType>()
+                        .write_batch(&c.values, Some(&c.defined), None)
+                }
+                SummaryColumn::Flag(c) => {
+                    column
+                        .typed::<BoolType>()
+                        .write_batch(&c.values, Some(&c.defined), None)
+                }
+                SummaryColumn::Name(c) => {
+                    column
+                        .typed::<ByteArrayType>()
+                        .write_batch(&c.values, Some(&c.defined), None)
+                }
+                SummaryColumn::Count(c) => {
+                    column
+                        .typed::<Int64Type>()
+                        .write_batch(&c.values, Some(&c.defined), None)
+                }
+            }
+            .map_err(fail)?;
+            column.close().map_err(fail)?;
+        }
+        let mut column = next_column(&mut group, &path)?;
+        column
+            .typed::<ByteArrayType>()
+            .write_batch(&self.error, None, None)
+            .map_err(fail)?;
+        column.close().map_err(fail)?;
+        group.close().map_err(fail)?;
+        self.grid_index.clear();
+        self.grid_size.clear();
+        self.varied.iter_mut().for_each(Vec::clear);
+        self.summary.iter_mut().for_each(SummaryColumn::clear);
+        self.error.clear();
+        Ok(())
+    }
+
+    /// Write the last row group and the footer.
+    pub fn finish(mut self) -> Result<(), Failure> {
+        self.flush()?;
+        let path = self.path.clone();
+        self.writer.close().map_err(|e| write_failure(&path, e))?;
+        Ok(())
+    }
+}
