@@ -49,13 +49,19 @@ pub fn write_failure(path: &Path, e: ParquetError) -> Failure {
 }
 
 /// The values of one optional column and its definition levels (1 present, 0 null).
-#[derive(Default)]
 struct Optional<T> {
     values: Vec<T>,
     defined: Vec<i16>,
 }
 
 impl<T> Optional<T> {
+    fn new() -> Self {
+        Self {
+            values: Vec::with_capacity(ROW_GROUP),
+            defined: Vec::with_capacity(ROW_GROUP),
+        }
+    }
+
     fn push(&mut self, value: Option<T>) {
         self.defined.push(i16::from(value.is_some()));
         self.values.extend(value);
@@ -78,10 +84,10 @@ enum SummaryColumn {
 impl SummaryColumn {
     fn new(kind: CellKind) -> Self {
         match kind {
-            CellKind::Number => Self::Number(Optional::default()),
-            CellKind::Flag => Self::Flag(Optional::default()),
-            CellKind::Name => Self::Name(Optional::default()),
-            CellKind::Count => Self::Count(Optional::default()),
+            CellKind::Number => Self::Number(Optional::new()),
+            CellKind::Flag => Self::Flag(Optional::new()),
+            CellKind::Name => Self::Name(Optional::new()),
+            CellKind::Count => Self::Count(Optional::new()),
         }
     }
 
@@ -228,11 +234,11 @@ impl<W: Write + Send> ParquetRows<W> {
         Ok(Self {
             writer,
             path: path.to_owned(),
-            grid_index: Vec::new(),
-            grid_size: Vec::new(),
-            varied: vec![Vec::new(); varied.len()],
+            grid_index: Vec::with_capacity(ROW_GROUP),
+            grid_size: Vec::with_capacity(ROW_GROUP),
+            varied: vec![Vec::with_capacity(ROW_GROUP); varied.len()],
             summary: Summary::KINDS.map(SummaryColumn::new).into(),
-            error: Vec::new(),
+            error: Vec::with_capacity(ROW_GROUP),
         })
     }
 
