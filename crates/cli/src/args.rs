@@ -257,8 +257,8 @@ pub enum FitCommand {
         /// Parameters to fit: some of mu, alpha, k.
         #[arg(long, value_delimiter = ',', default_value = "mu")]
         free: Vec<String>,
-        /// The window, as fractions of each data set's initial mass: HIGH,LOW.
-        #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [0.95, 0.05])]
+        /// The window, as fractions of each data set's initial mass: HIGH,LOW (e.g. 0.95,0.05).
+        #[arg(long, value_delimiter = ',', default_values_t = [0.95, 0.05])]
         window: Vec<f64>,
     },
 }
@@ -280,6 +280,10 @@ pub struct FitArgs {
     /// Write a data-against-fit plot (SVG).
     #[arg(long)]
     pub plot: Option<PathBuf>,
+    /// Write the scene with the fitted values (TOML, written whole or not at all), the data,
+    /// window, residual and uncertainties as comments: the input of the next command.
+    #[arg(long)]
+    pub write_scene: Option<PathBuf>,
 }
 
 /// The models of `fit orifice`.

@@ -73,6 +73,7 @@ fn common(args: crate::args::FitArgs) -> fit::Common {
         scene: args.scene,
         format: args.format,
         plot: args.plot,
+        write_scene: args.write_scene,
     }
 }
 
@@ -105,7 +106,14 @@ fn run_fit(command: FitCommand) -> Result<(), Failure> {
             common: args,
             free,
             window,
-        } => fit::discharge(&common(args), &free, (window[0], window[1])),
+        } => match window[..] {
+            [high, low] => fit::discharge(&common(args), &free, (high, low)),
+            _ => Err(Failure::BadInput(format!(
+                "--window takes two fractions of the initial mass, HIGH,LOW (e.g. 0.95,0.05); \
+                 got {} values",
+                window.len()
+            ))),
+        },
     }
 }
 

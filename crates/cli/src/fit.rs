@@ -12,7 +12,7 @@ use siloflow::fit::{Fit, FitError};
 use crate::args::SummaryFormat;
 use crate::failure::Failure;
 use crate::plot::{self, Axes, Series};
-use crate::{input, output};
+use crate::{files, input, output};
 
 /// What every fit takes besides its own flags.
 pub struct Common {
@@ -21,6 +21,7 @@ pub struct Common {
     pub scene: Option<PathBuf>,
     pub format: SummaryFormat,
     pub plot: Option<PathBuf>,
+    pub write_scene: Option<PathBuf>,
 }
 
 impl Common {
@@ -90,7 +91,10 @@ fn dem_runs(common: &Common, scene: &Scene) -> Result<Vec<DemRun>, Failure> {
         .collect()
 }
 
+/// The fit as text or JSON: each parameter with its standard error and 95 % interval, the method
+/// that produced them, the parameters' correlation and the residual.
 fn report(fit: &Fit, format: SummaryFormat, residual_unit: &str) -> Result<(), Failure> {
+    let names: Vec<&str> = fit.parameters.iter().map(|(n, _)| n.as_str()).collect();
     match format {
         SummaryFormat::Json => {
             let parameters: serde_json::Map<String, serde_json::Value> = fit
@@ -99,23 +103,45 @@ fn report(fit: &Fit, format: SummaryFormat, residual_unit: &str) -> Result<(), F
                 .map(|(name, p)| {
                     (
                         name.clone(),
-                        serde_json::json!({ "value": p.value, "stderr": p.stderr }),
+                        serde_json::json!({
+                            "value": p.value,
+                            "stderr": p.stderr,
+                            "interval95": p.interval95,
+                        }),
                     )
                 })
                 .collect();
             output::json(&serde_json::json!({
                 "parameters": parameters,
+                "uncertainty": fit.uncertainty,
+                "degrees_of_freedom": fit.degrees_of_freedom,
+                "correlation": { "parameters": names, "matrix": fit.correlation },
                 "rms_residual": fit.rms_residual,
                 "n_points": fit.n_points,
             }))
         }
         SummaryFormat::Text => {
-            let mut text = format!("{:<24} {:>16} {:>14}\n", "parameter", "value", "stderr");
+            let mut text = format!(
+                "{:<30} {:>16} {:>11} {:>29}\n",
+                "parameter", "value", "stderr", "95 % interval"
+            );
             for (name, p) in &fit.parameters {
                 text.push_str(&format!(
-                    "{name:<24} {:>16.8e} {:>14.3e}\n",
-                    p.value, p.stderr
+                    "{name:<30} {:>16.8e} {:>11.3e}  [{:>12.5e}, {:>12.5e}]\n",
+                    p.value, p.stderr, p.interval95[0], p.interval95[1]
                 ));
+            }
+            text.push_str(&format!(
+                "errors: {}; intervals: Student's t with {:.1} degrees of freedom\n",
+                fit.uncertainty.describe(),
+                fit.degrees_of_freedom
+            ));
+            if names.len() > 1 {
+                text.push_str("correlation:\n");
+                for (name, row) in names.iter().zip(&fit.correlation) {
+                    let cells: Vec<String> = row.iter().map(|c| format!("{c:>7.3}")).collect();
+                    text.push_str(&format!("  {name:<28} {}\n", cells.join(" ")));
+                }
             }
             text.push_str(&format!(
                 "rms residual: {:.3e} {residual_unit}\npoints: {}\n",
@@ -124,6 +150,65 @@ fn report(fit: &Fit, format: SummaryFormat, residual_unit: &str) -> Result<(), F
             output::text(text.as_bytes())
         }
     }
+}
+
+/// Write `scene` with the fitted values of `fields` ((parameter, dotted field)) to
+/// `--write-scene`, if given, headed by comments naming the fit, the data, `window` (fractions of
+/// the initial mass), the residual (in `residual_unit`) and every parameter's uncertainty. The
+/// text is parsed and resolved again before it is written.
+fn write_scene(
+    common: &Common,
+    command: &str,
+    scene: &Scene,
+    fit: &Fit,
+    fields: &[(&str, &str)],
+    window: Option<(f64, f64)>,
+    residual_unit: &str,
+) -> Result<(), Failure> {
+    let Some(path) = &common.write_scene else {
+        return Ok(());
+    };
+    let (names, values): (Vec<&str>, Vec<f64>) = fields
+        .iter()
+        .filter_map(|(parameter, field)| fit.parameter(parameter).map(|p| (*field, p.value)))
+        .unzip();
+    let fitted = scene.with_fields(&names, &values).map_err(model_failure)?;
+    let body = toml::to_string(&fitted)
+        .map_err(|e| Failure::Internal(format!("cannot write the fitted scene: {e}")))?;
+    Scene::load(&body)
+        .map_err(|e| Failure::Internal(format!("the fitted scene does not read back: {e}")))?;
+    let mut text = format!(
+        "# Calibrated by `siloflow fit {command}` (siloflow {}) against: {}\n",
+        env!("CARGO_PKG_VERSION"),
+        common.sources()
+    );
+    if let Some((high, low)) = window {
+        text.push_str(&format!(
+            "# window: {high} to {low} of each run's initial mass\n"
+        ));
+    }
+    text.push_str(&format!(
+        "# rms residual {:.3e} {residual_unit} over {} points; errors: {}\n",
+        fit.rms_residual,
+        fit.n_points,
+        fit.uncertainty.describe()
+    ));
+    for (name, p) in &fit.parameters {
+        let field = fields
+            .iter()
+            .find(|(parameter, _)| parameter == name)
+            .map_or_else(
+                || format!("{name} (not a scene field)"),
+                |(_, f)| (*f).to_owned(),
+            );
+        text.push_str(&format!(
+            "# {field} = {:.6e} +- {:.2e} (95 %: {:.4e} to {:.4e})\n",
+            p.value, p.stderr, p.interval95[0], p.interval95[1]
+        ));
+    }
+    text.push('\n');
+    text.push_str(&body);
+    files::write_atomically(path, &common.inputs(), text.as_bytes())
 }
 
 fn one_table(common: &Common) -> Result<Option<Table>, Failure> {
@@ -176,6 +261,15 @@ pub fn orifice(common: &Common, model: OrificeModel, free_c: bool) -> Result<(),
             sizes.iter().copied().zip(rates.iter().copied()).collect(),
         )?;
     }
+    write_scene(
+        common,
+        "orifice",
+        &scene,
+        &fit,
+        &[("k", "orifice.k")],
+        None,
+        "(relative)",
+    )?;
     report(&fit, common.format, "(relative)")
 }
 
@@ -237,6 +331,15 @@ pub fn pressure(common: &Common) -> Result<(), Failure> {
             points,
         )?;
     }
+    write_scene(
+        common,
+        "pressure",
+        &scene,
+        &fit,
+        &[("tan_delta", "pressure.tan_delta")],
+        None,
+        "(relative)",
+    )?;
     report(&fit, common.format, "(relative)")
 }
 
@@ -335,6 +438,20 @@ pub fn discharge(common: &Common, free: &[String], window: (f64, f64)) -> Result
         };
         plot::write(path, &common.inputs(), &axes, &series)?;
     }
+    let fields: Vec<(&str, &str)> = siloflow::fit::discharge::FREE_PARAMETERS
+        .iter()
+        .filter(|(name, _)| free.contains(name))
+        .copied()
+        .collect();
+    write_scene(
+        common,
+        "discharge",
+        &scene,
+        &fit,
+        &fields,
+        Some(window),
+        "(of the initial mass)",
+    )?;
     report(&fit, common.format, "(of the initial mass)")
 }
 

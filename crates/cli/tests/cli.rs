@@ -251,6 +251,50 @@ fn fits_report_json_and_refuse_bad_data() {
     let v = run_json(&["fit", "orifice", &good, "--format", "json"]);
     assert!((v["parameters"]["k"]["value"].as_f64().unwrap() - 1.6).abs() < 1e-8);
     assert!(v["parameters"]["k"]["stderr"].is_number());
+    let [lo, hi] = [0, 1].map(|i| v["parameters"]["k"]["interval95"][i].as_f64().unwrap());
+    // Exact data: the interval shrinks onto the value.
+    assert!(
+        lo <= 1.6 + 1e-12 && 1.6 - 1e-12 <= hi && hi - lo < 1e-9,
+        "[{lo}, {hi}]"
+    );
+    assert!(v["uncertainty"]["method"].is_string());
+
+    // --write-scene: the next command's input, with k = 1.6 set and the fit as comments.
+    let fitted = dir.join("fitted.toml");
+    let out = siloflow()
+        .args([
+            "fit",
+            "orifice",
+            &good,
+            "--write-scene",
+            fitted.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&fitted).unwrap();
+    assert!(
+        text.starts_with("# Calibrated by `siloflow fit orifice`"),
+        "{text}"
+    );
+    assert!(text.contains("# orifice.k = 1.6"), "{text}");
+    let table: toml::Table = text.parse().unwrap();
+    let k = table["orifice"]["k"].as_float().unwrap();
+    assert!((k - 1.6).abs() < 1e-8, "{k}");
+    let run = run_json(&["run", fitted.to_str().unwrap(), "--format", "json"]);
+    assert!((run["effective_orifice_size"].as_f64().unwrap() - (0.006 - 1.6e-3)).abs() < 1e-10);
+    // The scene it was given may not be overwritten.
+    let out = siloflow()
+        .args(["fit", "orifice", &good, "--scene", fitted.to_str().unwrap()])
+        .args(["--write-scene", fitted.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("also an input"));
     assert_eq!(v["n_points"], 3);
     assert!(v["rms_residual"].as_f64().unwrap() < 1e-9);
 
@@ -285,6 +329,12 @@ fn fits_report_json_and_refuse_bad_data() {
             vec!["fit", "orifice"],
             "no `orifice_size` column",
         ),
+        (
+            "window.csv",
+            "time,mass\n0,0.3\n1,0.2\n2,0.1\n",
+            vec!["fit", "discharge", "--window", "0.9"],
+            "--window takes two fractions",
+        ),
     ] {
         let path = write(name, text);
         let out = siloflow()
@@ -296,4 +346,37 @@ fn fits_report_json_and_refuse_bad_data() {
         assert!(stderr.contains(message), "{name}: {stderr}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_window_takes_the_documented_high_low_form() {
+    let data = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tests/data/dem/liggghts_mu0.5_Do6mm.txt"
+    );
+    let scene = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/scenes/dem_16mm.toml"
+    );
+    let fit = |extra: &[&str]| {
+        let mut args = vec![
+            "fit",
+            "discharge",
+            "--scene",
+            scene,
+            "--dem",
+            data,
+            "--format",
+            "json",
+        ];
+        args.extend(extra);
+        run_json(&args)
+    };
+    // 0.95,0.05 is the default window: the same fit.
+    let default = fit(&[]);
+    assert_eq!(fit(&["--window", "0.95,0.05"]), default);
+    let narrower = fit(&["--window", "0.9,0.2"]);
+    assert_ne!(narrower["n_points"], default["n_points"]);
+    // One run: the errors carry the residuals' autocorrelation.
+    assert_eq!(default["uncertainty"]["method"], "autocorrelated");
 }

@@ -2,7 +2,7 @@
 
 use siloflow_core::{DEFAULT_TOLERANCE, Discharge, Scene};
 
-use crate::least_squares::{Parameter, Transform, fit};
+use crate::least_squares::{Parameter, Transform, fit, jackknife};
 use crate::{Fit, FitError};
 
 /// One measured discharge and the scene that describes it.
@@ -18,6 +18,9 @@ pub struct Curve {
     pub masses: Vec<f64>,
 }
 
+/// A curve's initial mass (kg) and its (t, M) points inside the fitting window.
+type Window = (f64, Vec<(f64, f64)>);
+
 /// A fitted parameter: its name and dotted scene field.
 pub const FREE_PARAMETERS: [(&str, &str); 3] = [
     ("mu", "dissipation.mu"),
@@ -27,7 +30,9 @@ pub const FREE_PARAMETERS: [(&str, &str); 3] = [
 
 /// Fit the named `free` parameters (of `mu`, `alpha`, `k`) shared by every curve, and one time
 /// offset per curve, to the points between `window.0` and `window.1` of each curve's initial
-/// mass; residuals (M_model(t - t0) - M_data)/M_data(0).
+/// mass; residuals (M_model(t - t0) - M_data)/M_data(0). With one curve the errors are corrected
+/// for the residuals' autocorrelation; with several, the shared parameters' errors are the
+/// jackknife over whole curves (each refitted without one run).
 pub fn fit_discharge(curves: &[Curve], free: &[&str], window: (f64, f64)) -> Result<Fit, FitError> {
     let fields: Vec<&str> = free
         .iter()
@@ -86,10 +91,49 @@ pub fn fit_discharge(curves: &[Curve], free: &[&str], window: (f64, f64)) -> Res
                 .ok_or_else(|| FitError::Model(format!("the scene does not give `{f}`")))
         })
         .collect::<Result<_, _>>()?;
+    let shared = fit_shared(curves, &fields, free, &windows, &start_values)?;
+    if curves.len() < 2 {
+        return Ok(shared);
+    }
+    // Leave each run out in turn, starting from the fitted values.
+    let fitted: Vec<f64> = free
+        .iter()
+        .filter_map(|name| shared.parameter(name))
+        .map(|p| p.value)
+        .collect();
+    let mut leave_one_out = Vec::with_capacity(curves.len());
+    for left_out in 0..curves.len() {
+        let (rest, rest_windows): (Vec<Curve>, Vec<Window>) = curves
+            .iter()
+            .zip(&windows)
+            .enumerate()
+            .filter(|(i, _)| *i != left_out)
+            .map(|(_, (c, w))| (c.clone(), w.clone()))
+            .unzip();
+        let without = fit_shared(&rest, &fields, free, &rest_windows, &fitted)?;
+        leave_one_out.push(
+            free.iter()
+                .filter_map(|name| without.parameter(name))
+                .map(|p| p.value)
+                .collect(),
+        );
+    }
+    Ok(jackknife(shared, &leave_one_out, fields.len()))
+}
+
+/// The least-squares fit of the `fields` (named `free`) shared by `curves`, one time offset
+/// per curve, to the `windows` of points, from `start_values`.
+fn fit_shared(
+    curves: &[Curve],
+    fields: &[&str],
+    free: &[&str],
+    windows: &[Window],
+    start_values: &[f64],
+) -> Result<Fit, FitError> {
     let solve = |curve: &Curve, values: &[f64]| -> Result<Discharge, String> {
         let model = curve
             .scene
-            .with_fields(&fields, values)
+            .with_fields(fields, values)
             .map_err(|e| e.to_string())?
             .resolve()
             .map_err(|e| e.to_string())?;
@@ -97,16 +141,16 @@ pub fn fit_discharge(curves: &[Curve], free: &[&str], window: (f64, f64)) -> Res
     };
     let mut parameters: Vec<Parameter> = free
         .iter()
-        .zip(&start_values)
+        .zip(start_values)
         .map(|(name, start)| Parameter {
             name: (*name).to_owned(),
             start: start.max(1e-3),
             transform: Transform::Positive,
         })
         .collect();
-    for (curve, (_, points)) in curves.iter().zip(&windows) {
+    for (curve, (_, points)) in curves.iter().zip(windows) {
         // Start the offset where the data and the starting model cross the window's top.
-        let discharge = solve(curve, &start_values).map_err(FitError::Model)?;
+        let discharge = solve(curve, start_values).map_err(FitError::Model)?;
         let offset = points[0].0 - discharge.time_to_reach(points[0].1);
         parameters.push(Parameter {
             name: format!("offset[{}]", curve.name),
@@ -117,7 +161,7 @@ pub fn fit_discharge(curves: &[Curve], free: &[&str], window: (f64, f64)) -> Res
     let n_shared = fields.len();
     let residuals = |p: &[f64]| -> Result<Vec<f64>, String> {
         let mut r = Vec::new();
-        for (c, (curve, (m0, points))) in curves.iter().zip(&windows).enumerate() {
+        for (c, (curve, (m0, points))) in curves.iter().zip(windows).enumerate() {
             let discharge = solve(curve, &p[..n_shared])?;
             let offset = p[n_shared + c];
             r.extend(
@@ -128,5 +172,6 @@ pub fn fit_discharge(curves: &[Curve], free: &[&str], window: (f64, f64)) -> Res
         }
         Ok(r)
     };
-    fit(&parameters, &residuals)
+    let series: Vec<usize> = windows.iter().map(|(_, points)| points.len()).collect();
+    fit(&parameters, &residuals, &series)
 }

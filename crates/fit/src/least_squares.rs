@@ -1,14 +1,20 @@
 //! Bounded least squares by Levenberg-Marquardt (the `levenberg-marquardt` crate), with standard
-//! errors.
+//! errors that survive correlated residuals (docs/model.md §12).
 //!
 //! The crate has no bounds, so each physical parameter theta is written theta = g(u) with u free:
 //! g = exp for a positive parameter, the identity for a free one. At the optimum,
 //! Cov(u) = s^2 (J_u^T J_u)^-1 with s^2 = SSR/(m - n), and by the delta method
-//! stderr(theta) = |g'(u)| sqrt(Cov(u)_ii).
+//! stderr(theta) = |g'(u)| sqrt(Cov(u)_ii). That covariance assumes independent residuals; the
+//! residuals of a fitted curve are a series with a lag-1 autocorrelation rho near 1 (a smooth
+//! misfit and correlated noise), worth only m (1 - rho)/(1 + rho) independent points: Cov(u) is
+//! scaled by (1 + rho)/(1 - rho) (the long-run variance of an AR(1) series) and the 95 %
+//! intervals use Student's t with n_eff - n degrees of freedom. Several runs are resampled
+//! whole by [`jackknife`].
 
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{DMatrix, DVector, Dyn, Owned};
 use serde::Serialize;
+use statrs::distribution::{ContinuousCDF, StudentsT};
 
 /// A fit that cannot be done.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -120,19 +126,74 @@ pub struct Parameter {
 pub struct FittedParameter {
     /// The value.
     pub value: f64,
-    /// Its standard error.
+    /// Its standard error, by the fit's [`Uncertainty`] method.
     pub stderr: f64,
+    /// The 95 % interval (Student's t with the fit's degrees of freedom, in the free variable u,
+    /// so that a positive parameter's interval stays positive).
+    pub interval95: [f64; 2],
 }
+
+/// How the standard errors were estimated.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "method", rename_all = "snake_case")]
+pub enum Uncertainty {
+    /// s^2 (J^T J)^-1: the residuals' lag-1 autocorrelation is at most [`INDEPENDENT_LAG1`].
+    Independent,
+    /// s^2 (J^T J)^-1 times (1 + rho)/(1 - rho): the residuals as an AR(1) series.
+    Autocorrelated {
+        /// rho, pooled over the residual series.
+        lag1_autocorrelation: f64,
+        /// m (1 - rho)/(1 + rho).
+        effective_points: f64,
+    },
+    /// The jackknife over whole runs, (g - 1)/g sum_i (u_(i) - u_bar)^2 with u_(i) fitted
+    /// without run i, for the shared parameters; each run's own parameters (time offsets)
+    /// keep their within-run errors.
+    Jackknife {
+        /// g, the number of runs.
+        runs: usize,
+    },
+}
+
+impl Uncertainty {
+    /// A short description for reports.
+    pub fn describe(&self) -> String {
+        match self {
+            Self::Independent => "s^2 (J^T J)^-1, residuals uncorrelated".to_owned(),
+            Self::Autocorrelated {
+                lag1_autocorrelation,
+                effective_points,
+            } => format!(
+                "s^2 (J^T J)^-1 corrected for autocorrelated residuals (lag-1 autocorrelation \
+                 {lag1_autocorrelation:.4}, worth {effective_points:.1} independent points)"
+            ),
+            Self::Jackknife { runs } => format!("jackknife over the {runs} runs (leave one out)"),
+        }
+    }
+}
+
+/// The largest lag-1 autocorrelation of the residuals for which they count as independent.
+pub const INDEPENDENT_LAG1: f64 = 0.05;
 
 /// The result of a fit.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Fit {
     /// Each parameter by name, in the order given.
     pub parameters: Vec<(String, FittedParameter)>,
+    /// How the standard errors and intervals were estimated.
+    pub uncertainty: Uncertainty,
+    /// The degrees of freedom of the intervals' t quantile.
+    pub degrees_of_freedom: f64,
+    /// The parameters' correlation matrix, from the within-fit covariance (order of
+    /// `parameters`).
+    pub correlation: Vec<Vec<f64>>,
     /// sqrt(SSR/m), in the units of the residuals.
     pub rms_residual: f64,
     /// m, the number of residuals.
     pub n_points: usize,
+    /// The free variables u at the optimum, and the transforms back to the parameters.
+    #[serde(skip)]
+    free: Vec<(f64, Transform)>,
 }
 
 impl Fit {
@@ -218,8 +279,92 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
     }
 }
 
-/// Minimise the sum of squares of `residuals` over `parameters`.
-pub fn fit(parameters: &[Parameter], residuals: &Residuals) -> Result<Fit, FitError> {
+/// The pooled lag-1 autocorrelation of `r`, made of consecutive series of the lengths `series`
+/// (each in its natural order: time, mass): sum r_t r_(t+1) / sum r_t^2, pairs within a series.
+fn lag1_autocorrelation(r: &DVector<f64>, series: &[usize]) -> f64 {
+    let (mut products, mut squares, mut start) = (0.0, 0.0, 0);
+    for &length in series {
+        let end = (start + length).min(r.len());
+        let part = &r.as_slice()[start..end];
+        products += part.windows(2).map(|w| w[0] * w[1]).sum::<f64>();
+        squares += part.iter().map(|v| v * v).sum::<f64>();
+        start = end;
+    }
+    if squares > 0.0 {
+        products / squares
+    } else {
+        0.0
+    }
+}
+
+/// The t quantile of a two-sided 95 % interval with `degrees_of_freedom`.
+fn t_quantile(degrees_of_freedom: f64) -> f64 {
+    StudentsT::new(0.0, 1.0, degrees_of_freedom.max(1.0)).map_or(12.706, |t| t.inverse_cdf(0.975))
+}
+
+/// The parameters of `free` with standard errors and 95 % intervals from the variances of u.
+fn fitted(
+    free: &[(f64, Transform)],
+    variances: &[f64],
+    degrees_of_freedom: f64,
+) -> Vec<FittedParameter> {
+    let t = t_quantile(degrees_of_freedom);
+    free.iter()
+        .zip(variances)
+        .map(|(&(u, transform), variance)| {
+            let spread = variance.max(0.0).sqrt();
+            FittedParameter {
+                value: transform.to_physical(u),
+                stderr: transform.slope(u).abs() * spread,
+                interval95: [
+                    transform.to_physical(u - t * spread),
+                    transform.to_physical(u + t * spread),
+                ],
+            }
+        })
+        .collect()
+}
+
+/// Replace the errors of the first `shared` parameters of `fit` by the jackknife over runs:
+/// `leave_one_out[i]` holds those parameters fitted without run i.
+pub fn jackknife(mut fit: Fit, leave_one_out: &[Vec<f64>], shared: usize) -> Fit {
+    let runs = leave_one_out.len();
+    if runs < 2 {
+        return fit;
+    }
+    let g = runs as f64;
+    let variances: Vec<f64> = (0..shared)
+        .map(|j| {
+            let transform = fit.free[j].1;
+            let u: Vec<f64> = leave_one_out
+                .iter()
+                .map(|values| transform.to_free(values[j]))
+                .collect();
+            let mean = u.iter().sum::<f64>() / g;
+            (g - 1.0) / g * u.iter().map(|v| (v - mean).powi(2)).sum::<f64>()
+        })
+        .collect();
+    let degrees_of_freedom = g - 1.0;
+    for ((_, parameter), new) in
+        fit.parameters
+            .iter_mut()
+            .zip(fitted(&fit.free[..shared], &variances, degrees_of_freedom))
+    {
+        *parameter = new;
+    }
+    fit.uncertainty = Uncertainty::Jackknife { runs };
+    fit.degrees_of_freedom = degrees_of_freedom;
+    fit
+}
+
+/// Minimise the sum of squares of `residuals` over `parameters`; the residual vector is made of
+/// consecutive series of the lengths `series` (one entry per measured curve, in its order), whose
+/// autocorrelation sets the standard errors.
+pub fn fit(
+    parameters: &[Parameter],
+    residuals: &Residuals,
+    series: &[usize],
+) -> Result<Fit, FitError> {
     let transforms: Vec<Transform> = parameters.iter().map(|p| p.transform).collect();
     let start = DVector::from_iterator(
         parameters.len(),
@@ -267,30 +412,61 @@ pub fn fit(parameters: &[Parameter], residuals: &Residuals) -> Result<Fit, FitEr
     let ssr = r.norm_squared();
     let s2 = ssr / (m - n) as f64;
     let normal = jacobian.transpose() * &jacobian;
-    let covariance = normal.try_inverse().ok_or_else(|| {
+    let inverse = normal.try_inverse().ok_or_else(|| {
         FitError::NotConverged(
             "the data do not determine every parameter (J^T J is singular)".into(),
         )
     })?;
-    let parameters = parameters
+    // An AR(1) series of lag-1 autocorrelation rho carries (1 + rho)/(1 - rho) times the
+    // variance of independent residuals into every linear estimate (its long-run variance).
+    let rho = lag1_autocorrelation(&r, series).min(1.0 - 1e-12);
+    let (uncertainty, inflation) = if rho > INDEPENDENT_LAG1 {
+        let inflation = (1.0 + rho) / (1.0 - rho);
+        (
+            Uncertainty::Autocorrelated {
+                lag1_autocorrelation: rho,
+                effective_points: m as f64 / inflation,
+            },
+            inflation,
+        )
+    } else {
+        (Uncertainty::Independent, 1.0)
+    };
+    let covariance = inverse * (s2 * inflation);
+    let degrees_of_freedom = (m as f64 / inflation - n as f64).max(1.0);
+    let free: Vec<(f64, Transform)> = parameters
         .iter()
         .enumerate()
-        .map(|(i, p)| {
-            let u = free[i];
-            let stderr = p.transform.slope(u).abs() * (s2 * covariance[(i, i)]).max(0.0).sqrt();
-            (
-                p.name.clone(),
-                FittedParameter {
-                    value: p.transform.to_physical(u),
-                    stderr,
-                },
-            )
+        .map(|(i, p)| (free[i], p.transform))
+        .collect();
+    let variances: Vec<f64> = (0..n).map(|i| covariance[(i, i)]).collect();
+    let correlation = (0..n)
+        .map(|i| {
+            (0..n)
+                .map(|j| {
+                    let scale = (covariance[(i, i)] * covariance[(j, j)]).sqrt();
+                    if scale > 0.0 {
+                        covariance[(i, j)] / scale
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
         })
         .collect();
+    let values = fitted(&free, &variances, degrees_of_freedom);
     Ok(Fit {
-        parameters,
+        parameters: parameters
+            .iter()
+            .map(|p| p.name.clone())
+            .zip(values)
+            .collect(),
+        uncertainty,
+        degrees_of_freedom,
+        correlation,
         rms_residual: (ssr / m as f64).sqrt(),
         n_points: m,
+        free,
     })
 }
 
@@ -324,7 +500,7 @@ mod tests {
                 transform: Transform::Positive,
             },
         ];
-        let fit = fit(&params, &residuals).unwrap();
+        let fit = fit(&params, &residuals, &[5]).unwrap();
         let (n, xbar, sxx) = (5.0, 2.0, 10.0);
         let b = (x.iter().zip(&y).map(|(x, y)| (x - xbar) * y).sum::<f64>()) / sxx;
         let a = y.iter().sum::<f64>() / n - b * xbar;
@@ -351,7 +527,7 @@ mod tests {
             start: 1.0,
             transform: Transform::Free,
         };
-        let error = fit(&[parameter("a"), parameter("b")], &residuals).unwrap_err();
+        let error = fit(&[parameter("a"), parameter("b")], &residuals, &[4]).unwrap_err();
         assert_eq!(
             error,
             FitError::NotIdentifiable {
@@ -364,12 +540,151 @@ mod tests {
                 .map(|x| p[0] * x - 2.0 * x - 0.01 * x * x)
                 .collect())
         };
-        let error = fit(&[parameter("a"), parameter("c")], &residuals).unwrap_err();
+        let error = fit(&[parameter("a"), parameter("c")], &residuals, &[4]).unwrap_err();
         assert_eq!(
             error,
             FitError::NotIdentifiable {
                 parameters: vec!["c".into()]
             }
+        );
+    }
+
+    use rand::SeedableRng;
+    use rand::rngs::StdRng;
+    use rand_distr::{Distribution, Normal};
+
+    /// Does the 95 % interval of `parameter` hold `truth`?
+    fn covers(fit: &Fit, parameter: &str, truth: f64) -> bool {
+        let [lo, hi] = fit.parameter(parameter).unwrap().interval95;
+        lo <= truth && truth <= hi
+    }
+
+    #[test]
+    fn intervals_cover_the_truth_under_autocorrelated_noise() {
+        // y_t = a + b t/n + e_t with AR(1) noise e_t = 0.9 e_(t-1) + 0.01 w_t, 400 points: the
+        // independent-residual intervals are about 4.4 times too narrow ((1.9/0.1)^(1/2)).
+        let (a, b, n, rho) = (1.0, 2.0, 400, 0.9_f64);
+        let x: Vec<f64> = (0..n).map(|t| f64::from(t) / f64::from(n)).collect();
+        let (mut corrected, mut naive) = (0, 0);
+        let seeds = 200;
+        for seed in 0..seeds {
+            let mut rng = StdRng::seed_from_u64(seed);
+            let normal = Normal::new(0.0, 0.01).unwrap();
+            let mut e = normal.sample(&mut rng) / (1.0 - rho * rho).sqrt();
+            let y: Vec<f64> = x
+                .iter()
+                .map(|x| {
+                    e = rho * e + normal.sample(&mut rng);
+                    a + b * x + e
+                })
+                .collect();
+            let residuals = |p: &[f64]| -> Result<Vec<f64>, String> {
+                Ok(x.iter().zip(&y).map(|(x, y)| p[0] + p[1] * x - y).collect())
+            };
+            let parameter = |name: &str, start| Parameter {
+                name: name.into(),
+                start,
+                transform: Transform::Free,
+            };
+            let fit = fit(
+                &[parameter("a", 0.0), parameter("b", 1.0)],
+                &residuals,
+                &[x.len()],
+            )
+            .unwrap();
+            let Uncertainty::Autocorrelated {
+                effective_points, ..
+            } = fit.uncertainty
+            else {
+                panic!("seed {seed}: {:?}", fit.uncertainty);
+            };
+            corrected += usize::from(covers(&fit, "b", b));
+            // The independent-residual interval: the same centre, the uncorrected width.
+            let p = fit.parameter("b").unwrap();
+            let width = 1.97 * p.stderr * (effective_points / n as f64).sqrt();
+            naive += usize::from((p.value - b).abs() <= width);
+        }
+        let share = |count: usize| count as f64 / seeds as f64;
+        assert!(
+            (0.9..=0.99).contains(&share(corrected)),
+            "coverage {}",
+            share(corrected)
+        );
+        assert!(share(naive) < 0.6, "naive coverage {}", share(naive));
+    }
+
+    #[test]
+    fn the_jackknife_over_runs_covers_a_parameter_that_scatters_between_runs() {
+        // Six runs y = a_i + (b + delta_i) x + white noise, delta_i ~ N(0, 0.05): b is shared,
+        // a_i is each run's own (as a time offset is); the run-to-run scatter is what a
+        // prediction for another run must carry.
+        let (b, runs, n) = (2.0, 6, 50);
+        let x: Vec<f64> = (0..n).map(|t| f64::from(t) / f64::from(n)).collect();
+        let seeds = 200;
+        let (mut covered, mut within) = (0, 0);
+        for seed in 0..seeds {
+            let mut rng = StdRng::seed_from_u64(1000 + seed);
+            let scatter = Normal::new(0.0, 0.05).unwrap();
+            let noise = Normal::new(0.0, 0.001).unwrap();
+            let data: Vec<Vec<f64>> = (0..runs)
+                .map(|i| {
+                    let slope = b + scatter.sample(&mut rng);
+                    let offset = i as f64;
+                    x.iter()
+                        .map(|x| offset + slope * x + noise.sample(&mut rng))
+                        .collect()
+                })
+                .collect();
+            let fit_runs = |chosen: &[usize]| -> Fit {
+                let residuals = |p: &[f64]| -> Result<Vec<f64>, String> {
+                    Ok(chosen
+                        .iter()
+                        .enumerate()
+                        .flat_map(|(k, &i)| {
+                            x.iter()
+                                .zip(&data[i])
+                                .map(move |(x, y)| p[1 + k] + p[0] * x - y)
+                        })
+                        .collect())
+                };
+                let mut parameters = vec![Parameter {
+                    name: "b".into(),
+                    start: 1.0,
+                    transform: Transform::Free,
+                }];
+                parameters.extend(chosen.iter().map(|i| Parameter {
+                    name: format!("a{i}"),
+                    start: 0.0,
+                    transform: Transform::Free,
+                }));
+                fit(&parameters, &residuals, &vec![x.len(); chosen.len()]).unwrap()
+            };
+            let all: Vec<usize> = (0..runs).collect();
+            let whole = fit_runs(&all);
+            within += usize::from(covers(&whole, "b", b));
+            let leave_one_out: Vec<Vec<f64>> = all
+                .iter()
+                .map(|&out| {
+                    let rest: Vec<usize> = all.iter().copied().filter(|&i| i != out).collect();
+                    vec![fit_runs(&rest).parameter("b").unwrap().value]
+                })
+                .collect();
+            let jack = jackknife(whole, &leave_one_out, 1);
+            assert_eq!(jack.uncertainty, Uncertainty::Jackknife { runs: 6 });
+            covered += usize::from(covers(&jack, "b", b));
+        }
+        let share = |count: usize| count as f64 / seeds as f64;
+        assert!(
+            (0.9..=0.99).contains(&share(covered)),
+            "coverage {}",
+            share(covered)
+        );
+        // The within-fit errors see the run-to-run scatter only through the residuals'
+        // autocorrelation (each run's slope misfit is a smooth residual): they undercover.
+        assert!(
+            share(within) < share(covered),
+            "within-fit coverage {}",
+            share(within)
         );
     }
 
@@ -382,7 +697,7 @@ mod tests {
             transform: Transform::Free,
         }];
         assert!(matches!(
-            fit(&params, &residuals),
+            fit(&params, &residuals, &[1]),
             Err(FitError::BadData(_))
         ));
     }

@@ -17,4 +17,4 @@ pub mod least_squares;
 pub mod orifice;
 pub mod pressure;
 
-pub use least_squares::{Fit, FitError, FittedParameter};
+pub use least_squares::{Fit, FitError, FittedParameter, Uncertainty};

@@ -161,7 +161,7 @@ pub fn fit_orifice(
             .map(|(&size, &q)| Ok(predictor.rate(size, k, c)? / q - 1.0))
             .collect()
     };
-    fit(&parameters, &residuals).map_err(|e| match e {
+    fit(&parameters, &residuals, &[sizes.len()]).map_err(|e| match e {
         FitError::Model(m) => {
             FitError::Model(format!("{m} (an orifice size must fit in the silo)"))
         }

@@ -58,6 +58,9 @@ pub fn fit_pressure(scene: &Scene, data: &StressData) -> Result<Fit, FitError> {
         }
         Ok(r)
     };
+    // One series of residuals in the order of the masses (both stresses, where given, interleaved).
+    let columns =
+        usize::from(data.sigma_zz_bottom.is_some()) + usize::from(data.sigma_rr_mean.is_some());
     fit(
         &[Parameter {
             name: "tan_delta".into(),
@@ -65,5 +68,6 @@ pub fn fit_pressure(scene: &Scene, data: &StressData) -> Result<Fit, FitError> {
             transform: Transform::Positive,
         }],
         &residuals,
+        &[data.masses.len() * columns],
     )
 }
