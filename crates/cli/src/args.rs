@@ -172,6 +172,34 @@ pub enum Command {
         after_help = "Examples:\n  siloflow fit orifice rates.csv --free k,C\n  siloflow fit discharge --scene examples/scenes/dem_16mm.toml --dem tests/data/dem/liggghts_mu0.5_Do6mm.txt --free mu"
     )]
     Fit(FitCommand),
+    /// The model of a scene against measured discharges: per run, the plateau flow rate (kg/s),
+    /// the times to 50 % and 95 % discharged (s), the RMS of M(t) (of M0) and the residual mass
+    /// (kg), data, model and relative error.
+    #[command(
+        after_help = "Examples:\n  siloflow validate examples/scenes/dem_16mm.toml --dem tests/data/dem/liggghts_mu0.5_Do6mm.txt --dem tests/data/dem/liggghts_mu0.5_Do8mm.txt\n  siloflow validate calibrated.toml --data run.csv --format csv --plot mass.svg --plot-flow flow.svg"
+    )]
+    Validate {
+        /// The runs' scene (silo, grains, friction): each run's initial mass, and for a LIGGGHTS
+        /// run its bulk density and orifice (`Do<N>mm` in the file name), replace the scene's.
+        scene: PathBuf,
+        /// LIGGGHTS time series (`fix print`: t, grains_inside, base_force_z, ke_trans, ke_rot,
+        /// pe_grav).
+        #[arg(long)]
+        dem: Vec<PathBuf>,
+        /// Measured discharges: CSV with columns time (s) and mass (kg), the opening at the
+        /// first row.
+        #[arg(long)]
+        data: Vec<PathBuf>,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = ValidateFormat::Text)]
+        format: ValidateFormat,
+        /// Draw M(t), data against model, for every run (SVG).
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Draw Q against M, data (centred differences over 25 ms) against model (SVG).
+        #[arg(long)]
+        plot_flow: Option<PathBuf>,
+    },
     /// Print a shell completion script.
     #[command(
         after_help = "Example:\n  siloflow completions bash > /etc/bash_completion.d/siloflow"
@@ -366,6 +394,17 @@ pub enum SummaryFormat {
     /// A readable summary with units.
     Text,
     /// One JSON object (SI units; see the README for the fields).
+    Json,
+}
+
+/// Formats of `siloflow validate`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum ValidateFormat {
+    /// A table with units.
+    Text,
+    /// One row per run and measure: run,measure,unit,data,model,relative_error.
+    Csv,
+    /// An array of one object per run.
     Json,
 }
 

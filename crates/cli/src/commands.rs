@@ -11,7 +11,7 @@ use crate::args::{
     TableFormat,
 };
 use crate::failure::Failure;
-use crate::{accuracy, figures, fit, input, output, sweep};
+use crate::{accuracy, figures, fit, input, output, sweep, validate};
 
 /// One row of `siloflow discharge`.
 #[derive(Debug, Serialize)]
@@ -245,6 +245,21 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         }),
         Command::Merge { files, out } => sweep::merge(&files, &out),
         Command::Fit(command) => run_fit(command),
+        Command::Validate {
+            scene,
+            dem,
+            data,
+            format,
+            plot,
+            plot_flow,
+        } => validate::run(&validate::Options {
+            scene,
+            dem,
+            data,
+            format,
+            plot,
+            plot_flow,
+        }),
         Command::Completions { shell } => completions(shell),
         Command::Example => output::text(DEFAULT_SCENE.as_bytes()),
         Command::Accuracy {

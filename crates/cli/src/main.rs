@@ -11,6 +11,7 @@ mod input;
 mod output;
 mod plot;
 mod sweep;
+mod validate;
 
 use std::io::Write;
 use std::process::ExitCode;

@@ -380,3 +380,58 @@ fn the_window_takes_the_documented_high_low_form() {
     // One run: the errors carry the residuals' autocorrelation.
     assert_eq!(default["uncertainty"]["method"], "autocorrelated");
 }
+
+#[test]
+fn validate_measures_the_runs_and_the_model_alike() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let run = format!("{root}/tests/data/dem/liggghts_mu0.5_Do6mm.txt");
+    let scene = format!("{root}/examples/scenes/dem_16mm.toml");
+    let out = siloflow()
+        .args(["validate", &scene, "--dem", &run, "--format", "csv"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let rows: Vec<Vec<String>> = csv::Reader::from_reader(text.as_bytes())
+        .records()
+        .map(|r| r.unwrap().iter().map(str::to_owned).collect())
+        .collect();
+    let measure = |name: &str| rows.iter().find(|r| r[1] == name).unwrap().clone();
+    // The data's time to 50 % discharged, read off the raw file here: the first row with at
+    // most half the initial grains, interpolated linearly, from the first row's time.
+    let series: Vec<(f64, f64)> = std::fs::read_to_string(&run)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| {
+            let f: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
+            (f[0], f[1])
+        })
+        .collect();
+    let (t0, n0) = series[0];
+    let i = series.iter().position(|(_, n)| *n <= 0.5 * n0).unwrap();
+    let ((ta, na), (tb, nb)) = (series[i - 1], series[i]);
+    let t50 = ta + (tb - ta) * (na - 0.5 * n0) / (na - nb) - t0;
+    let row = measure("time_to_50_percent");
+    let data: f64 = row[3].parse().unwrap();
+    assert!((data / t50 - 1.0).abs() < 1e-12, "{data} against {t50}");
+    // Every relative error is (model - data)/data of its own row.
+    for row in &rows {
+        if let (Ok(d), Ok(m), Ok(e)) = (
+            row[3].parse::<f64>(),
+            row[4].parse::<f64>(),
+            row[5].parse::<f64>(),
+        ) {
+            assert!((e - (m - d) / d).abs() < 1e-12, "{row:?}");
+        }
+    }
+    // The model never keeps a heap on the base: its residual mass is 0, the data's is not.
+    assert_eq!(measure("residual_mass")[4], "0");
+    // No runs is a usage error.
+    let out = siloflow().args(["validate", &scene]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}

@@ -9,12 +9,14 @@
 //! - [`discharge`]: mu, alpha and/or k from discharge curves M(t), one time offset per data set
 //!   (Fig. 7b).
 //!
-//! [`data`] reads the CSV files and LIGGGHTS time series.
+//! [`data`] reads the CSV files and LIGGGHTS time series; [`validate`] compares the model with
+//! a measured discharge.
 
 pub mod data;
 pub mod discharge;
 pub mod least_squares;
 pub mod orifice;
 pub mod pressure;
+pub mod validate;
 
 pub use least_squares::{Fit, FitError, FittedParameter, Uncertainty};

@@ -1,0 +1,278 @@
+//! `siloflow validate`: the model of a scene against measured discharges (LIGGGHTS runs or
+//! `time,mass` CSV files), by the measures of [`siloflow::fit::validate`], as a table, CSV or
+//! JSON, with the M(t) and Q(M) overlays as figures.
+
+use std::path::{Path, PathBuf};
+
+use siloflow::core::{Discharge, Scene};
+use siloflow::fit::data::{DemRun, Table, increasing, non_negative};
+use siloflow::fit::validate::{Comparison, Validation, validate};
+
+use crate::args::ValidateFormat;
+use crate::failure::Failure;
+use crate::plot::{self, Axes, Series};
+use crate::{input, output};
+
+/// What `siloflow validate` takes.
+pub struct Options {
+    /// The runs' scene.
+    pub scene: PathBuf,
+    /// LIGGGHTS runs.
+    pub dem: Vec<PathBuf>,
+    /// `time,mass` CSV files.
+    pub data: Vec<PathBuf>,
+    /// The output format.
+    pub format: ValidateFormat,
+    /// M(t), data against model (SVG).
+    pub plot: Option<PathBuf>,
+    /// Q against M, data against model (SVG).
+    pub plot_flow: Option<PathBuf>,
+}
+
+/// One measured run: its name, scene (the data's initial mass, and for a LIGGGHTS run its bulk
+/// density and orifice), times from the opening (s) and masses (kg).
+struct Run {
+    name: String,
+    scene: Scene,
+    times: Vec<f64>,
+    masses: Vec<f64>,
+}
+
+fn bad(message: impl std::fmt::Display) -> Failure {
+    Failure::BadInput(message.to_string())
+}
+
+fn name_of(path: &Path) -> String {
+    path.file_stem().map_or_else(
+        || path.display().to_string(),
+        |s| s.to_string_lossy().into_owned(),
+    )
+}
+
+/// The runs of `options`, with their scenes derived from `scene`.
+fn runs(options: &Options, scene: &Scene) -> Result<Vec<Run>, Failure> {
+    let mut runs = Vec::new();
+    for path in &options.dem {
+        let run = DemRun::read_for(path, scene).map_err(bad)?;
+        runs.push(Run {
+            name: name_of(path),
+            scene: run.scene(scene).map_err(bad)?,
+            times: run.times,
+            masses: run.masses,
+        });
+    }
+    for path in &options.data {
+        let table = Table::read(path).map_err(bad)?;
+        let (mut times, masses) = (
+            table.require("time").map_err(bad)?,
+            table.require("mass").map_err(bad)?,
+        );
+        increasing(&table.source, "time", &times).map_err(bad)?;
+        non_negative(&table.source, "mass", &masses).map_err(bad)?;
+        let (Some(&t0), Some(&m0)) = (times.first(), masses.first()) else {
+            return Err(bad(format!("{}: no rows", table.source)));
+        };
+        times.iter_mut().for_each(|t| *t -= t0);
+        let mut run_scene = scene.clone();
+        run_scene.silo.initial_mass = Some(m0);
+        run_scene.silo.fill_height = None;
+        runs.push(Run {
+            name: name_of(path),
+            scene: run_scene,
+            times,
+            masses,
+        });
+    }
+    if runs.is_empty() {
+        return Err(bad("give --dem runs or --data files (time,mass CSV)"));
+    }
+    Ok(runs)
+}
+
+/// The measures of a validation as rows: (measure, unit, comparison).
+fn measures(v: &Validation) -> Vec<(String, &'static str, Comparison)> {
+    let mut rows = vec![("plateau_flow_rate".to_owned(), "kg/s", v.plateau_flow_rate)];
+    for (fraction, comparison) in &v.times_to_fractions {
+        rows.push((
+            format!("time_to_{}_percent", fraction * 100.0),
+            "s",
+            *comparison,
+        ));
+    }
+    rows.push(("residual_mass".to_owned(), "kg", v.residual_mass));
+    rows
+}
+
+fn write_text(validations: &[Validation]) -> Result<(), Failure> {
+    let mut text = format!(
+        "{:<28} {:<22} {:>6} {:>13} {:>13} {:>10}\n",
+        "run", "measure", "unit", "data", "model", "error"
+    );
+    let cell = |v: Option<f64>| v.map_or_else(|| "-".to_owned(), |v| format!("{v:.5e}"));
+    for v in validations {
+        for (measure, unit, c) in measures(v) {
+            text.push_str(&format!(
+                "{:<28} {measure:<22} {unit:>6} {:>13} {:>13} {:>10}\n",
+                v.run,
+                cell(Some(c.data)),
+                cell(c.model),
+                c.relative_error()
+                    .map_or_else(|| "-".to_owned(), |e| format!("{:+.2} %", 100.0 * e)),
+            ));
+        }
+        text.push_str(&format!(
+            "{:<28} {:<22} {:>6} {:>13} {:>13} {:>10}\n",
+            v.run,
+            "rms_mass_error",
+            "of M0",
+            "-",
+            format!("{:.3e}", v.rms_mass_error),
+            "-"
+        ));
+    }
+    text.push_str(
+        "plateau: least-squares line through M(t) between 80 % and 40 % of M0; times from the \
+         opening; rms over the discharge (until the data have lost 99 % of what they lose); \
+         error = (model - data)/data\n",
+    );
+    output::text(text.as_bytes())
+}
+
+fn write_csv(validations: &[Validation]) -> Result<(), Failure> {
+    let number = |v: Option<f64>| v.map(siloflow::check::number).unwrap_or_default();
+    let mut text = String::from("run,measure,unit,data,model,relative_error\n");
+    for v in validations {
+        let run = csv_field(&v.run);
+        for (measure, unit, c) in measures(v) {
+            text.push_str(&format!(
+                "{run},{measure},{unit},{},{},{}\n",
+                number(Some(c.data)),
+                number(c.model),
+                number(c.relative_error())
+            ));
+        }
+        text.push_str(&format!(
+            "{run},rms_mass_error,1,,{},\n",
+            number(Some(v.rms_mass_error))
+        ));
+    }
+    output::text(text.as_bytes())
+}
+
+/// A CSV field, quoted where it must be.
+fn csv_field(text: &str) -> String {
+    if text.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_owned()
+    }
+}
+
+/// The overlays: M(t) and Q(M), data as markers and the model as lines, for every run.
+fn plots(options: &Options, runs: &[Run], inputs: &[&Path]) -> Result<(), Failure> {
+    let mut mass_series = Vec::new();
+    let mut flow_series = Vec::new();
+    for run in runs {
+        let model = run.scene.resolve().map_err(bad)?;
+        let discharge = Discharge::solve_with(&model, run.scene.solver)
+            .map_err(|e| Failure::from_solve(e, run.scene.solver.method))?;
+        let end = run.times.last().copied().unwrap_or(0.0);
+        let model_times = siloflow::core::evenly_spaced(0.0, end, 300);
+        mass_series.push(Series {
+            label: format!("model, {}", run.name),
+            points: model_times
+                .iter()
+                .map(|&t| (t, discharge.mass_at(t)))
+                .collect(),
+            markers_only: false,
+        });
+        let step = (run.times.len() / 200).max(1);
+        mass_series.push(Series {
+            label: format!("data, {}", run.name),
+            points: run
+                .times
+                .iter()
+                .zip(&run.masses)
+                .step_by(step)
+                .map(|(t, m)| (*t, *m))
+                .collect(),
+            markers_only: true,
+        });
+        flow_series.push(Series {
+            label: format!("model, {}", run.name),
+            points: model_times
+                .iter()
+                .map(|&t| (discharge.mass_at(t), discharge.flow_rate_at(t)))
+                .collect(),
+            markers_only: false,
+        });
+        // The data's Q: centred differences over about 25 ms.
+        let span = data_span(&run.times, 0.025);
+        let points = (span..run.times.len().saturating_sub(span))
+            .step_by(step)
+            .map(|i| {
+                let (a, b) = (i - span, i + span);
+                let q = (run.masses[a] - run.masses[b]) / (run.times[b] - run.times[a]);
+                (run.masses[i], q)
+            })
+            .collect();
+        flow_series.push(Series {
+            label: format!("data, {}", run.name),
+            points,
+            markers_only: true,
+        });
+    }
+    if let Some(path) = &options.plot {
+        let axes = Axes {
+            title: "mass against time: data and model",
+            x_label: "time since the opening t (s)",
+            y_label: "mass in the silo M (kg)",
+            log_x: false,
+            log_y: false,
+        };
+        plot::write(path, inputs, &axes, &mass_series)?;
+    }
+    if let Some(path) = &options.plot_flow {
+        let axes = Axes {
+            title: "flow rate against mass: data and model",
+            x_label: "mass in the silo M (kg)",
+            y_label: "flow rate Q (kg/s)",
+            log_x: false,
+            log_y: false,
+        };
+        plot::write(path, inputs, &axes, &flow_series)?;
+    }
+    Ok(())
+}
+
+/// Half the number of rows that span `duration` (s), at least 1.
+fn data_span(times: &[f64], duration: f64) -> usize {
+    let step = match times {
+        [first, .., last] if times.len() > 1 => (last - first) / (times.len() - 1) as f64,
+        _ => duration,
+    };
+    ((duration / step / 2.0).round() as usize).max(1)
+}
+
+/// Run `siloflow validate`.
+pub fn run(options: &Options) -> Result<(), Failure> {
+    let (scene, _) = input::load_scene(Some(&options.scene))?;
+    let runs = runs(options, &scene)?;
+    let validations = runs
+        .iter()
+        .map(|run| validate(&run.name, &run.scene, &run.times, &run.masses).map_err(bad))
+        .collect::<Result<Vec<_>, _>>()?;
+    let inputs: Vec<&Path> = options
+        .dem
+        .iter()
+        .chain(&options.data)
+        .chain(std::iter::once(&options.scene))
+        .map(PathBuf::as_path)
+        .collect();
+    plots(options, &runs, &inputs)?;
+    match options.format {
+        ValidateFormat::Text => write_text(&validations),
+        ValidateFormat::Csv => write_csv(&validations),
+        ValidateFormat::Json => output::json(&validations),
+    }
+}

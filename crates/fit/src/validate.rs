@@ -1,0 +1,216 @@
+//! The model against a measured discharge, by the measures a researcher reads off M(t)
+//! (docs/model.md §13): the plateau flow rate, the times to 50 % and 95 % discharged, the RMS of
+//! M(t) over the discharge and the residual mass, each computed the same way on the data and on
+//! the model sampled at the data's times.
+
+use serde::Serialize;
+use siloflow_core::{Discharge, Scene};
+
+use crate::FitError;
+
+/// The plateau is the straight-line fit of M(t) between these fractions of M0.
+pub const PLATEAU: (f64, f64) = (0.8, 0.4);
+
+/// The discharged fractions whose times are reported.
+pub const FRACTIONS: [f64; 2] = [0.5, 0.95];
+
+/// The discharge, for the RMS of M(t), lasts until the data have lost this share of what they
+/// lose in all.
+pub const DISCHARGE_SHARE: f64 = 0.99;
+
+/// One measure on the data and on the model.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Comparison {
+    /// The measured value.
+    pub data: f64,
+    /// The model's value (`None` where the model never gets there, such as a time to a fraction
+    /// beyond its arrest).
+    pub model: Option<f64>,
+}
+
+impl Comparison {
+    /// (model - data)/data, where both exist and the data are not 0.
+    pub fn relative_error(&self) -> Option<f64> {
+        self.model
+            .filter(|_| self.data != 0.0)
+            .map(|m| (m - self.data) / self.data)
+    }
+}
+
+/// The validation of one run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Validation {
+    /// The run's name.
+    pub run: String,
+    /// M0 (kg).
+    pub initial_mass: f64,
+    /// The plateau flow rate (kg/s): minus the slope of the least-squares line through M(t)
+    /// between 80 % and 40 % of M0.
+    pub plateau_flow_rate: Comparison,
+    /// The times to each of `fractions` discharged, from the opening (s).
+    pub times_to_fractions: Vec<(f64, Comparison)>,
+    /// The RMS over the discharge of M_model(t) - M_data(t), relative to M0 (`model` holds it;
+    /// `data` is 0).
+    pub rms_mass_error: f64,
+    /// The mass left at the end (kg): the data's last row, the model's residual mass.
+    pub residual_mass: Comparison,
+}
+
+/// Minus the slope of the least-squares line through the points (t, M) with M between
+/// `PLATEAU.1` and `PLATEAU.0` of `m0`, or `None` with fewer than 3 such points.
+fn plateau_rate(times: &[f64], masses: &[f64], m0: f64) -> Option<f64> {
+    let (hi, lo) = (PLATEAU.0 * m0, PLATEAU.1 * m0);
+    let points: Vec<(f64, f64)> = times
+        .iter()
+        .zip(masses)
+        .filter(|(_, m)| **m <= hi && **m >= lo)
+        .map(|(t, m)| (*t, *m))
+        .collect();
+    if points.len() < 3 {
+        return None;
+    }
+    let n = points.len() as f64;
+    let t_mean = points.iter().map(|p| p.0).sum::<f64>() / n;
+    let m_mean = points.iter().map(|p| p.1).sum::<f64>() / n;
+    let (sxy, sxx) = points.iter().fold((0.0, 0.0), |(sxy, sxx), (t, m)| {
+        (
+            sxy + (t - t_mean) * (m - m_mean),
+            sxx + (t - t_mean).powi(2),
+        )
+    });
+    (sxx > 0.0).then(|| -sxy / sxx)
+}
+
+/// The first time at which M falls to `mass`, linearly interpolated between rows; `None` if it
+/// never does.
+fn time_to_reach(times: &[f64], masses: &[f64], mass: f64) -> Option<f64> {
+    let i = masses.iter().position(|m| *m <= mass)?;
+    if i == 0 {
+        return Some(times[0]);
+    }
+    let (t0, t1, m0, m1) = (times[i - 1], times[i], masses[i - 1], masses[i]);
+    Some(t0 + (t1 - t0) * (m0 - mass) / (m0 - m1))
+}
+
+/// Compare the measured discharge (`times` from the opening, s; `masses`, kg) of the run `run`
+/// with the model of `scene` (whose initial mass is the data's).
+pub fn validate(
+    run: &str,
+    scene: &Scene,
+    times: &[f64],
+    masses: &[f64],
+) -> Result<Validation, FitError> {
+    let bad = |message: String| FitError::BadData(format!("{run}: {message}"));
+    let (Some(&m0), Some(&last)) = (masses.first(), masses.last()) else {
+        return Err(bad("no rows".into()));
+    };
+    if !(m0 > 0.0) {
+        return Err(bad("the first mass is not positive".into()));
+    }
+    let model = scene
+        .resolve()
+        .map_err(|e| FitError::Model(e.to_string()))?;
+    let discharge =
+        Discharge::solve_with(&model, scene.solver).map_err(|e| FitError::Model(e.to_string()))?;
+    let modelled: Vec<f64> = times.iter().map(|t| discharge.mass_at(*t)).collect();
+    let data_rate = plateau_rate(times, masses, m0).ok_or_else(|| {
+        bad(format!(
+            "fewer than 3 rows between {} % and {} % of the initial mass: no plateau",
+            PLATEAU.0 * 100.0,
+            PLATEAU.1 * 100.0
+        ))
+    })?;
+    let times_to_fractions = FRACTIONS
+        .iter()
+        .filter_map(|&f| {
+            let target = (1.0 - f) * m0;
+            let data = time_to_reach(times, masses, target)?;
+            let model =
+                (discharge.residual_mass() < target).then(|| discharge.time_to_reach(target));
+            Some((f, Comparison { data, model }))
+        })
+        .collect();
+    // The discharge ends where the data have lost 99 % of all they lose.
+    let end_mass = last + (1.0 - DISCHARGE_SHARE) * (m0 - last);
+    let end = masses
+        .iter()
+        .position(|m| *m <= end_mass)
+        .map_or(masses.len(), |i| i + 1);
+    let squares: f64 = modelled[..end]
+        .iter()
+        .zip(&masses[..end])
+        .map(|(m, d)| ((m - d) / m0).powi(2))
+        .sum();
+    Ok(Validation {
+        run: run.to_owned(),
+        initial_mass: m0,
+        plateau_flow_rate: Comparison {
+            data: data_rate,
+            model: plateau_rate(times, &modelled, m0),
+        },
+        times_to_fractions,
+        rms_mass_error: (squares / end as f64).sqrt(),
+        residual_mass: Comparison {
+            data: last,
+            model: Some(discharge.residual_mass()),
+        },
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_plateau_rate_of_a_straight_discharge_is_its_slope() {
+        // M = 1 - 0.1 t: the line through the rows between 0.8 and 0.4 has slope -0.1.
+        let times: Vec<f64> = (0..=100).map(|i| f64::from(i) * 0.1).collect();
+        let masses: Vec<f64> = times.iter().map(|t| 1.0 - 0.1 * t).collect();
+        let rate = plateau_rate(&times, &masses, 1.0).unwrap();
+        assert!((rate - 0.1).abs() < 1e-12, "{rate}");
+        // Half-discharged at t = 5, 95 % at t = 9.5, between rows.
+        assert!((time_to_reach(&times, &masses, 0.5).unwrap() - 5.0).abs() < 1e-9);
+        assert!((time_to_reach(&times, &masses, 0.05).unwrap() - 9.5).abs() < 1e-9);
+        assert_eq!(time_to_reach(&times, &masses, -1.0), None);
+    }
+
+    #[test]
+    fn the_model_against_its_own_discharge_agrees() {
+        // Data made from the default scene's own M(t) at 1 ms (an independent integrator would do
+        // as well: the point is that each measure agrees with itself), then the model's
+        // Beverloo-like plateau against Q(M) at 60 % of M0.
+        let scene = Scene::paper();
+        let model = scene.resolve().unwrap();
+        let discharge = Discharge::solve_with(&model, scene.solver).unwrap();
+        let end = discharge.discharge_time();
+        let times: Vec<f64> = (0..=((end * 1000.0) as usize + 100))
+            .map(|i| i as f64 * 1e-3)
+            .collect();
+        let masses: Vec<f64> = times.iter().map(|t| discharge.mass_at(*t)).collect();
+        let v = validate("self", &scene, &times, &masses).unwrap();
+        assert!(v.plateau_flow_rate.relative_error().unwrap().abs() < 1e-12);
+        for (f, c) in &v.times_to_fractions {
+            assert!(c.relative_error().unwrap().abs() < 1e-6, "{f}: {c:?}");
+        }
+        assert!(v.rms_mass_error < 1e-12);
+        // Between 80 % and 40 % of M0, Q varies by a few per cent around Q(60 % M0).
+        let q60 = model.flow_rate(0.6 * model.initial_mass());
+        assert!((v.plateau_flow_rate.data / q60 - 1.0).abs() < 0.05);
+        // Data that open 2 s late: every time to a fraction is 2 s longer than the model's,
+        // the plateau and the residual unchanged.
+        let delay = 2.0;
+        let late: Vec<f64> = times
+            .iter()
+            .map(|t| discharge.mass_at((t - delay).max(0.0)))
+            .collect();
+        let v = validate("late", &scene, &times, &late).unwrap();
+        for (f, c) in &v.times_to_fractions {
+            assert!(
+                (c.data - c.model.unwrap() - delay).abs() < 1e-6,
+                "{f}: {c:?}"
+            );
+        }
+        assert!(v.plateau_flow_rate.relative_error().unwrap().abs() < 1e-9);
+        assert!(v.rms_mass_error > 0.01);
+    }
+}
