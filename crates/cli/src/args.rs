@@ -23,12 +23,18 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Summarise a scene: flow rates (kg/s), time to empty (s), residual mass (kg), outcome.
-    #[command(after_help = "Examples:\n  siloflow run\n  siloflow run my_silo.toml --format json")]
+    #[command(
+        after_help = "Examples:\n  siloflow run\n  siloflow run my_silo.toml --format json\n  siloflow run --fractions 0.1,0.5,0.9,0.95"
+    )]
     Run {
         #[command(flatten)]
         scene: SceneArg,
         #[command(flatten)]
         solver: SolverArgs,
+        /// Report the times (s) at which these shares of the initial mass have left the silo,
+        /// each in (0, 1] (t50 and t95 by default).
+        #[arg(long, value_delimiter = ',', default_values_t = [0.5, 0.95])]
+        fractions: Vec<f64>,
         /// Output format.
         #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
         format: SummaryFormat,
@@ -61,14 +67,18 @@ pub enum Command {
         #[arg(
             long,
             value_delimiter = ',',
-            conflicts_with = "points",
-            required_unless_present = "points",
+            conflicts_with_all = ["points", "times_file"],
+            required_unless_present_any = ["points", "times_file"],
             allow_negative_numbers = true
         )]
         times: Vec<f64>,
         /// Number of times evenly spaced on [0, discharge_time] (s), both included; at most 10^7.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "times_file")]
         points: Option<u64>,
+        /// Read the times (s) from a file: numbers separated by commas, spaces or line breaks
+        /// (`#` starts a comment), or a CSV whose header names a `time` column.
+        #[arg(long)]
+        times_file: Option<PathBuf>,
         /// Output format.
         #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
         format: TableFormat,

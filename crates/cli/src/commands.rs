@@ -124,15 +124,52 @@ fn completions(shell: clap_complete::Shell) -> Result<(), Failure> {
     output::text(&script)
 }
 
+/// The time at which one share of the initial mass has left the silo.
+#[derive(Debug, Serialize)]
+pub struct FractionTime {
+    /// The share of M0 discharged.
+    pub fraction: f64,
+    /// When (s); `None` if the discharge ends before.
+    pub time: Option<f64>,
+}
+
 fn run_summary(
     scene: &SceneArg,
     solver: &SolverArgs,
+    fractions: &[f64],
     format: SummaryFormat,
 ) -> Result<(), Failure> {
-    let summary = Summary::new(&solve(scene, solver)?);
+    for &fraction in fractions {
+        if !(fraction > 0.0 && fraction <= 1.0) {
+            return Err(Failure::BadInput(format!(
+                "--fractions: {} is not a share of the initial mass in (0, 1]",
+                siloflow::check::number(fraction)
+            )));
+        }
+    }
+    let discharge = solve(scene, solver)?;
+    let times: Vec<FractionTime> = fractions
+        .iter()
+        .map(|&fraction| FractionTime {
+            fraction,
+            time: discharge.time_to_discharge(fraction),
+        })
+        .collect();
+    let summary = Summary::new(&discharge);
     match format {
-        SummaryFormat::Json => output::json(&summary),
-        SummaryFormat::Text => output::summary_text(&scene_name(scene), &summary),
+        SummaryFormat::Json => {
+            let mut value = serde_json::to_value(&summary)
+                .map_err(|e| Failure::Internal(format!("cannot write JSON: {e}")))?;
+            if let Some(object) = value.as_object_mut() {
+                object.insert(
+                    "times_to_fractions".into(),
+                    serde_json::to_value(&times)
+                        .map_err(|e| Failure::Internal(format!("cannot write JSON: {e}")))?,
+                );
+            }
+            output::json(&value)
+        }
+        SummaryFormat::Text => output::summary_text(&scene_name(scene), &summary, &times),
     }
 }
 
@@ -194,8 +231,9 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Run {
             scene,
             solver,
+            fractions,
             format,
-        } => run_summary(&scene, &solver, format),
+        } => run_summary(&scene, &solver, &fractions, format),
         Command::Curve {
             scene,
             masses: selection,
@@ -217,8 +255,15 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
             solver,
             times,
             points,
+            times_file,
             format,
-        } => discharge(&scene, &solver, times, points, format),
+        } => {
+            let times = match times_file {
+                Some(path) => input::times_file(&path)?,
+                None => times,
+            };
+            discharge(&scene, &solver, times, points, format)
+        }
         Command::Plot {
             scene,
             figure,

@@ -64,6 +64,78 @@ pub fn bounded_list(flag: &str, values: &[f64], max: f64, unit: &str) -> Result<
     }
 }
 
+/// The times of `--times-file`: numbers separated by commas, spaces or line breaks (`#` starts a
+/// comment), or a CSV whose header names a `time` column; at most [`MAX_POINTS`] of them.
+pub fn times_file(path: &Path) -> Result<Vec<f64>, Failure> {
+    let shown = path.display();
+    let text = read(path, siloflow::fit::data::MAX_DATA_BYTES, "a list of times")?;
+    let mut lines = text
+        .lines()
+        .map(|l| l.split('#').next().unwrap_or_default().trim())
+        .enumerate()
+        .filter(|(_, l)| !l.is_empty());
+    let split = |line: &str| -> Vec<String> {
+        line.split(|c: char| c == ',' || c.is_whitespace())
+            .filter(|f| !f.is_empty())
+            .map(str::to_owned)
+            .collect()
+    };
+    let Some((_, first)) = lines.next() else {
+        return Err(Failure::BadInput(format!(
+            "--times-file {shown}: no times in it"
+        )));
+    };
+    let header = split(first);
+    // A header when its first field is not a number: the times are then its `time` column.
+    let (column, mut times) = if header[0].parse::<f64>().is_ok() {
+        (None, Vec::new())
+    } else {
+        let column = header.iter().position(|h| h == "time").ok_or_else(|| {
+            Failure::BadInput(format!(
+                "--times-file {shown}: the header names no `time` column (columns: {})",
+                header.join(", ")
+            ))
+        })?;
+        (Some(column), Vec::new())
+    };
+    let rows = std::iter::once((0, first))
+        .filter(|_| column.is_none())
+        .chain(lines);
+    for (number, line) in rows {
+        let fields = split(line);
+        let chosen: Vec<&String> = match column {
+            Some(c) => fields.get(c).into_iter().collect(),
+            None => fields.iter().collect(),
+        };
+        if column.is_some() && chosen.is_empty() {
+            return Err(Failure::BadInput(format!(
+                "--times-file {shown}: line {}: no `time` value",
+                number + 1
+            )));
+        }
+        for field in chosen {
+            let time = field
+                .parse::<f64>()
+                .ok()
+                .filter(|t| *t >= 0.0 && t.is_finite())
+                .ok_or_else(|| {
+                    Failure::BadInput(format!(
+                        "--times-file {shown}: line {}: `{field}` is not a time: it must be a \
+                         finite number of seconds >= 0",
+                        number + 1
+                    ))
+                })?;
+            if times.len() >= MAX_POINTS {
+                return Err(Failure::BadInput(format!(
+                    "--times-file {shown}: more than {MAX_POINTS} times"
+                )));
+            }
+            times.push(time);
+        }
+    }
+    Ok(times)
+}
+
 /// A `--points` count in [1, MAX_POINTS].
 pub fn point_count(count: u64) -> Result<usize, Failure> {
     match usize::try_from(count) {

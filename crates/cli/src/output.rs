@@ -7,6 +7,7 @@ use serde::Serialize;
 use siloflow::core::Summary;
 
 use crate::args::TableFormat;
+use crate::commands::FractionTime;
 use crate::failure::Failure;
 
 /// A failed write to standard output: a closed pipe (`| head`) is not an error.
@@ -87,7 +88,7 @@ pub fn json<T: Serialize + ?Sized>(value: &T) -> Result<(), Failure> {
 }
 
 /// The summary as readable text with units.
-pub fn summary_text(name: &str, s: &Summary) -> Result<(), Failure> {
+pub fn summary_text(name: &str, s: &Summary, times: &[FractionTime]) -> Result<(), Failure> {
     let optional = |v: Option<f64>, unit: &str| {
         v.map_or_else(|| "n/a".to_owned(), |v| format!("{v:.6e} {unit}"))
     };
@@ -140,6 +141,16 @@ pub fn summary_text(name: &str, s: &Summary) -> Result<(), Failure> {
         format!("discharge time:             {:.6e} s", s.discharge_time),
         format!("residual mass:              {:.6e} kg", s.residual_mass),
     ];
+    for t in times {
+        let label = format!("time to {} % discharged:", 100.0 * t.fraction);
+        lines.push(format!(
+            "{label:<28}{}",
+            t.time.map_or_else(
+                || "never (the discharge ends before)".to_owned(),
+                |v| format!("{v:.6e} s")
+            )
+        ));
+    }
     if s.peak_flow_rate.is_some() {
         lines.push(format!(
             "peak flow rate (inertia):   {}",

@@ -435,3 +435,73 @@ fn validate_measures_the_runs_and_the_model_alike() {
     let out = siloflow().args(["validate", &scene]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn times_to_discharged_fractions_follow_torricelli_without_friction() {
+    // With no dissipation beta(z) = z, Q = K sqrt(z) and sqrt(z) falls linearly in time: the
+    // share f has left at t_f = T (1 - sqrt(1 - f)), T the time to empty.
+    let scene = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/scenes/inviscid.toml"
+    );
+    let v = run_json(&[
+        "run",
+        scene,
+        "--fractions",
+        "0.5,0.95,1",
+        "--format",
+        "json",
+    ]);
+    let total = v["discharge_time"].as_f64().unwrap();
+    let times = v["times_to_fractions"].as_array().unwrap();
+    assert_eq!(times.len(), 3);
+    for entry in times {
+        let f = entry["fraction"].as_f64().unwrap();
+        let t = entry["time"].as_f64().unwrap();
+        let expected = total * (1.0 - (1.0 - f).sqrt());
+        assert!(
+            (t / expected - 1.0).abs() < 1e-10,
+            "{f}: {t} against {expected}"
+        );
+    }
+    // An arrested discharge never reaches 95 %: null, not a number.
+    let arrest = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/good/arrested_by_friction.toml"
+    );
+    let v = run_json(&["run", arrest, "--fractions", "0.9999", "--format", "json"]);
+    assert!(v["times_to_fractions"][0]["time"].is_null(), "{v}");
+}
+
+#[test]
+fn times_from_a_file_beyond_the_argument_limit() {
+    let dir = std::env::temp_dir().join(format!("siloflow-times-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("times.txt");
+    // 8,000 DEM output times, 5 ms apart, one per line after a comment.
+    let times: Vec<String> = (0..8000)
+        .map(|i| format!("{}", f64::from(i) * 0.005))
+        .collect();
+    std::fs::write(&file, format!("# t (s)\n{}\n", times.join("\n"))).unwrap();
+    let out = siloflow()
+        .args(["discharge", "--times-file", file.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(text.lines().count(), 8001);
+    let given = siloflow()
+        .args(["discharge", "--times", "0,0.005,0.01"])
+        .output()
+        .unwrap();
+    let head: Vec<&str> = text.lines().take(4).collect();
+    assert_eq!(
+        head.join("\n") + "\n",
+        String::from_utf8(given.stdout).unwrap()
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -271,6 +271,19 @@ impl Discharge {
         trajectory.flow_rate_at(time).max(0.0)
     }
 
+    /// The time at which the share `fraction` of M0 has left the silo (s), or `None` if the
+    /// discharge ends with more inside than (1 - fraction) M0.
+    pub fn time_to_discharge(&self, fraction: f64) -> Option<f64> {
+        let m0 = self.model.initial_mass();
+        let target = (1.0 - fraction) * m0;
+        let reached = if fraction >= 1.0 {
+            self.residual_mass() == 0.0
+        } else {
+            self.residual_mass() < target
+        };
+        reached.then(|| self.time_to_reach(target))
+    }
+
     /// The time at which the mass has fallen to `mass` (s): 0 at or above M0, the discharge time
     /// at or below the residual mass.
     pub fn time_to_reach(&self, mass: f64) -> f64 {
