@@ -26,7 +26,7 @@ pub struct Common {
 
 impl Common {
     /// Every file the fit reads: a plot may not overwrite one.
-    fn inputs(&self) -> Vec<&Path> {
+    pub fn inputs(&self) -> Vec<&Path> {
         self.data
             .iter()
             .chain(&self.dem)
@@ -36,7 +36,7 @@ impl Common {
     }
 
     /// The data files, for messages.
-    fn sources(&self) -> String {
+    pub fn sources(&self) -> String {
         let names: Vec<String> = self
             .data
             .iter()
@@ -47,7 +47,7 @@ impl Common {
     }
 }
 
-fn failure(error: FitError) -> Failure {
+pub fn failure(error: FitError) -> Failure {
     match error {
         FitError::BadData(_) | FitError::NotIdentifiable { .. } => {
             Failure::BadInput(error.to_string())
@@ -91,64 +91,71 @@ fn dem_runs(common: &Common, scene: &Scene) -> Result<Vec<DemRun>, Failure> {
         .collect()
 }
 
-/// The fit as text or JSON: each parameter with its standard error and 95 % interval, the method
-/// that produced them, the parameters' correlation and the residual.
-fn report(fit: &Fit, format: SummaryFormat, residual_unit: &str) -> Result<(), Failure> {
+/// The fit as JSON: each parameter with its standard error and 95 % interval, the method that
+/// produced them, the parameters' correlation and the residual.
+pub fn fit_json(fit: &Fit) -> serde_json::Value {
     let names: Vec<&str> = fit.parameters.iter().map(|(n, _)| n.as_str()).collect();
+    let parameters: serde_json::Map<String, serde_json::Value> = fit
+        .parameters
+        .iter()
+        .map(|(name, p)| {
+            (
+                name.clone(),
+                serde_json::json!({
+                    "value": p.value,
+                    "stderr": p.stderr,
+                    "interval95": p.interval95,
+                }),
+            )
+        })
+        .collect();
+    serde_json::json!({
+        "parameters": parameters,
+        "uncertainty": fit.uncertainty,
+        "degrees_of_freedom": fit.degrees_of_freedom,
+        "correlation": { "parameters": names, "matrix": fit.correlation },
+        "rms_residual": fit.rms_residual,
+        "n_points": fit.n_points,
+    })
+}
+
+/// The fit as a table, the residual in `residual_unit`.
+pub fn fit_text(fit: &Fit, residual_unit: &str) -> String {
+    let names: Vec<&str> = fit.parameters.iter().map(|(n, _)| n.as_str()).collect();
+    let mut text = format!(
+        "{:<30} {:>16} {:>11} {:>29}\n",
+        "parameter", "value", "stderr", "95 % interval"
+    );
+    for (name, p) in &fit.parameters {
+        text.push_str(&format!(
+            "{name:<30} {:>16.8e} {:>11.3e}  [{:>12.5e}, {:>12.5e}]\n",
+            p.value, p.stderr, p.interval95[0], p.interval95[1]
+        ));
+    }
+    text.push_str(&format!(
+        "errors: {}; intervals: Student's t with {:.1} degrees of freedom\n",
+        fit.uncertainty.describe(),
+        fit.degrees_of_freedom
+    ));
+    if names.len() > 1 {
+        text.push_str("correlation:\n");
+        for (name, row) in names.iter().zip(&fit.correlation) {
+            let cells: Vec<String> = row.iter().map(|c| format!("{c:>7.3}")).collect();
+            text.push_str(&format!("  {name:<28} {}\n", cells.join(" ")));
+        }
+    }
+    text.push_str(&format!(
+        "rms residual: {:.3e} {residual_unit}\npoints: {}\n",
+        fit.rms_residual, fit.n_points
+    ));
+    text
+}
+
+/// Print the fit as text or JSON.
+fn report(fit: &Fit, format: SummaryFormat, residual_unit: &str) -> Result<(), Failure> {
     match format {
-        SummaryFormat::Json => {
-            let parameters: serde_json::Map<String, serde_json::Value> = fit
-                .parameters
-                .iter()
-                .map(|(name, p)| {
-                    (
-                        name.clone(),
-                        serde_json::json!({
-                            "value": p.value,
-                            "stderr": p.stderr,
-                            "interval95": p.interval95,
-                        }),
-                    )
-                })
-                .collect();
-            output::json(&serde_json::json!({
-                "parameters": parameters,
-                "uncertainty": fit.uncertainty,
-                "degrees_of_freedom": fit.degrees_of_freedom,
-                "correlation": { "parameters": names, "matrix": fit.correlation },
-                "rms_residual": fit.rms_residual,
-                "n_points": fit.n_points,
-            }))
-        }
-        SummaryFormat::Text => {
-            let mut text = format!(
-                "{:<30} {:>16} {:>11} {:>29}\n",
-                "parameter", "value", "stderr", "95 % interval"
-            );
-            for (name, p) in &fit.parameters {
-                text.push_str(&format!(
-                    "{name:<30} {:>16.8e} {:>11.3e}  [{:>12.5e}, {:>12.5e}]\n",
-                    p.value, p.stderr, p.interval95[0], p.interval95[1]
-                ));
-            }
-            text.push_str(&format!(
-                "errors: {}; intervals: Student's t with {:.1} degrees of freedom\n",
-                fit.uncertainty.describe(),
-                fit.degrees_of_freedom
-            ));
-            if names.len() > 1 {
-                text.push_str("correlation:\n");
-                for (name, row) in names.iter().zip(&fit.correlation) {
-                    let cells: Vec<String> = row.iter().map(|c| format!("{c:>7.3}")).collect();
-                    text.push_str(&format!("  {name:<28} {}\n", cells.join(" ")));
-                }
-            }
-            text.push_str(&format!(
-                "rms residual: {:.3e} {residual_unit}\npoints: {}\n",
-                fit.rms_residual, fit.n_points
-            ));
-            output::text(text.as_bytes())
-        }
+        SummaryFormat::Json => output::json(&fit_json(fit)),
+        SummaryFormat::Text => output::text(fit_text(fit, residual_unit).as_bytes()),
     }
 }
 
@@ -362,7 +369,9 @@ pub fn discharge(common: &Common, free: &[String], window: (f64, f64)) -> Result
             masses,
         });
     }
+    let mut frictions = Vec::new();
     for run in dem_runs(common, &scene)? {
+        frictions.push(run.particle_friction());
         curves.push(Curve {
             name: name_of(Path::new(&run.source)),
             scene: run.scene(&scene).map_err(failure)?,
@@ -376,6 +385,28 @@ pub fn discharge(common: &Common, free: &[String], window: (f64, f64)) -> Result
         ));
     }
     let free: Vec<&str> = free.iter().map(String::as_str).collect();
+    // LIGGGHTS runs of several particle frictions (`mu<N>` in their names): mu_eff per friction.
+    let mut distinct: Vec<f64> = frictions.iter().flatten().copied().collect();
+    distinct.sort_by(f64::total_cmp);
+    distinct.dedup();
+    if common.data.is_empty() && distinct.len() > 1 {
+        let frictions: Option<Vec<f64>> = frictions.into_iter().collect();
+        let Some(frictions) = frictions else {
+            return Err(Failure::BadInput(
+                "runs of several particle frictions: every --dem file name must carry its \
+                 friction as mu<N> (e.g. liggghts_mu0.5_Do6mm.txt)"
+                    .into(),
+            ));
+        };
+        if free != ["mu"] {
+            return Err(Failure::BadInput(format!(
+                "--free {}: runs of several particle frictions fit mu_eff per friction (a friction \
+                 table): use --free mu, or give runs of one friction",
+                free.join(",")
+            )));
+        }
+        return crate::friction_table::fit(common, &scene, &curves, &frictions, window);
+    }
     let fit = fit_discharge(&curves, &free, window).map_err(failure)?;
     if let Some(path) = &common.plot {
         let fields: Vec<&str> = free

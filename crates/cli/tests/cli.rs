@@ -505,3 +505,63 @@ fn times_from_a_file_beyond_the_argument_limit() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn runs_of_several_frictions_give_a_friction_table_scene() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let scene = format!("{root}/examples/scenes/dem_16mm.toml");
+    let dem = |name: &str| format!("{root}/tests/data/dem/{name}");
+    let dir = std::env::temp_dir().join(format!("siloflow-table-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let written = dir.join("table.toml");
+    let (low, high) = (
+        dem("liggghts_mu0.3_Do6mm.txt"),
+        dem("liggghts_mu0.5_Do6mm.txt"),
+    );
+    let args = [
+        "fit",
+        "discharge",
+        "--scene",
+        &scene,
+        "--dem",
+        &low,
+        "--dem",
+        &high,
+    ];
+    let mut with_json = args.to_vec();
+    with_json.extend([
+        "--format",
+        "json",
+        "--write-scene",
+        written.to_str().unwrap(),
+    ]);
+    let v = run_json(&with_json);
+    let groups = v["groups"].as_array().unwrap();
+    assert_eq!(groups.len(), 2);
+    let mu = |g: &Value| g["fit"]["parameters"]["mu"]["value"].as_f64().unwrap();
+    let (mu_low, mu_high) = (mu(&groups[0]), mu(&groups[1]));
+    assert_eq!(groups[0]["particle_friction"], 0.3);
+    // The written scene holds the table; at particle friction 0.4, halfway, its mu_eff is the
+    // mean of the nodes, seen through q = 2 mu alpha (1 - h/D_s) (docs/model.md §6) with
+    // alpha = 2.5, h = 6 mm - 1.72 mm, D_s = 16 mm.
+    let text = std::fs::read_to_string(&written).unwrap();
+    assert!(text.contains("type = \"friction_table\""), "{text}");
+    let mut table: toml::Table = text.parse().unwrap();
+    table["dissipation"]
+        .as_table_mut()
+        .unwrap()
+        .insert("particle_friction".into(), toml::Value::Float(0.4));
+    let at_04 = dir.join("at_04.toml");
+    std::fs::write(&at_04, toml::to_string(&table).unwrap()).unwrap();
+    let run = run_json(&["run", at_04.to_str().unwrap(), "--format", "json"]);
+    let q = run["converging_friction_number"].as_f64().unwrap();
+    let expected = 2.0 * 0.5 * (mu_low + mu_high) * 2.5 * (1.0 - (0.006 - 1.72e-3) / 0.016);
+    assert!((q / expected - 1.0).abs() < 1e-9, "{q} against {expected}");
+    // The table carries mu_eff only.
+    let mut free_k = args.to_vec();
+    free_k.extend(["--free", "mu,k"]);
+    let out = siloflow().args(&free_k).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("friction table"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -275,6 +275,23 @@ impl DemRun {
         }
     }
 
+    /// The particle friction written in the file name as `mu<number>` (e.g. `mu0.5`), if any:
+    /// the grain-grain friction of the DEM contacts, which groups runs for a friction table.
+    pub fn particle_friction(&self) -> Option<f64> {
+        let name = Path::new(&self.source).file_name()?.to_str()?;
+        name.match_indices("mu").find_map(|(at, _)| {
+            let rest = &name[at + 2..];
+            let end = rest
+                .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+                .unwrap_or(rest.len());
+            let number = rest[..end].trim_end_matches('.');
+            number
+                .parse::<f64>()
+                .ok()
+                .filter(|mu| *mu >= 0.0 && mu.is_finite())
+        })
+    }
+
     /// The scene of this run: `base` with the run's initial mass, its bulk density and the
     /// orifice diameter of its file name.
     pub fn scene(&self, base: &Scene) -> Result<Scene, FitError> {

@@ -1,0 +1,179 @@
+//! `fit discharge` on LIGGGHTS runs of several particle frictions: mu_eff fitted per friction,
+//! the friction table (the paper's Fig. 7b) with its uncertainty, and a `friction_table` scene
+//! that predicts any friction inside it (docs/model.md §12).
+
+use siloflow::core::{Discharge, Scene};
+use siloflow::dissipation::FrictionTable;
+use siloflow::fit::discharge::Curve;
+use siloflow::fit::friction_groups::{FrictionGroups, fit_friction_groups};
+
+use crate::args::SummaryFormat;
+use crate::failure::Failure;
+use crate::fit::{Common, failure, fit_json, fit_text};
+use crate::plot::{self, Axes, Series};
+use crate::{files, output};
+
+/// Fit mu_eff per particle friction (`frictions[i]` of `curves[i]`) and report the table.
+pub fn fit(
+    common: &Common,
+    scene: &Scene,
+    curves: &[Curve],
+    frictions: &[f64],
+    window: (f64, f64),
+) -> Result<(), Failure> {
+    let groups = fit_friction_groups(curves, frictions, window).map_err(failure)?;
+    if let Some(path) = &common.write_scene {
+        let text = table_scene(common, scene, &groups, window)?;
+        files::write_atomically(path, &common.inputs(), text.as_bytes())?;
+    }
+    if let Some(path) = &common.plot {
+        plot_groups(common, path, curves, &groups)?;
+    }
+    match common.format {
+        SummaryFormat::Json => output::json(&serde_json::json!({
+            "groups": groups.groups.iter().map(|g| serde_json::json!({
+                "particle_friction": g.particle_friction,
+                "runs": g.runs,
+                "fit": fit_json(&g.fit),
+            })).collect::<Vec<_>>(),
+            "friction_table": groups.groups.iter().map(|g| {
+                let (mu, stderr) = groups.predict(g.particle_friction).unwrap_or((f64::NAN, f64::NAN));
+                serde_json::json!({"particle_friction": g.particle_friction, "mu_eff": mu, "stderr": stderr})
+            }).collect::<Vec<_>>(),
+        })),
+        SummaryFormat::Text => {
+            let mut text = String::new();
+            for g in &groups.groups {
+                text.push_str(&format!(
+                    "particle friction {} ({}):\n{}\n",
+                    g.particle_friction,
+                    g.runs.join(", "),
+                    fit_text(&g.fit, "(of the initial mass)")
+                ));
+            }
+            text.push_str("friction table (particle friction, mu_eff, stderr):\n");
+            for [mu_p, _] in groups.table() {
+                if let Some((mu, stderr)) = groups.predict(mu_p) {
+                    text.push_str(&format!("  {mu_p:<8} {mu:.6} {stderr:.2e}\n"));
+                }
+            }
+            output::text(text.as_bytes())
+        }
+    }
+}
+
+/// `scene` with a `friction_table` dissipation of the fitted nodes (its particle friction the
+/// table's first, to be set to the grains'), the fit as comments; read back before it is
+/// returned.
+fn table_scene(
+    common: &Common,
+    scene: &Scene,
+    groups: &FrictionGroups,
+    window: (f64, f64),
+) -> Result<String, Failure> {
+    let table = groups.table();
+    let alpha = scene
+        .field_value("dissipation.alpha")
+        .ok()
+        .flatten()
+        .ok_or_else(|| {
+            Failure::BadInput("a friction table needs the scene's dissipation.alpha".into())
+        })?;
+    let mut fitted = scene.clone();
+    fitted.dissipation = Box::new(FrictionTable {
+        table: table.clone(),
+        particle_friction: table[0][0],
+        alpha,
+    });
+    let body = toml::to_string(&fitted)
+        .map_err(|e| Failure::Internal(format!("cannot write the fitted scene: {e}")))?;
+    Scene::load(&body)
+        .map_err(|e| Failure::Internal(format!("the fitted scene does not read back: {e}")))?;
+    let (lo, hi) = (table[0][0], table[table.len() - 1][0]);
+    let mut text = format!(
+        "# Calibrated by `siloflow fit discharge` (siloflow {}) against: {}\n\
+         # window: {} to {} of each run's initial mass; mu_eff fitted per particle friction:\n",
+        env!("CARGO_PKG_VERSION"),
+        common.sources(),
+        window.0,
+        window.1
+    );
+    for g in &groups.groups {
+        if let Some(p) = g.fit.parameter("mu") {
+            text.push_str(&format!(
+                "#   particle friction {}: mu_eff = {:.6} +- {:.2e} (95 %: {:.4} to {:.4}; {}; runs: {})\n",
+                g.particle_friction,
+                p.value,
+                p.stderr,
+                p.interval95[0],
+                p.interval95[1],
+                g.fit.uncertainty.describe(),
+                g.runs.join(", ")
+            ));
+        }
+    }
+    text.push_str(&format!(
+        "# Set dissipation.particle_friction to the grains' friction, in [{lo}, {hi}]: mu_eff is\n\
+         # interpolated linearly, its standard error sqrt((1 - w)^2 s_0^2 + w^2 s_1^2) from the two\n\
+         # nodes around it.\n\n"
+    ));
+    text.push_str(&body);
+    Ok(text)
+}
+
+/// M(t) of every run against its group's fit.
+fn plot_groups(
+    common: &Common,
+    path: &std::path::Path,
+    curves: &[Curve],
+    groups: &FrictionGroups,
+) -> Result<(), Failure> {
+    let mut series = Vec::new();
+    for curve in curves {
+        let Some(group) = groups.groups.iter().find(|g| g.runs.contains(&curve.name)) else {
+            continue;
+        };
+        let mu = group.fit.parameter("mu").map_or(0.0, |p| p.value);
+        let offset = group
+            .fit
+            .parameter(&format!("offset[{}]", curve.name))
+            .map_or(0.0, |p| p.value);
+        let model = curve
+            .scene
+            .with_fields(&["dissipation.mu"], &[mu])
+            .map_err(|e| Failure::BadInput(e.to_string()))?
+            .resolve()
+            .map_err(|e| Failure::BadInput(e.to_string()))?;
+        let solved =
+            Discharge::solve(&model, 1e-10).map_err(|e| Failure::Internal(e.to_string()))?;
+        let points = siloflow::core::evenly_spaced(0.0, solved.discharge_time(), 200)
+            .into_iter()
+            .map(|t| (t + offset, solved.mass_at(t)))
+            .collect();
+        series.push(Series {
+            label: format!("model, {} (mu_eff {mu:.3})", curve.name),
+            points,
+            markers_only: false,
+        });
+        let step = (curve.times.len() / 200).max(1);
+        series.push(Series {
+            label: format!("data, {}", curve.name),
+            points: curve
+                .times
+                .iter()
+                .zip(&curve.masses)
+                .step_by(step)
+                .map(|(t, m)| (*t, *m))
+                .collect(),
+            markers_only: true,
+        });
+    }
+    let axes = Axes {
+        title: "mass against time: runs of several particle frictions",
+        x_label: "time t (s)",
+        y_label: "mass in the silo M (kg)",
+        log_x: false,
+        log_y: false,
+    };
+    plot::write(path, &common.inputs(), &axes, &series)
+}
