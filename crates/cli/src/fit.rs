@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use siloflow::core::Scene;
-use siloflow::fit::data::{DemRun, Table, increasing, non_negative};
+use siloflow::fit::data::{DemRun, Table, discharge_series, non_negative};
 use siloflow::fit::discharge::{Curve, fit_discharge};
 use siloflow::fit::orifice::{OrificeModel, OrificeRates, fit_orifice};
 use siloflow::fit::pressure::{StressData, fit_pressure};
@@ -302,6 +302,13 @@ pub fn pressure(common: &Common) -> Result<(), Failure> {
     };
     let base_area = model.silo_area - orifice_area;
     for run in dem_runs(common, &scene)? {
+        if run.base_force.len() != run.masses.len() {
+            return Err(Failure::BadInput(format!(
+                "{}: a fix massflow/mesh series holds no base force: fit pressure needs the \
+                 deck's fix print series",
+                run.source
+            )));
+        }
         data.masses.extend(&run.masses);
         data.sigma_zz_bottom
             .get_or_insert_with(Vec::new)
@@ -356,12 +363,8 @@ pub fn discharge(common: &Common, free: &[String], window: (f64, f64)) -> Result
     let mut curves = Vec::new();
     for path in &common.data {
         let table = Table::read(path).map_err(failure)?;
-        let (times, masses) = (
-            table.require("time").map_err(failure)?,
-            table.require("mass").map_err(failure)?,
-        );
-        increasing(&table.source, "time", &times).map_err(failure)?;
-        non_negative(&table.source, "mass", &masses).map_err(failure)?;
+        let scene_mass = scene.resolve().map_err(model_failure)?.initial_mass();
+        let (times, masses) = discharge_series(&table, scene_mass).map_err(failure)?;
         curves.push(Curve {
             name: name_of(path),
             scene: scene.clone(),

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use siloflow::core::{Discharge, Scene};
-use siloflow::fit::data::{DemRun, Table, increasing, non_negative};
+use siloflow::fit::data::{DemRun, Table, discharge_series};
 use siloflow::fit::validate::{Comparison, Validation, validate};
 
 use crate::args::ValidateFormat;
@@ -63,12 +63,8 @@ fn runs(options: &Options, scene: &Scene) -> Result<Vec<Run>, Failure> {
     }
     for path in &options.data {
         let table = Table::read(path).map_err(bad)?;
-        let (mut times, masses) = (
-            table.require("time").map_err(bad)?,
-            table.require("mass").map_err(bad)?,
-        );
-        increasing(&table.source, "time", &times).map_err(bad)?;
-        non_negative(&table.source, "mass", &masses).map_err(bad)?;
+        let scene_mass = scene.resolve().map_err(bad)?.initial_mass();
+        let (mut times, masses) = discharge_series(&table, scene_mass).map_err(bad)?;
         let (Some(&t0), Some(&m0)) = (times.first(), masses.first()) else {
             return Err(bad(format!("{}: no rows", table.source)));
         };

@@ -565,3 +565,61 @@ fn runs_of_several_frictions_give_a_friction_table_scene() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("friction table"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_discharge_reads_alike_in_every_format() {
+    // The shipped 6 mm run rewritten, here, as a fix massflow/mesh series (mass crossed) and as a
+    // time,discharged_mass CSV: both start from the scene's M0, so they validate identically;
+    // and their plateau flow rate is the fix print series' to 1 % (its M0 is the data's own).
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let scene = format!("{root}/examples/scenes/dem_16mm.toml");
+    let print = format!("{root}/tests/data/dem/liggghts_mu0.5_Do6mm.txt");
+    let grain = std::f64::consts::PI * 1e-9 / 6.0 * 2500.0;
+    let rows: Vec<(f64, f64)> = std::fs::read_to_string(&print)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| {
+            let f: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
+            (f[0], f[1])
+        })
+        .collect();
+    let n0 = rows[0].1;
+    let dir = std::env::temp_dir().join(format!("siloflow-formats-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let massflow = dir.join("massflow_Do6mm.txt");
+    let mut text = String::from("# t mass_crossed count_crossed massflow particlerate\n");
+    let mut csv = String::from("time,discharged_mass\n");
+    for (t, n) in &rows {
+        text.push_str(&format!("{t} {:e} {} 0 0\n", (n0 - n) * grain, n0 - n));
+        csv.push_str(&format!("{t},{:e}\n", (n0 - n) * grain));
+    }
+    std::fs::write(&massflow, text).unwrap();
+    let discharged = dir.join("discharged.csv");
+    std::fs::write(&discharged, csv).unwrap();
+    let validate = |flag: &str, file: &std::path::Path| {
+        run_json(&[
+            "validate",
+            &scene,
+            flag,
+            file.to_str().unwrap(),
+            "--format",
+            "json",
+        ])
+    };
+    let (a, b) = (
+        validate("--dem", &massflow),
+        validate("--data", &discharged),
+    );
+    assert_eq!(a[0]["plateau_flow_rate"], b[0]["plateau_flow_rate"]);
+    assert_eq!(a[0]["times_to_fractions"], b[0]["times_to_fractions"]);
+    let c = validate("--dem", std::path::Path::new(&print));
+    let rate = |v: &Value| v[0]["plateau_flow_rate"]["data"].as_f64().unwrap();
+    assert!(
+        (rate(&a) / rate(&c) - 1.0).abs() < 0.01,
+        "{} against {}",
+        rate(&a),
+        rate(&c)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

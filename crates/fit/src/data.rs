@@ -115,6 +115,34 @@ pub fn increasing(source: &str, name: &str, values: &[f64]) -> Result<(), FitErr
     }
 }
 
+/// A measured discharge from a CSV table: `time` (s) and either `mass` (kg inside) or
+/// `discharged_mass` (kg out since the first row, M = M0 - discharged with M0 =
+/// `initial_mass`, the scene's): (times, masses), times increasing and masses >= 0.
+pub fn discharge_series(
+    table: &Table,
+    initial_mass: f64,
+) -> Result<(Vec<f64>, Vec<f64>), FitError> {
+    let times = table.require("time")?;
+    increasing(&table.source, "time", &times)?;
+    let masses = if let Some(masses) = table.column("mass") {
+        masses
+    } else if let Some(out) = table.column("discharged_mass") {
+        non_negative(&table.source, "discharged_mass", &out)?;
+        let first = out.first().copied().unwrap_or(0.0);
+        out.iter().map(|d| initial_mass - (d - first)).collect()
+    } else {
+        return Err(bad(format!(
+            "{}: no `mass` or `discharged_mass` column: a discharge is read as time,mass (kg \
+             inside) or time,discharged_mass (kg out, the scene's initial mass at the first row); \
+             LIGGGHTS runs go with --dem (columns: {})",
+            table.source,
+            table.columns.join(", ")
+        )));
+    };
+    non_negative(&table.source, "mass", &masses)?;
+    Ok((times, masses))
+}
+
 /// A LIGGGHTS discharge: columns t, grains_inside, base_force_z, ke_trans, ke_rot, pe_grav
 /// (`tests/data/dem/README.md`, a copy of the shared runs).
 #[derive(Debug, Clone, PartialEq)]
@@ -125,7 +153,7 @@ pub struct DemRun {
     pub times: Vec<f64>,
     /// M = grains_inside x grain mass (kg).
     pub masses: Vec<f64>,
-    /// -base_force_z (N), the weight on the base.
+    /// -base_force_z (N), the weight on the base; empty for a `fix massflow/mesh` series.
     pub base_force: Vec<f64>,
     /// rho_b of the settled column (kg/m^3): M/(A_s H) with H = 2 pe/(M g) from the first row.
     pub bulk_density: f64,
@@ -208,9 +236,35 @@ impl DemRun {
         })
     }
 
-    /// Read `path` as a run of the grains of `scene` in its silo: the grain mass
-    /// pi d^3 rho_p/6 needs `material.particle_density`.
+    /// Read `path` as a run of the grains of `scene` in its silo, in either LIGGGHTS format its
+    /// `#` title line names: the `fix print` series of the project's deck (`t grains_inside
+    /// base_force_z ke_trans ke_rot pe_grav`; also without a title), whose grain counts need
+    /// `material.particle_density` for the grain mass pi d^3 rho_p/6, or a `fix massflow/mesh`
+    /// series (`t mass_crossed count_crossed ...`, the fix's global vector after the time),
+    /// where M = M0 - mass crossed with the scene's M0 and bulk density.
     pub fn read_for(path: &Path, scene: &Scene) -> Result<Self, FitError> {
+        let text = siloflow_core::text_file::read_text(path, MAX_DATA_BYTES, "a LIGGGHTS run")
+            .map_err(|e| bad(e.to_string()))?;
+        let title = text
+            .lines()
+            .map(str::trim)
+            .find(|l| !l.is_empty())
+            .filter(|l| l.starts_with('#'))
+            .unwrap_or_default()
+            .to_ascii_lowercase();
+        let silo_area = std::f64::consts::PI * scene.silo.diameter * scene.silo.diameter / 4.0;
+        if title.contains("mass_crossed") || title.contains("massflow") {
+            return Self::from_massflow(path, &text, scene);
+        }
+        if !(title.is_empty() || title.contains("grains_inside")) {
+            return Err(bad(format!(
+                "{}: the title line `{}` names no known LIGGGHTS series: expected the deck's \
+                 `fix print` (# t grains_inside base_force_z ke_trans ke_rot pe_grav) or a \
+                 `fix massflow/mesh` series (# t mass_crossed count_crossed ...)",
+                path.display(),
+                title.chars().take(120).collect::<String>()
+            )));
+        }
         let d = scene.material.grain_diameter;
         let rho = scene.material.particle_density.ok_or_else(|| {
             bad(format!(
@@ -220,8 +274,68 @@ impl DemRun {
             ))
         })?;
         let grain_mass = std::f64::consts::PI * d * d * d / 6.0 * rho;
-        let silo_area = std::f64::consts::PI * scene.silo.diameter * scene.silo.diameter / 4.0;
         Self::read(path, grain_mass, silo_area, scene.material.gravity)
+    }
+
+    /// A `fix massflow/mesh` series (`text` of `path`): t (s), the mass crossed (kg), the count,
+    /// then the fix's rates; the run starts with the scene's initial mass inside.
+    fn from_massflow(path: &Path, text: &str, scene: &Scene) -> Result<Self, FitError> {
+        let source = path.display().to_string();
+        let initial = scene
+            .resolve()
+            .map_err(|e| bad(format!("{source}: the scene: {e}")))?
+            .initial_mass();
+        let (mut times, mut crossed) = (Vec::new(), Vec::new());
+        for (i, line) in text.lines().enumerate() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            if times.len() >= MAX_ROWS {
+                return Err(bad(format!("{source}: more than {MAX_ROWS} rows")));
+            }
+            let fields: Vec<f64> = line
+                .split_whitespace()
+                .take(3)
+                .map(|f| f.parse::<f64>().ok().filter(|v| v.is_finite()))
+                .collect::<Option<Vec<f64>>>()
+                .filter(|f| f.len() == 3)
+                .ok_or_else(|| {
+                    bad(format!(
+                        "{source}: line {}: expected t, mass_crossed and count_crossed as finite \
+                         numbers",
+                        i + 1
+                    ))
+                })?;
+            times.push(fields[0]);
+            crossed.push(fields[1]);
+        }
+        if times.len() < 3 {
+            return Err(bad(format!(
+                "{source}: {} rows, need at least 3",
+                times.len()
+            )));
+        }
+        increasing(&source, "t", &times)?;
+        non_negative(&source, "mass_crossed", &crossed)?;
+        let (t0, c0) = (times[0], crossed[0]);
+        times.iter_mut().for_each(|t| *t -= t0);
+        let masses: Vec<f64> = crossed.iter().map(|c| initial - (c - c0)).collect();
+        if let Some(i) = masses.iter().position(|m| *m < 0.0) {
+            return Err(bad(format!(
+                "{source}: row {}: {} kg crossed, more than the scene's initial mass {} kg",
+                i + 1,
+                siloflow_check::number(crossed[i] - c0),
+                siloflow_check::number(initial)
+            )));
+        }
+        Ok(Self {
+            source,
+            times,
+            base_force: Vec::new(),
+            bulk_density: scene.material.bulk_density,
+            masses,
+        })
     }
 
     /// The orifice diameter written in the file name as `Do<number>mm` (m): digits with an
