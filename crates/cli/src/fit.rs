@@ -239,7 +239,12 @@ pub fn orifice(common: &Common, model: OrificeModel, free_c: bool) -> Result<(),
     }
     for run in dem_runs(common, &scene)? {
         sizes.push(run.orifice_size(scene.silo.diameter).map_err(failure)?);
-        rates.push(run.steady_flow_rate().map_err(failure)?);
+        // Each run's own bulk density: Q is proportional to rho_b in Beverloo's rule and in
+        // Eq. (8) (rho_o = r rho_b, docs/model.md §2; without a load the head beta does not
+        // depend on it, §6), so the rate is carried to the
+        // scene's rho_b exactly.
+        let to_scene = scene.material.bulk_density / run.bulk_density;
+        rates.push(run.steady_flow_rate().map_err(failure)? * to_scene);
     }
     if sizes.is_empty() {
         return Err(Failure::BadInput("give DATA.csv or --dem files".into()));

@@ -623,3 +623,48 @@ fn a_discharge_reads_alike_in_every_format() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn fit_orifice_takes_each_runs_bulk_density() {
+    // Two copies of the 6 mm run: k solves Q = C rho_run sqrt(g) (D_o - k d)^(5/2) exactly, with
+    // C = pi sqrt(2)/8 (r = 0.5), rho_run = M0/(A_s H), H = 2 pe/(M0 g) from the first row, and Q
+    // the mean rate between 80 % and 20 % of M0, all read off the raw file here.
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let scene = format!("{root}/examples/scenes/dem_16mm.toml");
+    let run = format!("{root}/tests/data/dem/liggghts_mu0.5_Do6mm.txt");
+    let rows: Vec<Vec<f64>> = std::fs::read_to_string(&run)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let grain = std::f64::consts::PI * 1e-9 / 6.0 * 2500.0;
+    let (g, d, diameter) = (9.81, 1e-3, 0.006);
+    let m0 = rows[0][1] * grain;
+    let height = 2.0 * rows[0][5] / (m0 * g);
+    let rho = m0 / (std::f64::consts::PI * 0.016 * 0.016 / 4.0 * height);
+    let at = |f: f64| rows.iter().position(|r| r[1] * grain <= f * m0).unwrap();
+    let (i, j) = (at(0.8), at(0.2));
+    let q = (rows[i][1] - rows[j][1]) * grain / (rows[j][0] - rows[i][0]);
+    let c = std::f64::consts::PI * 2f64.sqrt() / 8.0;
+    let k = (diameter - (q / (c * rho * g.sqrt())).powf(0.4)) / d;
+    let dir = std::env::temp_dir().join(format!("siloflow-rho-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let copy = dir.join("copy_Do6mm.txt");
+    std::fs::copy(&run, &copy).unwrap();
+    let v = run_json(&[
+        "fit",
+        "orifice",
+        "--scene",
+        &scene,
+        "--dem",
+        &run,
+        "--dem",
+        copy.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    let fitted = v["parameters"]["k"]["value"].as_f64().unwrap();
+    assert!((fitted - k).abs() < 1e-8, "{fitted} against {k}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
