@@ -148,6 +148,8 @@ fn run_summary(
         }
     }
     let discharge = solve(scene, solver)?;
+    // The summary first: its evaluation count is the solve's, before any M(t) question.
+    let summary = Summary::new(&discharge);
     let times: Vec<FractionTime> = fractions
         .iter()
         .map(|&fraction| FractionTime {
@@ -155,7 +157,6 @@ fn run_summary(
             time: discharge.time_to_discharge(fraction),
         })
         .collect();
-    let summary = Summary::new(&discharge);
     match format {
         SummaryFormat::Json => {
             let mut value = serde_json::to_value(&summary)

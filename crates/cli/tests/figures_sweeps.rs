@@ -186,8 +186,11 @@ fn sweep_rows_equal_individual_runs() {
         .unwrap();
         let run: Value =
             serde_json::from_slice(&ok(&["run", path(&scene), "--format", "json"])).unwrap();
+        // Every summary field; `times_to_fractions` is `run`'s own (its --fractions).
         for (key, value) in run.as_object().unwrap() {
-            assert_eq!(&row[key], value, "row {i}, {key}");
+            if key != "times_to_fractions" {
+                assert_eq!(&row[key], value, "row {i}, {key}");
+            }
         }
     }
 }
