@@ -1,0 +1,76 @@
+"""siloflow: silo discharge by the energy balance of Darias, Madrid & Pugnaloni (SI units).
+
+    >>> import numpy as np, siloflow
+    >>> scene = siloflow.Scene.default()            # the paper's silo
+    >>> scene["orifice.diameter"] = 0.008            # dotted field edits, validated
+    >>> solution = scene.solve()
+    >>> round(solution.discharge_time, 1)            # s
+    44.7
+    >>> solution.mass_at(np.array([0.0, 10.0])).round(4)   # kg
+    array([0.3128, 0.2336])
+
+`sweep` runs a grid (a pandas DataFrame when pandas is installed); `sweep_chunks` splits one for
+Dask or any pool of processes (see the README's "siloflow from Python").
+"""
+import itertools
+import json
+
+import numpy as np
+
+from siloflow._siloflow import UNITS, Model, Scene, SceneError, Solution, SolveError, _sweep
+
+__all__ = [
+    "Model", "Scene", "SceneError", "Solution", "SolveError", "UNITS", "from_dict", "sweep",
+    "sweep_chunks", "summary",
+]
+
+
+def from_dict(tables):
+    """A scene from a dict of TOML tables, e.g. {"silo": {"diameter": 0.03, ...}, ...}."""
+    return Scene._from_json(json.dumps(tables))
+
+
+Scene.from_dict = staticmethod(from_dict)
+
+
+def summary(solution):
+    """The summary of `siloflow run --format json` as a dict (SI units, see UNITS)."""
+    return json.loads(solution._summary_json())
+
+
+Solution.summary = summary
+
+
+def sweep(scene, vary, as_frame=None):
+    """The Cartesian grid of `scene` over `vary` ({dotted field: values}), the last field varying
+    fastest: one row per point with grid_index, the varied fields, every summary field and
+    error (empty where the point solved). A pandas DataFrame if pandas is installed (or
+    as_frame=True), else a dict of NumPy arrays and lists. The interpreter lock is released
+    while the points are solved, so threads sweep in parallel."""
+    fields = list(vary)
+    values = [[float(v) for v in np.atleast_1d(vary[f])] for f in fields]
+    columns = _sweep(scene, fields, values)
+    if as_frame is False:
+        return columns
+    try:
+        import pandas as pd
+    except ImportError:
+        if as_frame:
+            raise
+        return columns
+    return pd.DataFrame(columns)
+
+
+def sweep_chunks(vary, chunks):
+    """Split the grid of `vary` into about `chunks` sub-grids along its first field, in grid
+    order: each is a `vary` dict of its own, for `sweep` on a worker. Concatenated in order,
+    the chunks' rows are the whole grid's (their grid_index counts within each chunk)."""
+    fields = list(vary)
+    first = [float(v) for v in np.atleast_1d(vary[fields[0]])]
+    size = max(1, -(-len(first) // max(1, chunks)))
+    parts = []
+    for start in range(0, len(first), size):
+        part = dict(vary)
+        part[fields[0]] = first[start:start + size]
+        parts.append(part)
+    return parts

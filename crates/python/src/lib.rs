@@ -1,0 +1,389 @@
+//! `siloflow._siloflow`: the Python extension module (PyO3). Scenes from TOML, dotted field edits,
+//! the model's Q(M) over NumPy arrays, solved discharges and sweeps; heavy calls release the
+//! interpreter lock. The Python package `siloflow` (python/siloflow) wraps it.
+
+use numpy::{PyArray1, PyReadonlyArray1};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use siloflow::check::Problem;
+use siloflow::core::sweep::{Grid, Values, Variation};
+use siloflow::core::{Cell, CellKind, Discharge, SceneError as CoreSceneError, Summary};
+
+create_exception!(
+    _siloflow,
+    SceneError,
+    PyValueError,
+    "A scene that is not valid: `field`, `value`, `allowed` and `location` (line, column) name \
+     the problem; the message is the command line's."
+);
+
+create_exception!(
+    _siloflow,
+    SolveError,
+    PyRuntimeError,
+    "A discharge that could not be solved with the chosen method."
+);
+
+/// A SceneError carrying the field, the value, the allowed range and the location of `error`;
+/// the message is prefixed with `name` (a file or `<text>`) as the command line writes it.
+fn scene_error(py: Python<'_>, name: &str, error: &CoreSceneError) -> PyErr {
+    let message = match error.location() {
+        Some(at) => format!("{name}:{at}: {error}"),
+        None => format!("{name}: {error}"),
+    };
+    let exception = SceneError::new_err(message);
+    let value = exception.value(py);
+    let (field, given, allowed) = match error {
+        CoreSceneError::Field { error, .. } => {
+            let given = match &error.problem {
+                Problem::OutOfRange { value } => Some(*value),
+                _ => None,
+            };
+            (
+                Some(error.field.clone()),
+                given,
+                Some(error.allowed.clone()),
+            )
+        }
+        CoreSceneError::Syntax { field, .. } => (field.clone(), None, None),
+    };
+    let location = error.location().map(|at| (at.line, at.column));
+    // Attributes on a fresh exception object cannot fail but for memory exhaustion.
+    let _ = value.setattr("field", field);
+    let _ = value.setattr("value", given);
+    let _ = value.setattr("allowed", allowed);
+    let _ = value.setattr("location", location);
+    exception
+}
+
+/// A silo, its grains, orifice and models: a typed scene (SI units).
+#[pyclass(module = "siloflow")]
+#[derive(Clone)]
+struct Scene {
+    inner: siloflow::core::Scene,
+}
+
+#[pymethods]
+impl Scene {
+    /// The paper's silo (the embedded default scene).
+    #[staticmethod]
+    fn default() -> Self {
+        Self {
+            inner: siloflow::core::Scene::paper(),
+        }
+    }
+
+    /// Parse and validate a scene written in TOML.
+    #[staticmethod]
+    fn from_toml(py: Python<'_>, text: &str) -> PyResult<Self> {
+        parse(py, "<text>", text)
+    }
+
+    /// Read, parse and validate the TOML scene at `path`.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+        let name = path.display().to_string();
+        let text = siloflow::core::text_file::read_text(&path, 1 << 20, "a scene")
+            .map_err(|e| SceneError::new_err(format!("{name}: {e}")))?;
+        parse(py, &name, &text)
+    }
+
+    /// A scene from JSON text of the TOML tables (used by `Scene.from_dict`).
+    #[staticmethod]
+    fn _from_json(py: Python<'_>, text: &str) -> PyResult<Self> {
+        let value: toml::Value =
+            serde_json::from_str(text).map_err(|e| SceneError::new_err(format!("<dict>: {e}")))?;
+        let toml_text = toml::to_string(&value)
+            .map_err(|e| SceneError::new_err(format!("<dict>: not a table of tables: {e}")))?;
+        parse(py, "<dict>", &toml_text)
+    }
+
+    /// The scene as TOML text, which `Scene.from_toml` reads back.
+    fn to_toml(&self) -> PyResult<String> {
+        toml::to_string(&self.inner).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    }
+
+    /// Every numeric field, dotted (`orifice.diameter`, `dissipation.mu`, ...).
+    fn fields(&self) -> Vec<String> {
+        self.inner.numeric_fields()
+    }
+
+    /// The value of a numeric field by dotted name; None for an optional field not given.
+    fn __getitem__(&self, field: &str) -> PyResult<Option<f64>> {
+        self.inner
+            .field_value(field)
+            .map_err(|e| PyKeyError::new_err(e.to_string()))
+    }
+
+    /// Set a numeric field by dotted name (SI units); the scene is validated again.
+    fn __setitem__(&mut self, py: Python<'_>, field: &str, value: f64) -> PyResult<()> {
+        let mut edited = self.inner.clone();
+        edited
+            .set_field(field, value)
+            .map_err(|e| PyKeyError::new_err(e.to_string()))?;
+        edited.resolve().map_err(|e| {
+            scene_error(
+                py,
+                "<scene>",
+                &CoreSceneError::Field {
+                    error: e,
+                    location: None,
+                },
+            )
+        })?;
+        self.inner = edited;
+        Ok(())
+    }
+
+    /// The resolved model: Q(M), masses and heights.
+    fn model(&self, py: Python<'_>) -> PyResult<Model> {
+        resolve(py, &self.inner)
+    }
+
+    /// Solve the discharge with the scene's `[solver]` options (`tolerance` overrides its
+    /// tolerance); releases the interpreter lock.
+    #[pyo3(signature = (tolerance=None))]
+    fn solve(&self, py: Python<'_>, tolerance: Option<f64>) -> PyResult<Solution> {
+        let model = resolve(py, &self.inner)?.inner;
+        let mut options = self.inner.solver;
+        if let Some(t) = tolerance {
+            options.tolerance = t;
+        }
+        let solved = py.detach(|| Discharge::solve_with(&model, options));
+        solved
+            .map(|inner| Solution { inner })
+            .map_err(|e| SolveError::new_err(e.to_string()))
+    }
+
+    fn __repr__(&self) -> String {
+        let text = toml::to_string(&self.inner).unwrap_or_default();
+        format!("Scene.from_toml('''\n{text}''')")
+    }
+}
+
+fn parse(py: Python<'_>, name: &str, text: &str) -> PyResult<Scene> {
+    siloflow::core::Scene::load(text)
+        .map(|(inner, _)| Scene { inner })
+        .map_err(|e| scene_error(py, name, &e))
+}
+
+fn resolve(py: Python<'_>, scene: &siloflow::core::Scene) -> PyResult<Model> {
+    scene.resolve().map(|inner| Model { inner }).map_err(|e| {
+        scene_error(
+            py,
+            "<scene>",
+            &CoreSceneError::Field {
+                error: e,
+                location: None,
+            },
+        )
+    })
+}
+
+/// A resolved scene: the balance of Eq. (8) with its stresses and orifice.
+#[pyclass(module = "siloflow")]
+struct Model {
+    inner: siloflow::core::Model,
+}
+
+#[pymethods]
+impl Model {
+    /// M0 (kg).
+    #[getter]
+    fn initial_mass(&self) -> f64 {
+        self.inner.initial_mass()
+    }
+
+    /// Q(M) (kg/s) at each mass (kg) of `masses`, as a NumPy array; releases the lock.
+    fn flow_rate<'py>(
+        &self,
+        py: Python<'py>,
+        masses: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let masses: Vec<f64> = masses.as_array().iter().copied().collect();
+        let model = self.inner;
+        let rates: Vec<f64> = py.detach(|| masses.iter().map(|m| model.flow_rate(*m)).collect());
+        Ok(PyArray1::from_vec(py, rates))
+    }
+
+    /// The column height (m) holding `mass` (kg).
+    fn height_of_mass(&self, mass: f64) -> f64 {
+        self.inner.height_of_mass(mass)
+    }
+}
+
+/// A solved discharge: M(t), Q(t), t(M), the end and the summary.
+#[pyclass(module = "siloflow")]
+struct Solution {
+    inner: Discharge,
+}
+
+#[pymethods]
+impl Solution {
+    /// Time to empty, to the arrest, or (asymptotic) to 1e-9 M0 (s).
+    #[getter]
+    fn discharge_time(&self) -> f64 {
+        self.inner.discharge_time()
+    }
+
+    /// Mass left at the end (kg).
+    #[getter]
+    fn residual_mass(&self) -> f64 {
+        self.inner.residual_mass()
+    }
+
+    /// `emptied`, `arrested`, `no_flow`, `blocked` or `asymptotic`.
+    #[getter]
+    fn outcome(&self) -> String {
+        self.inner.end().outcome.to_string()
+    }
+
+    /// M (kg) at each time (s) of `times`; releases the lock.
+    fn mass_at<'py>(
+        &self,
+        py: Python<'py>,
+        times: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let times: Vec<f64> = times.as_array().iter().copied().collect();
+        let d = &self.inner;
+        let values: Vec<f64> = py.detach(|| times.iter().map(|t| d.mass_at(*t)).collect());
+        Ok(PyArray1::from_vec(py, values))
+    }
+
+    /// Q (kg/s) at each time (s) of `times`; releases the lock.
+    fn flow_rate_at<'py>(
+        &self,
+        py: Python<'py>,
+        times: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let times: Vec<f64> = times.as_array().iter().copied().collect();
+        let d = &self.inner;
+        let values: Vec<f64> = py.detach(|| times.iter().map(|t| d.flow_rate_at(*t)).collect());
+        Ok(PyArray1::from_vec(py, values))
+    }
+
+    /// The time (s) at which the share `fraction` of M0 has left, or None if the discharge ends
+    /// first.
+    fn time_to_discharge(&self, fraction: f64) -> Option<f64> {
+        self.inner.time_to_discharge(fraction)
+    }
+
+    /// The summary of `siloflow run --format json`, as JSON text (see `Solution.summary`).
+    fn _summary_json(&self) -> PyResult<String> {
+        serde_json::to_string(&Summary::new(&self.inner))
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    }
+}
+
+/// The Cartesian grid of `scene` over `fields` (dotted) and their `values`, the last varying
+/// fastest, solved point by point with the lock released: a dict of columns (grid_index, the
+/// varied fields, every summary field, error), numbers as NumPy arrays (NaN where a point failed
+/// or a field does not apply), names as lists.
+#[pyfunction]
+fn _sweep<'py>(
+    py: Python<'py>,
+    scene: &Scene,
+    fields: Vec<String>,
+    values: Vec<Vec<f64>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let variations: Vec<Variation> = fields
+        .iter()
+        .zip(values)
+        .map(|(field, list)| Variation {
+            field: field.clone(),
+            values: Values::List(list),
+        })
+        .collect();
+    let grid =
+        Grid::new(&scene.inner, variations).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let size = grid.len();
+    if size > 50_000_000 {
+        return Err(PyValueError::new_err(format!(
+            "{size} points: a sweep from Python holds every row in memory; split it (see \
+             siloflow.sweep_chunks) or use the command line's streamed sweep"
+        )));
+    }
+    let rows: Vec<(Vec<f64>, Result<Summary, String>)> = py.detach(|| {
+        (0..size)
+            .map(|i| {
+                let point = grid.point(i);
+                let result = grid.run_at(&point).map_err(|e| e.to_string());
+                (point, result)
+            })
+            .collect()
+    });
+    let columns = PyDict::new(py);
+    let index: Vec<u64> = (0..size).collect();
+    columns.set_item("grid_index", PyArray1::from_vec(py, index))?;
+    for (j, field) in fields.iter().enumerate() {
+        let column: Vec<f64> = rows.iter().map(|(p, _)| p[j]).collect();
+        columns.set_item(field, PyArray1::from_vec(py, column))?;
+    }
+    let cells: Vec<Option<[Cell; 22]>> = rows
+        .iter()
+        .map(|(_, r)| r.as_ref().ok().map(Summary::cells))
+        .collect();
+    for (k, (name, kind)) in Summary::FIELDS.iter().zip(Summary::KINDS).enumerate() {
+        let cell = |c: &Option<[Cell; 22]>| c.map(|c| c[k]);
+        match kind {
+            CellKind::Number | CellKind::Count => {
+                let column: Vec<f64> = cells
+                    .iter()
+                    .map(|r| match cell(r) {
+                        Some(Cell::Number(v)) => v,
+                        Some(Cell::Count(c)) => c as f64,
+                        _ => f64::NAN,
+                    })
+                    .collect();
+                columns.set_item(name, PyArray1::from_vec(py, column))?;
+            }
+            CellKind::Flag => {
+                let column: Vec<Option<bool>> = cells
+                    .iter()
+                    .map(|r| match cell(r) {
+                        Some(Cell::Flag(b)) => Some(b),
+                        _ => None,
+                    })
+                    .collect();
+                columns.set_item(name, column)?;
+            }
+            CellKind::Name => {
+                let column: Vec<Option<&str>> = cells
+                    .iter()
+                    .map(|r| match cell(r) {
+                        Some(Cell::Name(n)) => Some(n),
+                        _ => None,
+                    })
+                    .collect();
+                columns.set_item(name, column)?;
+            }
+        }
+    }
+    let errors: Vec<String> = rows
+        .iter()
+        .map(|(_, r)| r.as_ref().err().cloned().unwrap_or_default())
+        .collect();
+    columns.set_item("error", errors)?;
+    Ok(columns)
+}
+
+/// The extension module.
+#[pymodule]
+fn _siloflow(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Scene>()?;
+    m.add_class::<Model>()?;
+    m.add_class::<Solution>()?;
+    m.add_function(wrap_pyfunction!(_sweep, m)?)?;
+    m.add("SceneError", m.py().get_type::<SceneError>())?;
+    m.add("SolveError", m.py().get_type::<SolveError>())?;
+    m.add("UNITS", {
+        let units = PyDict::new(m.py());
+        for (name, unit) in Summary::FIELDS.iter().zip(Summary::UNITS) {
+            units.set_item(name, unit)?;
+        }
+        units
+    })?;
+    Ok(())
+}

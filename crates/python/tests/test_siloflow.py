@@ -1,0 +1,158 @@
+"""Tests of the Python package, against closed forms written here and the command line's rows."""
+import csv
+import doctest
+import math
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+import siloflow
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+SCENES = ROOT / "examples" / "scenes"
+
+
+def cli():
+    """The command line built by the workspace's `cargo test` (the README's test command runs it
+    first), or SILOFLOW_BIN."""
+    path = pathlib.Path(os.environ.get("SILOFLOW_BIN", ROOT / "target" / "debug" / "siloflow"))
+    assert path.exists(), f"{path}: build the command line first (cargo build)"
+    return str(path)
+
+
+def test_the_docstring_examples_run():
+    failures, tried = doctest.testmod(siloflow)
+    assert tried > 0 and failures == 0
+
+
+def test_scenes_round_trip_through_toml_dict_and_file(tmp_path):
+    scene = siloflow.Scene.default()
+    again = siloflow.Scene.from_toml(scene.to_toml())
+    assert again.to_toml() == scene.to_toml()
+    tables = {
+        "silo": {"diameter": 0.03, "fill_height": 0.3},
+        "material": {"grain_diameter": 0.001, "bulk_density": 1475.0},
+        "orifice": {"type": "circle", "diameter": 0.006},
+        "pressure": {"type": "walters", "tan_delta": 0.204, "wall_friction": 0.5},
+        "dissipation": {"type": "quasi_static", "mu": 0.2, "alpha": 2.5},
+    }
+    from_dict = siloflow.Scene.from_dict(tables)
+    assert from_dict.solve().discharge_time == scene.solve().discharge_time
+    path = tmp_path / "paper.toml"
+    path.write_text(scene.to_toml())
+    assert siloflow.Scene.load(path)["orifice.diameter"] == 0.006
+    assert "dissipation.mu" in scene.fields()
+
+
+def test_inviscid_discharge_is_torricelli():
+    # No dissipation: beta(z) = z, Q = K sqrt(z) with K = sqrt(2 g) r rho_b A_o and
+    # A_o = pi (D_o - k d)^2/4; sqrt(z) falls linearly in time: z(t) = (sqrt(z0) - K t/(2 C))^2,
+    # C = rho_b A_s (docs/model.md §2, §6).
+    scene = siloflow.Scene.load(SCENES / "inviscid.toml")
+    g, rho, d_s, z0 = 9.81, 1475.0, 0.03, 0.3
+    h = 0.006 - 1.72 * 0.001
+    k = math.sqrt(2 * g) * 0.5 * rho * math.pi * h * h / 4
+    column = rho * math.pi * d_s * d_s / 4
+    masses = np.linspace(0.0, column * z0, 7)
+    rates = scene.model().flow_rate(masses)
+    np.testing.assert_allclose(rates, k * np.sqrt(masses / column), rtol=1e-12, atol=0)
+    solution = scene.solve()
+    total = 2 * column * math.sqrt(z0) / k
+    assert solution.discharge_time == pytest.approx(total, rel=1e-10)
+    times = np.linspace(0.0, total, 5)
+    expected = column * (math.sqrt(z0) - k * times / (2 * column)) ** 2
+    np.testing.assert_allclose(solution.mass_at(times), expected, rtol=0, atol=1e-10 * column * z0)
+    assert solution.time_to_discharge(0.75) == pytest.approx(total / 2, rel=1e-10)
+    assert solution.outcome == "emptied"
+    assert solution.summary()["outcome"] == "emptied"
+
+
+def test_scene_errors_carry_the_field_value_and_range():
+    scene = siloflow.Scene.default()
+    with pytest.raises(siloflow.SceneError) as error:
+        scene["orifice.diameter"] = 0.05
+    assert isinstance(error.value, ValueError)
+    assert error.value.field == "orifice.diameter"
+    assert error.value.value == 0.05
+    assert "silo.diameter" in error.value.allowed
+    assert scene["orifice.diameter"] == 0.006  # unchanged
+    text = (ROOT / "crates/cli/tests/fixtures/bad/scenes/orifice_too_wide.toml").read_text()
+    with pytest.raises(siloflow.SceneError) as error:
+        siloflow.Scene.from_toml(text)
+    expected = (ROOT / "crates/cli/tests/fixtures/bad/scenes/orifice_too_wide.expected").read_text()
+    # The command line's message, with <text> for the file name.
+    assert str(error.value) in expected.replace("orifice_too_wide.toml", "<text>")
+    assert error.value.location == (16, 12)
+    with pytest.raises(KeyError, match="did you mean"):
+        scene["orifice.diamter"]
+
+
+def read_cli_sweep(tmp_path, specs):
+    out = tmp_path / "cli.csv"
+    args = [cli(), "sweep", "--out", str(out)]
+    for field, values in specs.items():
+        args += ["--vary", f"{field}=" + ",".join(repr(float(v)) for v in values)]
+    subprocess.run(args, check=True, capture_output=True)
+    with open(out) as f:
+        return list(csv.DictReader(f))
+
+
+def assert_rows_match(frame, rows):
+    assert len(frame) == len(rows)
+    for i, row in enumerate(rows):
+        for name in ("orifice.diameter", "dissipation.mu", "discharge_time", "initial_flow_rate",
+                     "residual_mass"):
+            value = frame[name].iloc[i]
+            if row[name] == "":
+                assert math.isnan(value)
+            else:
+                assert value == float(row[name]), (i, name)
+        outcome = frame["outcome"].iloc[i]
+        assert ("" if outcome is None or outcome != outcome else outcome) == row["outcome"]
+        assert frame["error"].iloc[i] == row["error"]
+
+
+VARY = {"orifice.diameter": np.linspace(0.004, 0.035, 12), "dissipation.mu": [0.1, 0.2, 0.3]}
+
+
+def test_sweeps_have_the_command_lines_rows(tmp_path):
+    frame = siloflow.sweep(siloflow.Scene.default(), VARY)
+    assert frame["error"].str.len().gt(0).any(), "orifices wider than the silo must fail"
+    assert_rows_match(frame, read_cli_sweep(tmp_path, VARY))
+    columns = siloflow.sweep(siloflow.Scene.default(), VARY, as_frame=False)
+    assert isinstance(columns["discharge_time"], np.ndarray)
+    assert siloflow.UNITS["discharge_time"] == "s"
+
+
+def test_a_dask_cluster_sweeps_the_same_rows(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    import pandas as pd
+
+    def chunk(vary):
+        import siloflow as worker_siloflow
+
+        return worker_siloflow.sweep(worker_siloflow.Scene.default(), vary)
+
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        parts = client.gather(client.map(chunk, siloflow.sweep_chunks(VARY, 4)))
+    assert len(parts) == 4
+    frame = pd.concat(parts, ignore_index=True)
+    assert_rows_match(frame, read_cli_sweep(tmp_path, VARY))
+
+
+def test_the_readmes_python_example_runs(monkeypatch):
+    # The README's first Python block (the Dask and Parquet blocks need a cluster or pyarrow;
+    # the test above runs the Dask route), from the repository's root as a newcomer would.
+    readme = (ROOT / "README.md").read_text()
+    blocks = readme.split("```python\n")[1:]
+    block = next(b.split("```")[0] for b in blocks if "siloflow.sweep(scene" in b)
+    monkeypatch.chdir(ROOT)
+    namespace = {}
+    exec(compile(block, "README.md", "exec"), namespace)
+    assert namespace["solution"].outcome == "emptied"
+    assert len(namespace["frame"]) == 200
