@@ -9,7 +9,12 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use siloflow::check::Problem;
 use siloflow::core::sweep::{Grid, Values, Variation};
-use siloflow::core::{Cell, CellKind, Discharge, SceneError as CoreSceneError, Summary};
+use siloflow::core::{
+    Cell, CellKind, CurvePoint, Discharge, PowerBudget, SceneError as CoreSceneError, Summary,
+    evenly_spaced,
+};
+use siloflow::fit::FitError;
+use siloflow::fit::discharge::{Curve, fit_discharge};
 
 create_exception!(
     _siloflow,
@@ -212,6 +217,93 @@ impl Model {
     fn height_of_mass(&self, mass: f64) -> f64 {
         self.inner.height_of_mass(mass)
     }
+
+    /// The energy budget (the paper's Appendix B) at each mass (kg): a dict of arrays, every
+    /// power (W) and each per unit flow rate (J/kg), as `siloflow budget` writes them.
+    fn budget<'py>(
+        &self,
+        py: Python<'py>,
+        masses: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let masses: Vec<f64> = masses.as_array().iter().copied().collect();
+        let model = self.inner;
+        let rows: Vec<PowerBudget> =
+            py.detach(|| masses.iter().map(|m| PowerBudget::at(&model, *m)).collect());
+        columns(py, &rows)
+    }
+
+    /// Q(M) (kg/s) and the base and mean wall stresses (Pa) at each mass (kg): a dict of arrays
+    /// mass, height, flow_rate, sigma_zz_bottom, sigma_rr_mean, as `siloflow curve` writes them.
+    fn curve<'py>(
+        &self,
+        py: Python<'py>,
+        masses: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let masses: Vec<f64> = masses.as_array().iter().copied().collect();
+        let model = self.inner;
+        let rows: Vec<CurvePoint> =
+            py.detach(|| masses.iter().map(|m| CurvePoint::at(&model, *m)).collect());
+        columns(py, &rows)
+    }
+
+    /// The stresses down the column with `mass` (kg) inside, at `points` depths from the free
+    /// surface to the base: a dict of arrays depth (m), sigma_zz and sigma_rr (Pa), as
+    /// `siloflow pressure` writes them.
+    #[pyo3(signature = (mass, points=100))]
+    fn pressure_profile<'py>(
+        &self,
+        py: Python<'py>,
+        mass: f64,
+        points: usize,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        if !(mass >= 0.0 && mass.is_finite() && (1..=10_000_000).contains(&points)) {
+            return Err(PyValueError::new_err(format!(
+                "mass = {mass} kg must be finite and >= 0, points = {points} in [1, 1e7]"
+            )));
+        }
+        let height = self.inner.height_of_mass(mass);
+        let depths = evenly_spaced(0.0, height, points);
+        let stresses = self.inner.stresses;
+        let dict = PyDict::new(py);
+        dict.set_item(
+            "sigma_zz",
+            PyArray1::from_vec(py, depths.iter().map(|d| stresses.sigma_zz(*d)).collect()),
+        )?;
+        dict.set_item(
+            "sigma_rr",
+            PyArray1::from_vec(py, depths.iter().map(|d| stresses.sigma_rr(*d)).collect()),
+        )?;
+        dict.set_item("depth", PyArray1::from_vec(py, depths))?;
+        Ok(dict)
+    }
+}
+
+/// Rows of numbers as a dict of NumPy arrays, one per field (through their serde fields).
+fn columns<'py, T: serde::Serialize>(py: Python<'py>, rows: &[T]) -> PyResult<Bound<'py, PyDict>> {
+    let values: Vec<serde_json::Map<String, serde_json::Value>> = rows
+        .iter()
+        .map(|r| match serde_json::to_value(r) {
+            Ok(serde_json::Value::Object(map)) => Ok(map),
+            other => Err(PyRuntimeError::new_err(format!(
+                "not a row of numbers: {other:?}"
+            ))),
+        })
+        .collect::<PyResult<_>>()?;
+    let dict = PyDict::new(py);
+    if let Some(first) = values.first() {
+        for name in first.keys() {
+            let column: Vec<f64> = values
+                .iter()
+                .map(|row| {
+                    row.get(name)
+                        .and_then(serde_json::Value::as_f64)
+                        .unwrap_or(f64::NAN)
+                })
+                .collect();
+            dict.set_item(name, PyArray1::from_vec(py, column))?;
+        }
+    }
+    Ok(dict)
 }
 
 /// A solved discharge: M(t), Q(t), t(M), the end and the summary.
@@ -369,6 +461,41 @@ fn _sweep<'py>(
     Ok(columns)
 }
 
+/// `fit discharge` on measured curves (`times[i]` s, `masses[i]` kg, named `names[i]`) of
+/// `scene`: the `free` parameters (of mu, alpha, k) shared by all, a time offset per curve, over
+/// `window` (high, low fractions of each curve's M0); the fit as JSON text (see `fit_discharge`).
+#[pyfunction]
+fn _fit_discharge(
+    py: Python<'_>,
+    scene: &Scene,
+    names: Vec<String>,
+    times: Vec<Vec<f64>>,
+    masses: Vec<Vec<f64>>,
+    free: Vec<String>,
+    window: (f64, f64),
+) -> PyResult<String> {
+    let curves: Vec<Curve> = names
+        .into_iter()
+        .zip(times.into_iter().zip(masses))
+        .map(|(name, (times, masses))| Curve {
+            name,
+            scene: scene.inner.clone(),
+            times,
+            masses,
+        })
+        .collect();
+    let free: Vec<&str> = free.iter().map(String::as_str).collect();
+    let fit = py
+        .detach(|| fit_discharge(&curves, &free, window))
+        .map_err(|e| match e {
+            FitError::BadData(_) | FitError::NotIdentifiable { .. } => {
+                PyValueError::new_err(e.to_string())
+            }
+            other => PyRuntimeError::new_err(other.to_string()),
+        })?;
+    serde_json::to_string(&fit).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
 /// The extension module.
 #[pymodule]
 fn _siloflow(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -376,6 +503,7 @@ fn _siloflow(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Model>()?;
     m.add_class::<Solution>()?;
     m.add_function(wrap_pyfunction!(_sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(_fit_discharge, m)?)?;
     m.add("SceneError", m.py().get_type::<SceneError>())?;
     m.add("SolveError", m.py().get_type::<SolveError>())?;
     m.add("UNITS", {

@@ -156,3 +156,68 @@ def test_the_readmes_python_example_runs(monkeypatch):
     exec(compile(block, "README.md", "exec"), namespace)
     assert namespace["solution"].outcome == "emptied"
     assert len(namespace["frame"]) == 200
+
+
+def test_budget_curve_and_pressure_profile_as_arrays(tmp_path):
+    # Without dissipation nothing is dissipated and the outflow carries Q^2/(2 rho_o^2 A_o^2)
+    # per kilogram (Eq. B9), with Q = K sqrt(z) as above.
+    scene = siloflow.Scene.load(SCENES / "inviscid.toml")
+    model = scene.model()
+    masses = np.linspace(0.01, 0.3, 5)
+    budget = model.budget(masses)
+    np.testing.assert_array_equal(budget["dissipated_power"], 0.0)
+    h = 0.006 - 1.72 * 0.001
+    area, rho_o = math.pi * h * h / 4, 0.5 * 1475.0
+    q = budget["flow_rate"]
+    np.testing.assert_allclose(budget["outflow_power_per_flow_rate"],
+                               q * q / (2 * rho_o**2 * area**2), rtol=1e-12)
+    # The curve is the command line's, number for number.
+    curve = siloflow.Scene.default().model().curve(masses)
+    out = subprocess.run([cli(), "curve", "--masses", ",".join(repr(float(m)) for m in masses)],
+                         check=True, capture_output=True, text=True).stdout
+    rows = list(csv.DictReader(out.splitlines()))
+    for name in ("flow_rate", "sigma_zz_bottom", "sigma_rr_mean"):
+        assert [float(r[name]) for r in rows] == list(curve[name])
+    # Walters' sigma_zz(z') = rho_b g D_s/(4 B) (1 - exp(-4 B z'/D_s)) (Eq. 10), B from `run`.
+    b = json_run()["redirection_factor"]
+    profile = siloflow.Scene.default().model().pressure_profile(0.3, points=11)
+    depth = profile["depth"]
+    expected = 1475.0 * 9.81 * 0.03 / (4 * b) * -np.expm1(-4 * b * depth / 0.03)
+    np.testing.assert_allclose(profile["sigma_zz"], expected, rtol=1e-12, atol=1e-12)
+
+
+def json_run():
+    import json
+
+    out = subprocess.run([cli(), "run", "--format", "json"], check=True, capture_output=True,
+                         text=True).stdout
+    return json.loads(out)
+
+
+def test_fits_recover_known_parameters_with_honest_intervals():
+    # Two "measured" curves: the default scene's own M(t) with mu = 0.18, sampled every 0.5 s
+    # and shifted by known offsets: the fit finds mu = 0.18 and the jackknife over the runs.
+    truth = siloflow.Scene.default()
+    truth["dissipation.mu"] = 0.18
+    solution = truth.solve()
+    times = np.arange(0.0, solution.discharge_time, 0.5)
+    runs = {"a": (times + 0.3, solution.mass_at(times)), "b": (times - 0.2, solution.mass_at(times))}
+    fit = siloflow.fit_discharge(siloflow.Scene.default(), runs, free=["mu"])
+    mu = fit["parameters"]["mu"]
+    assert mu["value"] == pytest.approx(0.18, rel=1e-6)
+    assert mu["interval95"][0] <= 0.18 + 1e-9 and 0.18 - 1e-9 <= mu["interval95"][1]
+    assert fit["parameters"]["offset[a]"]["value"] == pytest.approx(0.3, abs=1e-5)
+    assert fit["uncertainty"]["method"] == "jackknife"
+    assert fit["correlation"]["parameters"][0] == "mu"
+    with pytest.raises(ValueError, match="expected some of mu, alpha, k"):
+        siloflow.fit_discharge(siloflow.Scene.default(), runs, free=["beta"])
+
+
+def test_the_fig6_example_draws_its_figure(tmp_path):
+    pytest.importorskip("matplotlib")
+    import runpy
+
+    example = runpy.run_path(str(ROOT / "examples" / "python" / "fig6.py"))
+    out = example["main"](tmp_path / "fig6.png")
+    data = pathlib.Path(out).read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000

@@ -17,11 +17,13 @@ import json
 
 import numpy as np
 
-from siloflow._siloflow import UNITS, Model, Scene, SceneError, Solution, SolveError, _sweep
+from siloflow._siloflow import (
+    UNITS, Model, Scene, SceneError, Solution, SolveError, _fit_discharge, _sweep,
+)
 
 __all__ = [
-    "Model", "Scene", "SceneError", "Solution", "SolveError", "UNITS", "from_dict", "sweep",
-    "sweep_chunks", "summary",
+    "Model", "Scene", "SceneError", "Solution", "SolveError", "UNITS", "fit_discharge",
+    "from_dict", "sweep", "sweep_chunks", "summary",
 ]
 
 
@@ -74,3 +76,25 @@ def sweep_chunks(vary, chunks):
         part[fields[0]] = first[start:start + size]
         parts.append(part)
     return parts
+
+
+def fit_discharge(scene, runs, free=("mu",), window=(0.95, 0.05)):
+    """Calibrate `free` (some of "mu", "alpha", "k") on measured discharges of `scene`: `runs` is
+    a list of (times, masses) pairs (s, kg; or a dict {name: (times, masses)}), each with its
+    own time offset, fitted between window[0] and window[1] of its initial mass. Returns a dict:
+    parameters {name: {value, stderr, interval95}}, uncertainty (the method: autocorrelation
+    corrected within a run, the jackknife over runs with several), degrees_of_freedom,
+    correlation, rms_residual (of M0) and n_points, as `siloflow fit discharge --format json`."""
+    items = runs.items() if isinstance(runs, dict) else (
+        (f"run{i}", run) for i, run in enumerate(runs))
+    names, times, masses = [], [], []
+    for name, (t, m) in items:
+        names.append(str(name))
+        times.append([float(v) for v in np.asarray(t, dtype=float)])
+        masses.append([float(v) for v in np.asarray(m, dtype=float)])
+    fit = json.loads(_fit_discharge(scene, names, times, masses, list(free),
+                                    (float(window[0]), float(window[1]))))
+    names = [name for name, _ in fit["parameters"]]
+    fit["parameters"] = {name: value for name, value in fit["parameters"]}
+    fit["correlation"] = {"parameters": names, "matrix": fit["correlation"]}
+    return fit
