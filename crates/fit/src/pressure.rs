@@ -23,6 +23,18 @@ pub fn fit_pressure(scene: &Scene, data: &StressData) -> Result<Fit, FitError> {
             "give sigma_zz_bottom and/or sigma_rr_mean columns".into(),
         ));
     }
+    for (name, values) in [
+        ("sigma_zz_bottom", &data.sigma_zz_bottom),
+        ("sigma_rr_mean", &data.sigma_rr_mean),
+    ] {
+        if let Some(values) = values.as_ref().filter(|v| v.len() != data.masses.len()) {
+            return Err(FitError::BadData(format!(
+                "{} {name} values for {} masses: one stress per mass",
+                values.len(),
+                data.masses.len()
+            )));
+        }
+    }
     for values in [&data.sigma_zz_bottom, &data.sigma_rr_mean]
         .into_iter()
         .flatten()

@@ -15,6 +15,8 @@ use siloflow::core::{
 };
 use siloflow::fit::FitError;
 use siloflow::fit::discharge::{Curve, fit_discharge};
+use siloflow::fit::orifice::{OrificeModel, fit_orifice};
+use siloflow::fit::pressure::{StressData, fit_pressure};
 
 create_exception!(
     _siloflow,
@@ -487,12 +489,67 @@ fn _fit_discharge(
     let free: Vec<&str> = free.iter().map(String::as_str).collect();
     let fit = py
         .detach(|| fit_discharge(&curves, &free, window))
-        .map_err(|e| match e {
-            FitError::BadData(_) | FitError::NotIdentifiable { .. } => {
-                PyValueError::new_err(e.to_string())
-            }
-            other => PyRuntimeError::new_err(other.to_string()),
-        })?;
+        .map_err(fit_failure)?;
+    serde_json::to_string(&fit).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
+fn fit_failure(e: FitError) -> PyErr {
+    match e {
+        FitError::BadData(_) | FitError::NotIdentifiable { .. } => {
+            PyValueError::new_err(e.to_string())
+        }
+        other => PyRuntimeError::new_err(other.to_string()),
+    }
+}
+
+/// `fit orifice`: k (and C with `free_c`) from flow rates (kg/s) against orifice sizes (m), by
+/// Beverloo's rule (`eq8` false) or Eq. (8) at the scene's fill; the fit as JSON text.
+#[pyfunction]
+fn _fit_orifice(
+    py: Python<'_>,
+    scene: &Scene,
+    sizes: Vec<f64>,
+    rates: Vec<f64>,
+    eq8: bool,
+    free_c: bool,
+) -> PyResult<String> {
+    if sizes.len() != rates.len() {
+        return Err(PyValueError::new_err(format!(
+            "{} sizes for {} rates: one rate per orifice size",
+            sizes.len(),
+            rates.len()
+        )));
+    }
+    let model = if eq8 {
+        OrificeModel::Eq8
+    } else {
+        OrificeModel::Beverloo
+    };
+    let fit = py
+        .detach(|| fit_orifice(&scene.inner, &sizes, &rates, model, free_c))
+        .map_err(fit_failure)?;
+    serde_json::to_string(&fit).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
+/// `fit pressure`: tan(delta) from base and/or mean wall stresses (Pa) against masses (kg);
+/// the fit as JSON text.
+#[pyfunction]
+#[pyo3(signature = (scene, masses, sigma_zz_bottom=None, sigma_rr_mean=None))]
+fn _fit_pressure(
+    py: Python<'_>,
+    scene: &Scene,
+    masses: Vec<f64>,
+    sigma_zz_bottom: Option<Vec<f64>>,
+    sigma_rr_mean: Option<Vec<f64>>,
+) -> PyResult<String> {
+    let data = StressData {
+        masses,
+        sigma_zz_bottom,
+        sigma_rr_mean,
+    };
+    let fit = py
+        .detach(|| fit_pressure(&scene.inner, &data))
+        .map_err(fit_failure)?;
     serde_json::to_string(&fit).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
@@ -504,6 +561,8 @@ fn _siloflow(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Solution>()?;
     m.add_function(wrap_pyfunction!(_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(_fit_discharge, m)?)?;
+    m.add_function(wrap_pyfunction!(_fit_orifice, m)?)?;
+    m.add_function(wrap_pyfunction!(_fit_pressure, m)?)?;
     m.add("SceneError", m.py().get_type::<SceneError>())?;
     m.add("SolveError", m.py().get_type::<SolveError>())?;
     m.add("UNITS", {

@@ -221,3 +221,24 @@ def test_the_fig6_example_draws_its_figure(tmp_path):
     out = example["main"](tmp_path / "fig6.png")
     data = pathlib.Path(out).read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
+
+
+def test_orifice_and_pressure_fits():
+    # Beverloo's rule with C = pi sqrt(2)/8, k = 1.6, rho_b = 1475, d = 1 mm: k comes back.
+    c, k = math.pi * math.sqrt(2) / 8, 1.6
+    sizes = [0.005, 0.007, 0.009]
+    rates = [c * 1475.0 * math.sqrt(9.81) * (s - k * 1e-3) ** 2.5 for s in sizes]
+    fit = siloflow.fit_orifice(siloflow.Scene.default(), sizes, rates)
+    assert fit["parameters"]["k"]["value"] == pytest.approx(1.6, rel=1e-8)
+    with pytest.raises(ValueError, match="one rate per orifice size"):
+        siloflow.fit_orifice(siloflow.Scene.default(), sizes, rates[:2])
+    # The default scene's base stress at tan(delta) = 0.204, fitted from a scene at 0.3.
+    model = siloflow.Scene.default().model()
+    masses = np.linspace(0.02, 0.3, 8)
+    stress = model.curve(masses)["sigma_zz_bottom"]
+    start = siloflow.Scene.default()
+    start["pressure.tan_delta"] = 0.3
+    fit = siloflow.fit_pressure(start, masses, sigma_zz_bottom=stress)
+    assert fit["parameters"]["tan_delta"]["value"] == pytest.approx(0.204, rel=1e-6)
+    with pytest.raises(ValueError, match="one stress per mass"):
+        siloflow.fit_pressure(siloflow.Scene.default(), masses, sigma_zz_bottom=stress[:3])

@@ -18,12 +18,13 @@ import json
 import numpy as np
 
 from siloflow._siloflow import (
-    UNITS, Model, Scene, SceneError, Solution, SolveError, _fit_discharge, _sweep,
+    UNITS, Model, Scene, SceneError, Solution, SolveError, _fit_discharge, _fit_orifice,
+    _fit_pressure, _sweep,
 )
 
 __all__ = [
     "Model", "Scene", "SceneError", "Solution", "SolveError", "UNITS", "fit_discharge",
-    "from_dict", "sweep", "sweep_chunks", "summary",
+    "fit_orifice", "fit_pressure", "from_dict", "sweep", "sweep_chunks", "summary",
 ]
 
 
@@ -92,8 +93,33 @@ def fit_discharge(scene, runs, free=("mu",), window=(0.95, 0.05)):
         names.append(str(name))
         times.append([float(v) for v in np.asarray(t, dtype=float)])
         masses.append([float(v) for v in np.asarray(m, dtype=float)])
-    fit = json.loads(_fit_discharge(scene, names, times, masses, list(free),
-                                    (float(window[0]), float(window[1]))))
+    return _as_dict(_fit_discharge(scene, names, times, masses, list(free),
+                                   (float(window[0]), float(window[1]))))
+
+
+def fit_orifice(scene, sizes, rates, model="beverloo", free=("k",)):
+    """Calibrate k (and "C" if in `free`) on flow rates (kg/s) against orifice sizes (m), by
+    Beverloo's rule (model="beverloo", C the theory's unless freed) or Eq. (8) at the scene's
+    fill (model="eq8"); the fit as a dict (see fit_discharge)."""
+    if model not in ("beverloo", "eq8"):
+        raise ValueError(f"model={model!r}: expected 'beverloo' or 'eq8'")
+    if sorted(free) not in (["k"], ["C", "k"]):
+        raise ValueError(f"free={list(free)!r}: expected ['k'] or ['k', 'C']")
+    return _as_dict(_fit_orifice(scene, [float(s) for s in sizes], [float(q) for q in rates],
+                                 model == "eq8", "C" in free))
+
+
+def fit_pressure(scene, masses, sigma_zz_bottom=None, sigma_rr_mean=None):
+    """Calibrate pressure.tan_delta on the base and/or mean wall stresses (Pa) against the mass
+    in the silo (kg); the fit as a dict (see fit_discharge)."""
+    floats = lambda values: None if values is None else [float(v) for v in values]
+    return _as_dict(_fit_pressure(scene, floats(masses), floats(sigma_zz_bottom),
+                                  floats(sigma_rr_mean)))
+
+
+def _as_dict(text):
+    """A fit's JSON as the command line's `--format json` shapes it."""
+    fit = json.loads(text)
     names = [name for name, _ in fit["parameters"]]
     fit["parameters"] = {name: value for name, value in fit["parameters"]}
     fit["correlation"] = {"parameters": names, "matrix": fit["correlation"]}

@@ -67,3 +67,11 @@ def fit_discharge(
     free: Sequence[str] = ("mu",),
     window: Tuple[float, float] = (0.95, 0.05),
 ) -> Dict[str, Any]: ...
+def fit_orifice(
+    scene: Scene, sizes: Sequence[float], rates: Sequence[float], model: str = "beverloo",
+    free: Sequence[str] = ("k",),
+) -> Dict[str, Any]: ...
+def fit_pressure(
+    scene: Scene, masses: Sequence[float], sigma_zz_bottom: Optional[Sequence[float]] = None,
+    sigma_rr_mean: Optional[Sequence[float]] = None,
+) -> Dict[str, Any]: ...
