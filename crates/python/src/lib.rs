@@ -10,8 +10,8 @@ use pyo3::types::PyDict;
 use siloflow::check::Problem;
 use siloflow::core::sweep::{Grid, Values, Variation};
 use siloflow::core::{
-    Cell, CellKind, CurvePoint, Discharge, PowerBudget, SceneError as CoreSceneError, Summary,
-    evenly_spaced,
+    Cell, CellKind, CurvePoint, Discharge, FILL_HEIGHT_RANGE, PowerBudget,
+    SceneError as CoreSceneError, Summary, evenly_spaced,
 };
 use siloflow::fit::FitError;
 use siloflow::fit::discharge::{Curve, fit_discharge};
@@ -189,6 +189,31 @@ fn resolve(py: Python<'_>, scene: &siloflow::core::Scene) -> PyResult<Model> {
     })
 }
 
+/// The values of the array argument `name`, each finite and in [0, `max`] (`unit`), or a
+/// ValueError naming the first that is not (as the command line checks its lists).
+fn checked(
+    values: &PyReadonlyArray1<'_, f64>,
+    name: &str,
+    max: f64,
+    unit: &str,
+) -> PyResult<Vec<f64>> {
+    let values: Vec<f64> = values.as_array().iter().copied().collect();
+    match values.iter().position(|v| !(*v >= 0.0 && *v <= max)) {
+        Some(i) => Err(PyValueError::new_err(format!(
+            "{name}[{i}] = {}: each value must be finite and in [0, {}] ({unit})",
+            values[i],
+            siloflow::check::number(max)
+        ))),
+        None => Ok(values),
+    }
+}
+
+/// The largest mass a scene's model is asked about (kg): that of the tallest column a scene may
+/// hold.
+fn max_mass(model: &siloflow::core::Model) -> f64 {
+    model.mass_at_height(FILL_HEIGHT_RANGE.1)
+}
+
 /// A resolved scene: the balance of Eq. (8) with its stresses and orifice.
 #[pyclass(module = "siloflow")]
 struct Model {
@@ -209,7 +234,7 @@ impl Model {
         py: Python<'py>,
         masses: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let masses: Vec<f64> = masses.as_array().iter().copied().collect();
+        let masses = checked(&masses, "masses", max_mass(&self.inner), "kg")?;
         let model = self.inner;
         let rates: Vec<f64> = py.detach(|| masses.iter().map(|m| model.flow_rate(*m)).collect());
         Ok(PyArray1::from_vec(py, rates))
@@ -227,7 +252,7 @@ impl Model {
         py: Python<'py>,
         masses: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let masses: Vec<f64> = masses.as_array().iter().copied().collect();
+        let masses = checked(&masses, "masses", max_mass(&self.inner), "kg")?;
         let model = self.inner;
         let rows: Vec<PowerBudget> =
             py.detach(|| masses.iter().map(|m| PowerBudget::at(&model, *m)).collect());
@@ -241,7 +266,7 @@ impl Model {
         py: Python<'py>,
         masses: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let masses: Vec<f64> = masses.as_array().iter().copied().collect();
+        let masses = checked(&masses, "masses", max_mass(&self.inner), "kg")?;
         let model = self.inner;
         let rows: Vec<CurvePoint> =
             py.detach(|| masses.iter().map(|m| CurvePoint::at(&model, *m)).collect());
@@ -258,9 +283,11 @@ impl Model {
         mass: f64,
         points: usize,
     ) -> PyResult<Bound<'py, PyDict>> {
-        if !(mass >= 0.0 && mass.is_finite() && (1..=10_000_000).contains(&points)) {
+        let max = max_mass(&self.inner);
+        if !(mass >= 0.0 && mass <= max && (1..=10_000_000).contains(&points)) {
             return Err(PyValueError::new_err(format!(
-                "mass = {mass} kg must be finite and >= 0, points = {points} in [1, 1e7]"
+                "mass = {mass} kg must be finite and in [0, {}] kg, points = {points} in [1, 1e7]",
+                siloflow::check::number(max)
             )));
         }
         let height = self.inner.height_of_mass(mass);
@@ -340,7 +367,7 @@ impl Solution {
         py: Python<'py>,
         times: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let times: Vec<f64> = times.as_array().iter().copied().collect();
+        let times = checked(&times, "times", f64::MAX, "s")?;
         let d = &self.inner;
         let values: Vec<f64> = py.detach(|| times.iter().map(|t| d.mass_at(*t)).collect());
         Ok(PyArray1::from_vec(py, values))
@@ -352,7 +379,7 @@ impl Solution {
         py: Python<'py>,
         times: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let times: Vec<f64> = times.as_array().iter().copied().collect();
+        let times = checked(&times, "times", f64::MAX, "s")?;
         let d = &self.inner;
         let values: Vec<f64> = py.detach(|| times.iter().map(|t| d.flow_rate_at(*t)).collect());
         Ok(PyArray1::from_vec(py, values))
@@ -360,8 +387,13 @@ impl Solution {
 
     /// The time (s) at which the share `fraction` of M0 has left, or None if the discharge ends
     /// first.
-    fn time_to_discharge(&self, fraction: f64) -> Option<f64> {
-        self.inner.time_to_discharge(fraction)
+    fn time_to_discharge(&self, fraction: f64) -> PyResult<Option<f64>> {
+        if !(fraction > 0.0 && fraction <= 1.0) {
+            return Err(PyValueError::new_err(format!(
+                "fraction = {fraction}: a share of the initial mass in (0, 1]"
+            )));
+        }
+        Ok(self.inner.time_to_discharge(fraction))
     }
 
     /// The summary of `siloflow run --format json`, as JSON text (see `Solution.summary`).

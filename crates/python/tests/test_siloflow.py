@@ -242,3 +242,17 @@ def test_orifice_and_pressure_fits():
     assert fit["parameters"]["tan_delta"]["value"] == pytest.approx(0.204, rel=1e-6)
     with pytest.raises(ValueError, match="one stress per mass"):
         siloflow.fit_pressure(siloflow.Scene.default(), masses, sigma_zz_bottom=stress[:3])
+
+
+def test_arrays_outside_the_physical_range_are_refused():
+    model = siloflow.Scene.default().model()
+    for bad in (np.nan, -1.0, np.inf, 1e300):
+        with pytest.raises(ValueError, match=r"masses\[1\]"):
+            model.flow_rate(np.array([0.1, bad]))
+    solution = siloflow.Scene.default().solve()
+    with pytest.raises(ValueError, match=r"times\[0\]"):
+        solution.mass_at(np.array([np.nan]))
+    with pytest.raises(ValueError, match="fraction"):
+        solution.time_to_discharge(2.0)
+    with pytest.raises(ValueError, match="mass"):
+        model.pressure_profile(-1.0)
