@@ -301,7 +301,7 @@ pub fn pressure(common: &Common) -> Result<(), Failure> {
         scene.field_value("orifice.diameter"),
         scene.field_value("orifice.side"),
     ) {
-        (Ok(Some(d)), _) => std::f64::consts::PI * d * d / 4.0,
+        (Ok(Some(d)), _) => siloflow::core::geometry::circle_area(d),
         (_, Ok(Some(side))) => side * side,
         _ => 0.0,
     };

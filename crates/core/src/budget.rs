@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use crate::Model;
+use crate::{Model, geometry};
 
 /// Every power of the balance at one mass (W), and each divided by Q (J/kg, the paper's Fig. 4).
 ///
@@ -65,10 +65,9 @@ impl PowerBudget {
         let v = q / column;
         let stresses = &model.stresses;
         let mu = model.effective_friction(z, q);
-        let wall_area = std::f64::consts::PI * model.silo_diameter * z;
-        let radius = 0.5 * model.silo_diameter;
+        let wall_area = geometry::wall_area(model.silo_diameter, z);
         let converging_area =
-            2.0 * std::f64::consts::PI * radius * (radius - 0.5 * model.orifice.effective_size);
+            geometry::converging_area(model.orifice.effective_size, model.silo_diameter);
         // Forces (N): each power is a force times v, and each power per Q a force over rho_b A_s.
         let upper = mu * stresses.sigma_rr_mean(z) * wall_area;
         let converging = mu * model.friction.alpha * stresses.sigma_zz_bottom(z) * converging_area;

@@ -26,6 +26,7 @@ pub mod error;
 mod explain;
 pub mod fields;
 mod gauss_kronrod;
+pub mod geometry;
 pub mod inertia;
 pub mod load;
 mod locate;

@@ -9,7 +9,7 @@ use siloflow_pressure::SliceSolution;
 use crate::inertia::Inertia;
 use crate::orifice::EffectiveOrifice;
 use crate::rheology::RateDependence;
-use crate::{Balance, Scene};
+use crate::{Balance, Scene, geometry};
 
 /// The numbers the balance and the solvers need, in SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -111,7 +111,7 @@ impl Model {
             .friction()
             .map_err(|e| e.within("dissipation"))?;
         scene.solver.checked().map_err(|e| e.within("solver"))?;
-        let silo_area = PI * silo_diameter * silo_diameter / 4.0;
+        let silo_area = geometry::circle_area(silo_diameter);
         let (top_pressure, overweight_mass) = match &scene.load {
             None => (0.0, 0.0),
             Some(load) => (
@@ -146,7 +146,7 @@ impl Model {
                 wall_weight: 4.0 / silo_diameter * stresses.coefficients.wall_stress_ratio,
                 converging_weight: 2.0
                     * friction.alpha
-                    * (1.0 - orifice.effective_size / silo_diameter),
+                    * geometry::converging_share(orifice.effective_size, silo_diameter),
                 stresses,
                 // I = v d sqrt(rho_p)/(R_s sqrt(<sigma_rr>)) with v = Q/(rho_b A_s), §4.
                 inertial_scale: grain_diameter * particle_density.sqrt()

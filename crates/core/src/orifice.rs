@@ -1,7 +1,5 @@
 //! Orifice shapes and their Beverloo boundary correction (docs/model.md §2).
 
-use std::f64::consts::PI;
-
 use serde::{Deserialize, Serialize};
 use siloflow_check::{self as check, FieldError};
 
@@ -129,7 +127,11 @@ impl Orifice for Circle {
             corrected_size(self.diameter, self.k, self.density_ratio, grain_diameter)?;
         Ok(EffectiveOrifice {
             effective_size: h,
-            area: if h > 0.0 { PI * h * h / 4.0 } else { 0.0 },
+            area: if h > 0.0 {
+                crate::geometry::circle_area(h)
+            } else {
+                0.0
+            },
             density_ratio,
         })
     }
@@ -197,6 +199,7 @@ impl Orifice for Square {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
     #[test]
     fn effective_sizes_and_areas() {

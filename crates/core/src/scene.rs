@@ -84,7 +84,7 @@ impl Silo {
     /// The initial column height (m) for bulk density `bulk_density`, after checking that exactly
     /// one of `fill_height` and `initial_mass` is given and positive.
     pub fn initial_height(&self, bulk_density: f64) -> Result<f64, FieldError> {
-        let area = std::f64::consts::PI * self.diameter * self.diameter / 4.0;
+        let area = crate::geometry::circle_area(self.diameter);
         match (self.fill_height, self.initial_mass) {
             (Some(height), None) => {
                 let (lo, hi) = FILL_HEIGHT_RANGE;

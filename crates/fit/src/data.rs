@@ -252,7 +252,7 @@ impl DemRun {
             .filter(|l| l.starts_with('#'))
             .unwrap_or_default()
             .to_ascii_lowercase();
-        let silo_area = std::f64::consts::PI * scene.silo.diameter * scene.silo.diameter / 4.0;
+        let silo_area = siloflow_core::geometry::circle_area(scene.silo.diameter);
         if title.contains("mass_crossed") || title.contains("massflow") {
             return Self::from_massflow(path, &text, scene);
         }
