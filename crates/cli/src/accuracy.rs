@@ -180,50 +180,73 @@ fn markdown(rows: &[Row]) -> String {
     out
 }
 
-/// The inertial scene of the report: the narrow-silo example with silo diameter `diameter` (m).
-const INERTIAL_SCENE: &str = include_str!("../../../examples/scenes/narrow_inertia.toml");
+/// The inertial references: tools/reference/inertial.py (mpmath, 30 digits, the exact solution
+/// of docs/model.md §7 by a Laplace-type integral of Y = Q^2).
+const INERTIAL_REFERENCES: &str = include_str!("../../../tests/data/inertial.json");
 
-/// Silo diameters of the inertial comparison (m): wider silos are stiffer (T/tau grows).
-const INERTIAL_DIAMETERS: [f64; 4] = [0.012, 0.018, 0.03, 0.06];
+/// One inertial reference case.
+#[derive(Debug, Deserialize)]
+struct InertialCase {
+    name: String,
+    scene: String,
+    discharge_time: f64,
+}
 
-/// One method at one tolerance on one inertial scene.
+/// The inertial reference file.
+#[derive(Debug, Deserialize)]
+struct InertialReferences {
+    cases: Vec<InertialCase>,
+}
+
+/// The methods compared on the inertial balance: the exact solution (`quadrature`, what `auto`
+/// picks under a constant friction), Radau IIA(5), the Rosenbrock pair and explicit
+/// Dormand-Prince.
+const INERTIAL_METHODS: [Method; 4] = [
+    Method::Quadrature,
+    Method::Radau,
+    Method::Rosenbrock,
+    Method::DormandPrince,
+];
+
+/// One method at one tolerance on one inertial reference case.
 #[derive(Debug, Clone, Serialize)]
 pub struct InertialRow {
-    silo_diameter: f64,
-    /// T/tau(M0): the stiffness.
-    stiffness: f64,
+    case: String,
     method: Method,
     tolerance: f64,
-    /// |T/T_ref - 1| against explicit Dormand-Prince at 1e-12.
-    time_error: f64,
+    /// |T/T_ref - 1| against the 30-digit reference; `None` where the method stopped.
+    time_error: Option<f64>,
     evaluations: usize,
     microseconds: f64,
 }
 
 fn inertial_rows(tolerances: &[f64], min_time: Duration) -> Result<Vec<InertialRow>, Failure> {
+    let references: InertialReferences = serde_json::from_str(INERTIAL_REFERENCES)
+        .map_err(|e| Failure::Internal(format!("embedded inertial references: {e}")))?;
     let mut rows = Vec::new();
-    for diameter in INERTIAL_DIAMETERS {
-        let text =
-            INERTIAL_SCENE.replacen("diameter = 0.012", &format!("diameter = {diameter}"), 1);
-        let (_, model) =
-            Scene::load(&text).map_err(|e| Failure::Internal(format!("inertial scene: {e}")))?;
-        let fail =
-            |e: SolveError| Failure::Internal(format!("inertial scene D_s = {diameter}: {e}"));
-        let reference = Discharge::solve_with(
-            &model,
-            SolverOptions {
-                method: Method::DormandPrince,
-                tolerance: 1e-12,
-            },
-        )
-        .map_err(fail)?
-        .discharge_time();
-        let ratio = model.orifice.density_ratio * model.orifice.area / model.silo_area;
-        let tau = model.initial_mass() * ratio * ratio / model.flow_rate(model.initial_mass());
-        for method in [Method::Rosenbrock, Method::DormandPrince] {
-            for &tolerance in tolerances.iter().filter(|&&t| t >= 1e-10) {
+    for case in &references.cases {
+        let (_, model) = Scene::load(&case.scene)
+            .map_err(|e| Failure::Internal(format!("inertial case {}: {e}", case.name)))?;
+        for method in INERTIAL_METHODS {
+            // The classic methods take seconds below 1e-10 on the stiff cases.
+            let tight = if method == Method::Quadrature || method == Method::Radau {
+                1e-14
+            } else {
+                1e-10
+            };
+            for &tolerance in tolerances.iter().filter(|&&t| t >= tight) {
                 let options = SolverOptions { method, tolerance };
-                let discharge = Discharge::solve_with(&model, options).map_err(fail)?;
+                let Ok(discharge) = Discharge::solve_with(&model, options) else {
+                    rows.push(InertialRow {
+                        case: case.name.clone(),
+                        method,
+                        tolerance,
+                        time_error: None,
+                        evaluations: 0,
+                        microseconds: 0.0,
+                    });
+                    continue;
+                };
                 let start = Instant::now();
                 let mut repeats = 0u32;
                 while repeats < 3 || start.elapsed() < min_time {
@@ -231,11 +254,12 @@ fn inertial_rows(tolerances: &[f64], min_time: Duration) -> Result<Vec<InertialR
                     repeats += 1;
                 }
                 rows.push(InertialRow {
-                    silo_diameter: diameter,
-                    stiffness: reference / tau,
+                    case: case.name.clone(),
                     method,
                     tolerance,
-                    time_error: (discharge.discharge_time() / reference - 1.0).abs(),
+                    time_error: Some(
+                        (discharge.discharge_time() / case.discharge_time - 1.0).abs(),
+                    ),
                     evaluations: discharge.evaluations(),
                     microseconds: start.elapsed().as_secs_f64() * 1e6 / f64::from(repeats),
                 });
@@ -247,18 +271,15 @@ fn inertial_rows(tolerances: &[f64], min_time: Duration) -> Result<Vec<InertialR
 
 fn inertial_markdown(rows: &[InertialRow]) -> String {
     let mut out = String::from(
-        "| silo diameter (m) | T/tau | method | tolerance | error of T | evaluations | time per solve (us) |\n|---|---|---|---|---|---|---|\n",
+        "| case | method | tolerance | error of T | evaluations | time per solve (us) |\n|---|---|---|---|---|---|\n",
     );
     for r in rows {
+        let error = r
+            .time_error
+            .map_or_else(|| "stopped".to_owned(), |e| format!("{e:.1e}"));
         out.push_str(&format!(
-            "| {} | {:.0} | {} | {:.0e} | {:.1e} | {} | {:.0} |\n",
-            r.silo_diameter,
-            r.stiffness,
-            r.method,
-            r.tolerance,
-            r.time_error,
-            r.evaluations,
-            r.microseconds
+            "| {} | {} | {:.0e} | {error} | {} | {:.1} |\n",
+            r.case, r.method, r.tolerance, r.evaluations, r.microseconds
         ));
     }
     out
@@ -354,7 +375,7 @@ pub fn run(options: &Options) -> Result<(), Failure> {
     );
     if options.inertial {
         report.push_str(&format!(
-            "\n## The inertial balance (docs/model.md §7)\n\nThe narrow-silo example (`examples/scenes/narrow_inertia.toml`) in wider and wider silos: the relaxation time tau = M0 r^2 (A_o/A_s)^2/Q shrinks against the discharge time T, and the explicit method's steps, bound by stability, grow with T/tau while the L-stable Rosenbrock pair's do not. Reference: explicit Dormand-Prince at tolerance 1e-12 (an independent method).\n\n{}",
+            "\n## The inertial balance (docs/model.md §7)\n\nThe inertial reference cases of `tools/reference/inertial.py` (mpmath, 30 digits: the exact solution by a Laplace-type integral of Y = Q^2). `quadrature` is the exact solution `auto` picks under a constant friction; `radau` the Radau IIA(5) integration it falls back on; `rosenbrock` and `dormand_prince` the classic methods, for comparison (tolerances down to 1e-10; `stopped` where a method gave up at its step budget).\n\n{}",
             inertial_markdown(&inertial)
         ));
     }

@@ -248,7 +248,8 @@ pub enum Command {
         /// Print JSON rows instead of markdown.
         #[arg(long)]
         json: bool,
-        /// Skip the inertial-balance comparison (implicit against explicit).
+        /// Skip the inertial-balance comparison (the exact solution, Radau, Rosenbrock and
+        /// Dormand-Prince against 30-digit references).
         #[arg(long)]
         no_inertial: bool,
     },

@@ -668,3 +668,28 @@ fn fit_orifice_takes_each_runs_bulk_density() {
     assert!((fitted - k).abs() < 1e-8, "{fitted} against {k}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_inertial_accuracy_rows_meet_their_tolerance_against_the_references() {
+    // The exact solution and Radau at 1e-6 against the 30-digit references of
+    // tools/reference/inertial.py (every inertial case), within the tolerance.
+    let v = run_json(&[
+        "accuracy",
+        "--cases",
+        "default",
+        "--tolerances",
+        "1e-6",
+        "--min-time-ms",
+        "0",
+        "--json",
+    ]);
+    let inertial = v[1].as_array().unwrap();
+    assert!(inertial.len() >= 8, "{inertial:?}");
+    for row in inertial {
+        let method = row["method"].as_str().unwrap();
+        if method == "quadrature" || method == "radau" {
+            let error = row["time_error"].as_f64().unwrap();
+            assert!(error <= 1e-6, "{row}");
+        }
+    }
+}
