@@ -256,3 +256,37 @@ def test_arrays_outside_the_physical_range_are_refused():
         solution.time_to_discharge(2.0)
     with pytest.raises(ValueError, match="mass"):
         model.pressure_profile(-1.0)
+
+
+def test_a_sweep_lets_other_threads_run():
+    # While a sweep runs in one thread, another keeps counting at a good share of its own speed:
+    # the sweep released the interpreter lock (held, the counter would move only in the few
+    # switch intervals before the call and after it).
+    import threading
+    import time
+
+    def count_for(seconds):
+        count, end = 0, time.perf_counter() + seconds
+        while time.perf_counter() < end:
+            count += 1
+        return count
+
+    alone = count_for(0.05) / 0.05
+    done = threading.Event()
+    scene = siloflow.Scene.default()
+
+    def run():
+        siloflow.sweep(scene, {"orifice.diameter": np.linspace(0.004, 0.012, 40000)},
+                       as_frame=False)
+        done.set()
+
+    worker = threading.Thread(target=run)
+    began = time.perf_counter()
+    worker.start()
+    count = 0
+    while not done.is_set():
+        time.perf_counter()
+        count += 1
+    duration = time.perf_counter() - began
+    worker.join()
+    assert count > 0.1 * alone * duration, (count, alone, duration)
