@@ -2,7 +2,7 @@
 
 use siloflow_core::{DEFAULT_TOLERANCE, Discharge, Scene};
 
-use crate::least_squares::{Parameter, Transform, fit, jackknife};
+use crate::least_squares::{ModelError, Parameter, Transform, fit, jackknife};
 use crate::{Fit, FitError};
 
 /// One measured discharge and the scene that describes it.
@@ -130,14 +130,9 @@ fn fit_shared(
     windows: &[Window],
     start_values: &[f64],
 ) -> Result<Fit, FitError> {
-    let solve = |curve: &Curve, values: &[f64]| -> Result<Discharge, String> {
-        let model = curve
-            .scene
-            .with_fields(fields, values)
-            .map_err(|e| e.to_string())?
-            .resolve()
-            .map_err(|e| e.to_string())?;
-        Discharge::solve(&model, DEFAULT_TOLERANCE).map_err(|e| e.to_string())
+    let solve = |curve: &Curve, values: &[f64]| -> Result<Discharge, ModelError> {
+        let model = curve.scene.with_fields(fields, values)?.resolve()?;
+        Ok(Discharge::solve(&model, DEFAULT_TOLERANCE)?)
     };
     let mut parameters: Vec<Parameter> = free
         .iter()
@@ -150,7 +145,7 @@ fn fit_shared(
         .collect();
     for (curve, (_, points)) in curves.iter().zip(windows) {
         // Start the offset where the data and the starting model cross the window's top.
-        let discharge = solve(curve, start_values).map_err(FitError::Model)?;
+        let discharge = solve(curve, start_values).map_err(|e| FitError::Model(e.to_string()))?;
         let offset = points[0].0 - discharge.time_to_reach(points[0].1);
         parameters.push(Parameter {
             name: format!("offset[{}]", curve.name),
@@ -159,7 +154,7 @@ fn fit_shared(
         });
     }
     let n_shared = fields.len();
-    let residuals = |p: &[f64]| -> Result<Vec<f64>, String> {
+    let residuals = |p: &[f64]| -> Result<Vec<f64>, ModelError> {
         let mut r = Vec::new();
         for (c, (curve, (m0, points))) in curves.iter().zip(windows).enumerate() {
             let discharge = solve(curve, &p[..n_shared])?;

@@ -40,6 +40,23 @@ pub enum FitError {
     },
 }
 
+/// Why the model could not be evaluated at a trial set of parameters.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    /// A fitted field is not a numeric field of the scene.
+    #[error(transparent)]
+    UnknownField(#[from] siloflow_core::fields::UnknownField),
+    /// The trial values make the scene invalid (a field out of its range).
+    #[error(transparent)]
+    Scene(#[from] siloflow_check::FieldError),
+    /// Its discharge could not be solved.
+    #[error(transparent)]
+    Solve(#[from] siloflow_core::SolveError),
+    /// A residual came out NaN or infinite.
+    #[error("a residual is not finite")]
+    NotFinite,
+}
+
 /// The smallest ratio of singular values of the column-scaled Jacobian for which the parameters
 /// count as identified: below it, standard errors would be 1/ratio times the noise at least.
 const IDENTIFIABLE_CONDITION: f64 = 1e-7;
@@ -207,14 +224,14 @@ impl Fit {
 }
 
 /// Residuals r(theta) of a model against data.
-pub type Residuals<'a> = dyn Fn(&[f64]) -> Result<Vec<f64>, String> + 'a;
+pub type Residuals<'a> = dyn Fn(&[f64]) -> Result<Vec<f64>, ModelError> + 'a;
 
 struct Problem<'a> {
     residuals: &'a Residuals<'a>,
     transforms: Vec<Transform>,
     free: DVector<f64>,
     current: Option<DVector<f64>>,
-    error: Option<String>,
+    error: Option<ModelError>,
 }
 
 impl Problem<'_> {
@@ -225,12 +242,12 @@ impl Problem<'_> {
             .collect()
     }
 
-    fn evaluate(&self, free: &DVector<f64>) -> Result<DVector<f64>, String> {
+    fn evaluate(&self, free: &DVector<f64>) -> Result<DVector<f64>, ModelError> {
         let r = (self.residuals)(&self.physical(free))?;
         if r.iter().all(|v| v.is_finite()) {
             Ok(DVector::from_vec(r))
         } else {
-            Err("a residual is not finite".into())
+            Err(ModelError::NotFinite)
         }
     }
 
@@ -378,10 +395,15 @@ pub fn fit(
         error: None,
     };
     problem.set_params(&start);
-    let first = problem
-        .current
-        .clone()
-        .ok_or_else(|| FitError::Model(problem.error.clone().unwrap_or_default()))?;
+    let first = problem.current.clone().ok_or_else(|| {
+        FitError::Model(
+            problem
+                .error
+                .as_ref()
+                .map(ToString::to_string)
+                .unwrap_or_default(),
+        )
+    })?;
     let (m, n) = (first.len(), parameters.len());
     if m <= n {
         return Err(FitError::BadData(format!(
@@ -395,10 +417,15 @@ pub fn fit(
         return Err(FitError::NotConverged(format!("{:?}", report.termination)));
     }
     let free = problem.free.clone();
-    let r = problem
-        .current
-        .clone()
-        .ok_or_else(|| FitError::Model(problem.error.clone().unwrap_or_default()))?;
+    let r = problem.current.clone().ok_or_else(|| {
+        FitError::Model(
+            problem
+                .error
+                .as_ref()
+                .map(ToString::to_string)
+                .unwrap_or_default(),
+        )
+    })?;
     let jacobian = problem
         .jacobian_at(&free)
         .ok_or_else(|| FitError::Model("the Jacobian at the optimum".into()))?;
@@ -485,7 +512,7 @@ mod tests {
             .zip(noise)
             .map(|(x, e)| 1.0 + 2.0 * x + e)
             .collect();
-        let residuals = |p: &[f64]| -> Result<Vec<f64>, String> {
+        let residuals = |p: &[f64]| -> Result<Vec<f64>, ModelError> {
             Ok(x.iter().zip(&y).map(|(x, y)| p[0] + p[1] * x - y).collect())
         };
         let params = [
@@ -517,7 +544,7 @@ mod tests {
     fn parameters_the_data_cannot_separate_are_named() {
         // y = (a + b) x: only the sum is determined.
         let x = [1.0, 2.0, 3.0, 4.0];
-        let residuals = |p: &[f64]| -> Result<Vec<f64>, String> {
+        let residuals = |p: &[f64]| -> Result<Vec<f64>, ModelError> {
             Ok(x.iter()
                 .map(|x| (p[0] + p[1]) * x - 3.0 * x - 0.01 * x * x)
                 .collect())
@@ -535,7 +562,7 @@ mod tests {
             }
         );
         // A parameter the residuals ignore.
-        let residuals = |p: &[f64]| -> Result<Vec<f64>, String> {
+        let residuals = |p: &[f64]| -> Result<Vec<f64>, ModelError> {
             Ok(x.iter()
                 .map(|x| p[0] * x - 2.0 * x - 0.01 * x * x)
                 .collect())
@@ -578,7 +605,7 @@ mod tests {
                     a + b * x + e
                 })
                 .collect();
-            let residuals = |p: &[f64]| -> Result<Vec<f64>, String> {
+            let residuals = |p: &[f64]| -> Result<Vec<f64>, ModelError> {
                 Ok(x.iter().zip(&y).map(|(x, y)| p[0] + p[1] * x - y).collect())
             };
             let parameter = |name: &str, start| Parameter {
@@ -636,7 +663,7 @@ mod tests {
                 })
                 .collect();
             let fit_runs = |chosen: &[usize]| -> Fit {
-                let residuals = |p: &[f64]| -> Result<Vec<f64>, String> {
+                let residuals = |p: &[f64]| -> Result<Vec<f64>, ModelError> {
                     Ok(chosen
                         .iter()
                         .enumerate()
@@ -690,7 +717,7 @@ mod tests {
 
     #[test]
     fn too_few_points() {
-        let residuals = |p: &[f64]| -> Result<Vec<f64>, String> { Ok(vec![p[0] - 1.0]) };
+        let residuals = |p: &[f64]| -> Result<Vec<f64>, ModelError> { Ok(vec![p[0] - 1.0]) };
         let params = [Parameter {
             name: "a".into(),
             start: 0.0,

@@ -20,4 +20,4 @@ pub mod orifice;
 pub mod pressure;
 pub mod validate;
 
-pub use least_squares::{Fit, FitError, FittedParameter, Uncertainty};
+pub use least_squares::{Fit, FitError, FittedParameter, ModelError, Uncertainty};

@@ -2,7 +2,7 @@
 
 use siloflow_core::Scene;
 
-use crate::least_squares::{Parameter, Transform, fit};
+use crate::least_squares::{ModelError, Parameter, Transform, fit};
 use crate::{Fit, FitError};
 
 /// The model fitted to flow rate against orifice size.
@@ -55,7 +55,7 @@ impl OrificeRates {
 
     /// Q (kg/s) through an orifice of nominal `size` (m) with Beverloo's `k` and prefactor `c`
     /// (used by Eq. 1 only): Eq. (1) with h = size - k d, or Eq. (8) at the scene's fill.
-    pub fn rate(&self, size: f64, k: f64, c: f64) -> Result<f64, String> {
+    pub fn rate(&self, size: f64, k: f64, c: f64) -> Result<f64, ModelError> {
         match self.model {
             OrificeModel::Beverloo => {
                 let h = size - k * self.grain_diameter;
@@ -68,10 +68,8 @@ impl OrificeRates {
             OrificeModel::Eq8 => {
                 let model = self
                     .base
-                    .with_fields(&[self.size_field, "orifice.k"], &[size, k])
-                    .map_err(|e| e.to_string())?
-                    .resolve()
-                    .map_err(|e| e.to_string())?;
+                    .with_fields(&[self.size_field, "orifice.k"], &[size, k])?
+                    .resolve()?;
                 Ok(model.flow_rate(model.initial_mass()))
             }
         }
@@ -153,7 +151,7 @@ pub fn fit_orifice(
             transform: Transform::Positive,
         });
     }
-    let residuals = |p: &[f64]| -> Result<Vec<f64>, String> {
+    let residuals = |p: &[f64]| -> Result<Vec<f64>, ModelError> {
         let (k, c) = (p[0], if free_c { p[1] } else { predictor.prefactor });
         sizes
             .iter()

@@ -2,7 +2,7 @@
 
 use siloflow_core::Scene;
 
-use crate::least_squares::{Parameter, Transform, fit};
+use crate::least_squares::{ModelError, Parameter, Transform, fit};
 use crate::{Fit, FitError};
 
 /// Measured stresses at given masses (kg): either column may be absent.
@@ -52,12 +52,8 @@ pub fn fit_pressure(scene: &Scene, data: &StressData) -> Result<Fit, FitError> {
         .ok()
         .flatten()
         .ok_or_else(|| FitError::Model("the scene's pressure law has no tan_delta".into()))?;
-    let residuals = |p: &[f64]| -> Result<Vec<f64>, String> {
-        let model = scene
-            .with_fields(&["pressure.tan_delta"], p)
-            .map_err(|e| e.to_string())?
-            .resolve()
-            .map_err(|e| e.to_string())?;
+    let residuals = |p: &[f64]| -> Result<Vec<f64>, ModelError> {
+        let model = scene.with_fields(&["pressure.tan_delta"], p)?.resolve()?;
         let mut r = Vec::new();
         for (i, &mass) in data.masses.iter().enumerate() {
             let z = model.height_of_mass(mass);
