@@ -2,8 +2,7 @@
 
 use serde::Serialize;
 use siloflow::core::{
-    CurvePoint, DEFAULT_SCENE, Discharge, EndPoint, FILL_HEIGHT_RANGE, Model, PowerBudget, Summary,
-    evenly_spaced,
+    CurvePoint, DEFAULT_SCENE, Discharge, EndPoint, Model, PowerBudget, Summary, evenly_spaced,
 };
 
 use crate::args::{
@@ -29,11 +28,6 @@ struct StressRow {
     sigma_rr: f64,
 }
 
-/// The largest mass a table may be evaluated at (kg): that of the tallest column a scene may hold.
-fn max_mass(model: &Model) -> f64 {
-    model.mass_at_height(FILL_HEIGHT_RANGE.1)
-}
-
 /// The masses of `--masses`, or `--points` masses from M0 down to the end mass.
 fn masses(model: &Model, selection: MassSelection) -> Result<Vec<f64>, Failure> {
     match selection.points {
@@ -46,7 +40,7 @@ fn masses(model: &Model, selection: MassSelection) -> Result<Vec<f64>, Failure> 
             ))
         }
         None => {
-            input::bounded_list("masses", &selection.given, max_mass(model), "kg")?;
+            input::bounded_list("masses", &selection.given, model.largest_mass(), "kg")?;
             Ok(selection.given)
         }
     }
@@ -188,7 +182,7 @@ fn budget(scene: &SceneArg, selection: MassSelection, format: TableFormat) -> Re
 
 fn pressure(scene: &SceneArg, mass: f64, points: u64, format: TableFormat) -> Result<(), Failure> {
     let (_, model) = input::load_scene(scene.scene.as_deref())?;
-    input::bounded_list("mass", &[mass], max_mass(&model), "kg")?;
+    input::bounded_list("mass", &[mass], model.largest_mass(), "kg")?;
     let height = model.height_of_mass(mass);
     let depths = evenly_spaced(0.0, height, input::point_count(points)?);
     output::table(

@@ -454,19 +454,11 @@ pub fn discharge(common: &Common, free: &[String], window: (f64, f64)) -> Result
                 points,
                 markers_only: false,
             });
-            let step = (curve.times.len() / 200).max(1);
-            let data = curve
-                .times
-                .iter()
-                .zip(&curve.masses)
-                .step_by(step)
-                .map(|(t, m)| (*t, *m))
-                .collect();
-            series.push(Series {
-                label: format!("data, {}", curve.name),
-                points: data,
-                markers_only: true,
-            });
+            series.push(Series::measured(
+                format!("data, {}", curve.name),
+                &curve.times,
+                &curve.masses,
+            ));
         }
         let axes = Axes {
             title: "mass against time: data and fit",

@@ -155,18 +155,11 @@ fn plot_groups(
             points,
             markers_only: false,
         });
-        let step = (curve.times.len() / 200).max(1);
-        series.push(Series {
-            label: format!("data, {}", curve.name),
-            points: curve
-                .times
-                .iter()
-                .zip(&curve.masses)
-                .step_by(step)
-                .map(|(t, m)| (*t, *m))
-                .collect(),
-            markers_only: true,
-        });
+        series.push(Series::measured(
+            format!("data, {}", curve.name),
+            &curve.times,
+            &curve.masses,
+        ));
     }
     let axes = Axes {
         title: "mass against time: runs of several particle frictions",

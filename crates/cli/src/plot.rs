@@ -17,6 +17,26 @@ pub struct Series {
     pub markers_only: bool,
 }
 
+/// Markers a measured series keeps at most, about: a DEM run has thousands of rows.
+pub const MEASURED_MARKERS: usize = 200;
+
+impl Series {
+    /// Measured M(t) as markers: every `len/200`-th row of (`times`, `masses`).
+    pub fn measured(label: String, times: &[f64], masses: &[f64]) -> Self {
+        let step = (times.len() / MEASURED_MARKERS).max(1);
+        Self {
+            label,
+            points: times
+                .iter()
+                .zip(masses)
+                .step_by(step)
+                .map(|(t, m)| (*t, *m))
+                .collect(),
+            markers_only: true,
+        }
+    }
+}
+
 /// A chart's axes: labels with units, and whether each is logarithmic.
 pub struct Axes<'a> {
     /// Chart title.

@@ -182,18 +182,12 @@ fn plots(options: &Options, runs: &[Run], inputs: &[&Path]) -> Result<(), Failur
                 .collect(),
             markers_only: false,
         });
-        let step = (run.times.len() / 200).max(1);
-        mass_series.push(Series {
-            label: format!("data, {}", run.name),
-            points: run
-                .times
-                .iter()
-                .zip(&run.masses)
-                .step_by(step)
-                .map(|(t, m)| (*t, *m))
-                .collect(),
-            markers_only: true,
-        });
+        mass_series.push(Series::measured(
+            format!("data, {}", run.name),
+            &run.times,
+            &run.masses,
+        ));
+        let step = (run.times.len() / plot::MEASURED_MARKERS).max(1);
         flow_series.push(Series {
             label: format!("model, {}", run.name),
             points: model_times

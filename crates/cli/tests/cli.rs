@@ -17,6 +17,16 @@ fn run_json(args: &[&str]) -> Value {
     serde_json::from_slice(&output.stdout).unwrap()
 }
 
+/// The rows of numbers of a LIGGGHTS `fix print` file, read here without siloflow's reader.
+fn raw_rows(path: &str) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+        .collect()
+}
+
 #[test]
 fn run_json_has_the_documented_fields() {
     let v = run_json(&["run", "--format", "json"]);
@@ -403,15 +413,7 @@ fn validate_measures_the_runs_and_the_model_alike() {
     let measure = |name: &str| rows.iter().find(|r| r[1] == name).unwrap().clone();
     // The data's time to 50 % discharged, read off the raw file here: the first row with at
     // most half the initial grains, interpolated linearly, from the first row's time.
-    let series: Vec<(f64, f64)> = std::fs::read_to_string(&run)
-        .unwrap()
-        .lines()
-        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
-        .map(|l| {
-            let f: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
-            (f[0], f[1])
-        })
-        .collect();
+    let series: Vec<(f64, f64)> = raw_rows(&run).iter().map(|f| (f[0], f[1])).collect();
     let (t0, n0) = series[0];
     let i = series.iter().position(|(_, n)| *n <= 0.5 * n0).unwrap();
     let ((ta, na), (tb, nb)) = (series[i - 1], series[i]);
@@ -575,15 +577,7 @@ fn a_discharge_reads_alike_in_every_format() {
     let scene = format!("{root}/examples/scenes/dem_16mm.toml");
     let print = format!("{root}/tests/data/dem/liggghts_mu0.5_Do6mm.txt");
     let grain = std::f64::consts::PI * 1e-9 / 6.0 * 2500.0;
-    let rows: Vec<(f64, f64)> = std::fs::read_to_string(&print)
-        .unwrap()
-        .lines()
-        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
-        .map(|l| {
-            let f: Vec<f64> = l.split_whitespace().map(|v| v.parse().unwrap()).collect();
-            (f[0], f[1])
-        })
-        .collect();
+    let rows: Vec<(f64, f64)> = raw_rows(&print).iter().map(|f| (f[0], f[1])).collect();
     let n0 = rows[0].1;
     let dir = std::env::temp_dir().join(format!("siloflow-formats-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -632,12 +626,7 @@ fn fit_orifice_takes_each_runs_bulk_density() {
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
     let scene = format!("{root}/examples/scenes/dem_16mm.toml");
     let run = format!("{root}/tests/data/dem/liggghts_mu0.5_Do6mm.txt");
-    let rows: Vec<Vec<f64>> = std::fs::read_to_string(&run)
-        .unwrap()
-        .lines()
-        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
-        .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
-        .collect();
+    let rows = raw_rows(&run);
     let grain = std::f64::consts::PI * 1e-9 / 6.0 * 2500.0;
     let (g, d, diameter) = (9.81, 1e-3, 0.006);
     let m0 = rows[0][1] * grain;

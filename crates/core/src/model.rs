@@ -211,6 +211,12 @@ impl Model {
         }
     }
 
+    /// The largest mass a question about this model may name (kg): that of the tallest column a
+    /// scene may hold, [`crate::FILL_HEIGHT_RANGE`]'s upper end.
+    pub fn largest_mass(&self) -> f64 {
+        self.mass_at_height(crate::FILL_HEIGHT_RANGE.1)
+    }
+
     /// M(0) = rho_b A_s z(0) (kg).
     pub fn initial_mass(&self) -> f64 {
         self.mass_at_height(self.initial_height)

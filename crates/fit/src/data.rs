@@ -115,6 +115,26 @@ pub fn increasing(source: &str, name: &str, values: &[f64]) -> Result<(), FitErr
     }
 }
 
+/// The data lines of a LIGGGHTS series `text` (from `source`), trimmed, with their index from
+/// 0: every line but the blank ones and `#` comments, streamed; an error past [`MAX_ROWS`].
+fn data_lines<'a>(
+    source: &'a str,
+    text: &'a str,
+) -> impl Iterator<Item = Result<(usize, &'a str), FitError>> + 'a {
+    text.lines()
+        .map(str::trim)
+        .enumerate()
+        .filter(|(_, l)| !(l.is_empty() || l.starts_with('#')))
+        .enumerate()
+        .map(move |(row, line)| {
+            if row < MAX_ROWS {
+                Ok(line)
+            } else {
+                Err(bad(format!("{source}: more than {MAX_ROWS} rows")))
+            }
+        })
+}
+
 /// A measured discharge from a CSV table: `time` (s) and either `mass` (kg inside) or
 /// `discharged_mass` (kg out since the first row, M = M0 - discharged with M0 =
 /// `initial_mass`, the scene's): (times, masses), times increasing and masses >= 0.
@@ -168,19 +188,24 @@ impl DemRun {
         silo_area: f64,
         gravity: f64,
     ) -> Result<Self, FitError> {
-        let source = path.display().to_string();
         let text = siloflow_core::text_file::read_text(path, MAX_DATA_BYTES, "a LIGGGHTS run")
             .map_err(|e| bad(e.to_string()))?;
+        Self::from_print(path, &text, grain_mass, silo_area, gravity)
+    }
+
+    /// The deck's `fix print` series `text` of `path` (see [`Self::read`]).
+    fn from_print(
+        path: &Path,
+        text: &str,
+        grain_mass: f64,
+        silo_area: f64,
+        gravity: f64,
+    ) -> Result<Self, FitError> {
+        let source = path.display().to_string();
         let (mut times, mut masses, mut base_force) = (Vec::new(), Vec::new(), Vec::new());
         let mut first_pe = None;
-        for (i, line) in text.lines().enumerate() {
-            let line = line.trim();
-            if line.is_empty() || line.starts_with('#') {
-                continue;
-            }
-            if times.len() >= MAX_ROWS {
-                return Err(bad(format!("{source}: more than {MAX_ROWS} rows")));
-            }
+        for item in data_lines(&source, text) {
+            let (i, line) = item?;
             let fields: Vec<f64> = line
                 .split_whitespace()
                 .map(|f| f.parse::<f64>().ok().filter(|v| v.is_finite()))
@@ -274,7 +299,7 @@ impl DemRun {
             ))
         })?;
         let grain_mass = std::f64::consts::PI * d * d * d / 6.0 * rho;
-        Self::read(path, grain_mass, silo_area, scene.material.gravity)
+        Self::from_print(path, &text, grain_mass, silo_area, scene.material.gravity)
     }
 
     /// A `fix massflow/mesh` series (`text` of `path`): t (s), the mass crossed (kg), the count,
@@ -286,14 +311,8 @@ impl DemRun {
             .map_err(|e| bad(format!("{source}: the scene: {e}")))?
             .initial_mass();
         let (mut times, mut crossed) = (Vec::new(), Vec::new());
-        for (i, line) in text.lines().enumerate() {
-            let line = line.trim();
-            if line.is_empty() || line.starts_with('#') {
-                continue;
-            }
-            if times.len() >= MAX_ROWS {
-                return Err(bad(format!("{source}: more than {MAX_ROWS} rows")));
-            }
+        for item in data_lines(&source, text) {
+            let (i, line) = item?;
             let fields: Vec<f64> = line
                 .split_whitespace()
                 .take(3)

@@ -267,6 +267,18 @@ impl Problem<'_> {
     }
 }
 
+impl Problem<'_> {
+    /// Why the residuals are missing: the model's error at the last parameters.
+    fn failure(&self) -> FitError {
+        FitError::Model(
+            self.error
+                .as_ref()
+                .map(ToString::to_string)
+                .unwrap_or_default(),
+        )
+    }
+}
+
 impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
     type ResidualStorage = Owned<f64, Dyn>;
     type JacobianStorage = Owned<f64, Dyn, Dyn>;
@@ -395,15 +407,7 @@ pub fn fit(
         error: None,
     };
     problem.set_params(&start);
-    let first = problem.current.clone().ok_or_else(|| {
-        FitError::Model(
-            problem
-                .error
-                .as_ref()
-                .map(ToString::to_string)
-                .unwrap_or_default(),
-        )
-    })?;
+    let first = problem.current.clone().ok_or_else(|| problem.failure())?;
     let (m, n) = (first.len(), parameters.len());
     if m <= n {
         return Err(FitError::BadData(format!(
@@ -417,15 +421,7 @@ pub fn fit(
         return Err(FitError::NotConverged(format!("{:?}", report.termination)));
     }
     let free = problem.free.clone();
-    let r = problem.current.clone().ok_or_else(|| {
-        FitError::Model(
-            problem
-                .error
-                .as_ref()
-                .map(ToString::to_string)
-                .unwrap_or_default(),
-        )
-    })?;
+    let r = problem.current.clone().ok_or_else(|| problem.failure())?;
     let jacobian = problem
         .jacobian_at(&free)
         .ok_or_else(|| FitError::Model("the Jacobian at the optimum".into()))?;

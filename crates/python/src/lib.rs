@@ -10,8 +10,8 @@ use pyo3::types::PyDict;
 use siloflow::check::Problem;
 use siloflow::core::sweep::{Grid, Values, Variation};
 use siloflow::core::{
-    Cell, CellKind, CurvePoint, Discharge, FILL_HEIGHT_RANGE, PowerBudget,
-    SceneError as CoreSceneError, Summary, evenly_spaced,
+    Cell, CellKind, CurvePoint, Discharge, PowerBudget, SceneError as CoreSceneError, Summary,
+    evenly_spaced,
 };
 use siloflow::fit::FitError;
 use siloflow::fit::discharge::{Curve, fit_discharge};
@@ -198,20 +198,16 @@ fn checked(
     unit: &str,
 ) -> PyResult<Vec<f64>> {
     let values: Vec<f64> = values.as_array().iter().copied().collect();
-    match values.iter().position(|v| !(*v >= 0.0 && *v <= max)) {
-        Some(i) => Err(PyValueError::new_err(format!(
-            "{name}[{i}] = {}: each value must be finite and in [0, {}] ({unit})",
-            values[i],
-            siloflow::check::number(max)
-        ))),
-        None => Ok(values),
+    // The cheap test on every value; the message, from the check crate, for the first bad one.
+    for (i, v) in values
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| !(**v >= 0.0 && **v <= max))
+    {
+        siloflow::check::non_negative_at_most(&format!("{name}[{i}]"), *v, max, unit)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
     }
-}
-
-/// The largest mass a scene's model is asked about (kg): that of the tallest column a scene may
-/// hold.
-fn max_mass(model: &siloflow::core::Model) -> f64 {
-    model.mass_at_height(FILL_HEIGHT_RANGE.1)
+    Ok(values)
 }
 
 /// A resolved scene: the balance of Eq. (8) with its stresses and orifice.
@@ -234,9 +230,7 @@ impl Model {
         py: Python<'py>,
         masses: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let masses = checked(&masses, "masses", max_mass(&self.inner), "kg")?;
-        let model = self.inner;
-        let rates: Vec<f64> = py.detach(|| masses.iter().map(|m| model.flow_rate(*m)).collect());
+        let rates = self.at_masses(py, &masses, |model, m| model.flow_rate(m))?;
         Ok(PyArray1::from_vec(py, rates))
     }
 
@@ -252,11 +246,7 @@ impl Model {
         py: Python<'py>,
         masses: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let masses = checked(&masses, "masses", max_mass(&self.inner), "kg")?;
-        let model = self.inner;
-        let rows: Vec<PowerBudget> =
-            py.detach(|| masses.iter().map(|m| PowerBudget::at(&model, *m)).collect());
-        columns(py, &rows)
+        columns(py, &self.at_masses(py, &masses, PowerBudget::at)?)
     }
 
     /// Q(M) (kg/s) and the base and mean wall stresses (Pa) at each mass (kg): a dict of arrays
@@ -266,11 +256,7 @@ impl Model {
         py: Python<'py>,
         masses: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let masses = checked(&masses, "masses", max_mass(&self.inner), "kg")?;
-        let model = self.inner;
-        let rows: Vec<CurvePoint> =
-            py.detach(|| masses.iter().map(|m| CurvePoint::at(&model, *m)).collect());
-        columns(py, &rows)
+        columns(py, &self.at_masses(py, &masses, CurvePoint::at)?)
     }
 
     /// The stresses down the column with `mass` (kg) inside, at `points` depths from the free
@@ -283,7 +269,7 @@ impl Model {
         mass: f64,
         points: usize,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let max = max_mass(&self.inner);
+        let max = self.inner.largest_mass();
         if !(mass >= 0.0 && mass <= max && (1..=10_000_000).contains(&points)) {
             return Err(PyValueError::new_err(format!(
                 "mass = {mass} kg must be finite and in [0, {}] kg, points = {points} in [1, 1e7]",
@@ -304,6 +290,20 @@ impl Model {
         )?;
         dict.set_item("depth", PyArray1::from_vec(py, depths))?;
         Ok(dict)
+    }
+}
+
+impl Model {
+    /// `at(model, M)` at each mass (kg) of `masses`, after checking them, with the lock released.
+    fn at_masses<T: Send>(
+        &self,
+        py: Python<'_>,
+        masses: &PyReadonlyArray1<'_, f64>,
+        at: impl Fn(&siloflow::core::Model, f64) -> T + Send + Sync,
+    ) -> PyResult<Vec<T>> {
+        let masses = checked(masses, "masses", self.inner.largest_mass(), "kg")?;
+        let model = self.inner;
+        Ok(py.detach(|| masses.iter().map(|m| at(&model, *m)).collect()))
     }
 }
 

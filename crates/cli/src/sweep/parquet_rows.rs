@@ -12,13 +12,11 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use parquet::basic::{Compression, IntType, LogicalType, Repetition, Type as PhysicalType};
-use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Type};
+use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DataType, DoubleType, Int64Type};
 use parquet::errors::ParquetError;
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
-use parquet::file::writer::{
-    SerializedColumnWriter, SerializedFileWriter, SerializedRowGroupWriter,
-};
+use parquet::file::writer::{SerializedFileWriter, SerializedRowGroupWriter};
 use parquet::schema::types::{Type, TypePtr};
 use siloflow::core::fields::field_unit;
 use siloflow::core::{Cell, CellKind, Summary};
@@ -191,15 +189,24 @@ fn units(varied: &[String]) -> String {
     serde_json::Value::Object(units).to_string()
 }
 
-/// The next column of `group`, which the schema guarantees.
-fn next_column<'a, W: Write + Send>(
-    group: &'a mut SerializedRowGroupWriter<'_, W>,
+/// Write `values` (with definition levels `defined` for an optional column) as the next column
+/// of `group`, which the schema guarantees is of type `T`.
+fn write_column<T: DataType, W: Write + Send>(
+    group: &mut SerializedRowGroupWriter<'_, W>,
     path: &Path,
-) -> Result<SerializedColumnWriter<'a>, Failure> {
-    group
+    values: &[T::T],
+    defined: Option<&[i16]>,
+) -> Result<(), Failure> {
+    let fail = |e| write_failure(path, e);
+    let mut column = group
         .next_column()
-        .map_err(|e| write_failure(path, e))?
-        .ok_or_else(|| Failure::Internal("the Parquet schema ended early".into()))
+        .map_err(fail)?
+        .ok_or_else(|| Failure::Internal("the Parquet schema ended early".into()))?;
+    column
+        .typed::<T>()
+        .write_batch(values, defined, None)
+        .map_err(fail)?;
+    column.close().map_err(fail)
 }
 
 /// A sweep's rows written to Parquet as they come.
@@ -278,62 +285,33 @@ impl<W: Write + Send> ParquetRows<W> {
             return Ok(());
         }
         let path = self.path.clone();
-        let fail = |e| write_failure(&path, e);
-        let mut group = self.writer.next_row_group().map_err(fail)?;
-        let mut column = next_column(&mut group, &path)?;
-        column
-            .typed::<Int64Type>()
-            .write_batch(&self.grid_index, None, None)
-            .map_err(fail)?;
-        column.close().map_err(fail)?;
-        let mut column = next_column(&mut group, &path)?;
-        column
-            .typed::<Int64Type>()
-            .write_batch(&self.grid_size, None, None)
-            .map_err(fail)?;
-        column.close().map_err(fail)?;
+        let mut group = self
+            .writer
+            .next_row_group()
+            .map_err(|e| write_failure(&path, e))?;
+        write_column::<Int64Type, _>(&mut group, &path, &self.grid_index, None)?;
+        write_column::<Int64Type, _>(&mut group, &path, &self.grid_size, None)?;
         for values in &self.varied {
-            let mut column = next_column(&mut group, &path)?;
-            column
-                .typed::<DoubleType>()
-                .write_batch(values, None, None)
-                .map_err(fail)?;
-            column.close().map_err(fail)?;
+            write_column::<DoubleType, _>(&mut group, &path, values, None)?;
         }
         for buffer in &self.summary {
-            let mut column = next_column(&mut group, &path)?;
             match buffer {
                 SummaryColumn::Number(c) => {
-                    column
-                        .typed::<DoubleType>()
-                        .write_batch(&c.values, Some(&c.defined), None)
+                    write_column::<DoubleType, _>(&mut group, &path, &c.values, Some(&c.defined))
                 }
                 SummaryColumn::Flag(c) => {
-                    column
-                        .typed::<BoolType>()
-                        .write_batch(&c.values, Some(&c.defined), None)
+                    write_column::<BoolType, _>(&mut group, &path, &c.values, Some(&c.defined))
                 }
                 SummaryColumn::Name(c) => {
-                    column
-                        .typed::<ByteArrayType>()
-                        .write_batch(&c.values, Some(&c.defined), None)
+                    write_column::<ByteArrayType, _>(&mut group, &path, &c.values, Some(&c.defined))
                 }
                 SummaryColumn::Count(c) => {
-                    column
-                        .typed::<Int64Type>()
-                        .write_batch(&c.values, Some(&c.defined), None)
+                    write_column::<Int64Type, _>(&mut group, &path, &c.values, Some(&c.defined))
                 }
-            }
-            .map_err(fail)?;
-            column.close().map_err(fail)?;
+            }?;
         }
-        let mut column = next_column(&mut group, &path)?;
-        column
-            .typed::<ByteArrayType>()
-            .write_batch(&self.error, None, None)
-            .map_err(fail)?;
-        column.close().map_err(fail)?;
-        group.close().map_err(fail)?;
+        write_column::<ByteArrayType, _>(&mut group, &path, &self.error, None)?;
+        group.close().map_err(|e| write_failure(&path, e))?;
         self.grid_index.clear();
         self.grid_size.clear();
         self.varied.iter_mut().for_each(Vec::clear);
