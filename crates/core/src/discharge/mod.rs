@@ -13,12 +13,14 @@
 
 mod affine;
 pub mod inertial;
+mod inertial_quadrature;
 mod negligible_inertia;
 mod options;
 mod plan;
 mod quadrature;
 pub mod radau;
 pub mod regularisation;
+mod running_time;
 pub mod squared_flow;
 mod stepped;
 pub mod stepping;
@@ -26,10 +28,10 @@ pub mod stepping;
 use std::sync::Arc;
 
 use inertial::InertialIntegration;
+use inertial_quadrature::{InertialQuadrature, Unavailable};
 pub use options::{DEFAULT_TOLERANCE, Method, SolverOptions, TOLERANCE_RANGE};
 pub use plan::{InertialMethod, Plan, QuasiStaticMethod};
 use regularisation::{Regularisation, Variable};
-use squared_flow::{InertialQuadrature, Unavailable};
 
 use crate::{EndPoint, Model, Outcome, SolveError};
 
