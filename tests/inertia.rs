@@ -234,8 +234,7 @@ mod references {
 
     #[test]
     fn the_closed_form_of_the_squared_flow_rate_matches_the_references() {
-        let [t, m, s, p] = worst(Method::Auto, 1e-3);
-        eprintln!("WORST {t:e} {m:e} {s:e} {p:e}");
+        let [t, m, s, p] = worst(Method::Auto, 1e-12);
         assert!(t < 2e-13, "discharge time off by {t:e}");
         assert!(m < 2e-13, "M(t) off by {m:e} M0");
         assert!(s < 2e-12, "start-up time off by {s:e}");

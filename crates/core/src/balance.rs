@@ -18,8 +18,10 @@
 //! `beta = s z + (kappa/b^2)(1 - e^{-x}) + p [s + (kappa/b) e^{-x}]` with the tall-column slope
 //! `s = 1 - mu K_w/B = (B - mu K_w)/B` (Eq. 17) computed once from nearly equal terms.
 
-use siloflow_pressure::{phi1, phi2};
+use siloflow_dissipation::Friction;
+use siloflow_pressure::{SliceSolution, phi1, phi2};
 
+use crate::orifice::EffectiveOrifice;
 use crate::rheology::RateDependence;
 
 /// The energy balance of one scene, reduced to plain numbers once.
@@ -63,6 +65,44 @@ impl HeadExpansion {
 }
 
 impl Balance {
+    /// The coefficients of beta (docs/model.md §6) for a constant friction; a rate dependence
+    /// is added by the caller.
+    pub fn new(
+        silo_diameter: f64,
+        gravity: f64,
+        bulk_density: f64,
+        orifice: &EffectiveOrifice,
+        stresses: &SliceSolution,
+        friction: &Friction,
+    ) -> Self {
+        let Friction { mu, alpha, .. } = *friction;
+        let flow_scale =
+            (2.0 * gravity).sqrt() * orifice.density_ratio * bulk_density * orifice.area;
+        let b = stresses.coefficients.redirection_factor;
+        let k_w = stresses.coefficients.wall_stress_ratio;
+        // 1 - q = (1 - 2 mu alpha) + 2 mu alpha h/D_s: one rounding when q is close to 1.
+        let two_mu_alpha = 2.0 * mu * alpha;
+        let one_minus_q =
+            two_mu_alpha.mul_add(orifice.effective_size / silo_diameter, 1.0 - two_mu_alpha);
+        // mu K_w - q B = (mu K_w - B) + B (1 - q).
+        let kappa = 4.0 / silo_diameter * (mu.mul_add(k_w, -b) + b * one_minus_q);
+        // s = 1 - mu K_w/B = (B - mu K_w)/B, the tall-column slope of Eq. (17).
+        let tall_column_slope = if b > 0.0 {
+            (-mu).mul_add(k_w, b) / b
+        } else {
+            0.0
+        };
+        Self {
+            one_minus_q,
+            kappa,
+            tall_column_slope,
+            decay_rate: stresses.decay_rate(),
+            load_head: stresses.top_pressure / (bulk_density * gravity),
+            flow_scale,
+            rate_dependence: None,
+        }
+    }
+
     /// beta(z), the driving head at column height `z` (m), docs/model.md §6.
     pub fn head(&self, z: f64) -> f64 {
         let x = self.decay_rate * z;

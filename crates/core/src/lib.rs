@@ -33,6 +33,7 @@ mod locate;
 pub mod model;
 pub mod orifice;
 mod reference;
+mod resolve;
 pub mod rheology;
 pub mod scene;
 pub mod summary;

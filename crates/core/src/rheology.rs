@@ -11,10 +11,13 @@
 //! where beta_s is the head at mu_s. g is increasing in Q (mu(I) grows with I), g(0) = -K^2 beta_s
 //! and g(K sqrt(beta_s)) >= 0, so the root is bracketed by [0, K sqrt(beta_s)].
 
+use std::f64::consts::PI;
+
 use siloflow_dissipation::Friction;
 use siloflow_pressure::{SliceSolution, phi1, phi2};
 
-use crate::bracket;
+use crate::orifice::EffectiveOrifice;
+use crate::{bracket, geometry};
 
 /// What the implicit flow rate needs, in plain numbers.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -34,6 +37,33 @@ pub struct RateDependence {
 }
 
 impl RateDependence {
+    /// The rate dependence of the mu(I) law `friction` under `stresses`, for grains of
+    /// `grain_diameter` (m) and `particle_density` (kg/m^3) in a column of `bulk_density`
+    /// (kg/m^3), with K = `flow_scale` (docs/model.md §4).
+    pub fn new(
+        friction: Friction,
+        stresses: SliceSolution,
+        orifice: &EffectiveOrifice,
+        grain_diameter: f64,
+        particle_density: f64,
+        bulk_density: f64,
+        flow_scale: f64,
+    ) -> Self {
+        let silo_diameter = stresses.silo_diameter;
+        Self {
+            friction,
+            wall_weight: 4.0 / silo_diameter * stresses.coefficients.wall_stress_ratio,
+            converging_weight: 2.0
+                * friction.alpha
+                * geometry::converging_share(orifice.effective_size, silo_diameter),
+            stresses,
+            // I = v d sqrt(rho_p)/(R_s sqrt(<sigma_rr>)) with v = Q/(rho_b A_s), §4.
+            inertial_scale: grain_diameter * particle_density.sqrt()
+                / (bulk_density * PI * silo_diameter.powi(3) / 8.0),
+            flow_scale,
+        }
+    }
+
     /// D(z), the head removed per unit of friction at height `z` (m).
     pub fn dissipation_head(&self, z: f64) -> f64 {
         let b = self.stresses.decay_rate();

@@ -5,12 +5,11 @@ use siloflow_check::{self as check, FieldError};
 use siloflow_dissipation::{DissipationLaw, QuasiStatic};
 use siloflow_pressure::{PressureLaw, Walters};
 
-use crate::discharge::Plan;
 use crate::explain;
 use crate::inertia::BalanceOptions;
 use crate::load::Load;
 use crate::orifice::{Circle, Orifice};
-use crate::{Model, SceneError, SolveError, SolverOptions, locate};
+use crate::{SceneError, SolverOptions};
 
 /// The embedded default scene: the paper's silo (Sections III and VII), as commented TOML.
 pub const DEFAULT_SCENE: &str = include_str!("../scenes/default.toml");
@@ -152,99 +151,5 @@ impl Scene {
             let start = error.span().map(|span| span.start);
             explain::explain(text, error.message().trim_end(), start).into_error(text)
         })
-    }
-
-    /// Check every field against its physical range and reduce the scene to plain numbers.
-    pub fn resolve(&self) -> Result<Model, FieldError> {
-        Model::new(self)
-    }
-
-    /// Parse and resolve TOML text, and check that `[solver] method` applies to the scene; a
-    /// range error carries the location of its field in `text`.
-    pub fn load(text: &str) -> Result<(Self, Model), SceneError> {
-        let scene = Self::from_toml(text)?;
-        let located = |error: FieldError| SceneError::Field {
-            location: locate(text, &error.field),
-            error,
-        };
-        let model = scene.resolve().map_err(located)?;
-        if let Err(SolveError::MethodNotApplicable { method, reason }) =
-            Plan::resolve(scene.solver.method, &model)
-        {
-            return Err(located(FieldError::not_allowed(
-                "solver.method",
-                format!("\"{method}\""),
-                &format!("a method that applies to this scene: {reason}"),
-            )));
-        }
-        Ok((scene, model))
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn embedded_default_scene_is_the_paper_scene() {
-        let (scene, model) = Scene::load(DEFAULT_SCENE).unwrap();
-        let paper = Scene::paper().resolve().unwrap();
-        assert_eq!(model, paper);
-        assert_eq!(scene.silo, Scene::paper().silo);
-        assert_eq!(scene.material, Scene::paper().material);
-    }
-
-    #[test]
-    fn unknown_fields_and_types_are_errors() {
-        let text = DEFAULT_SCENE.replace("grain_diameter", "grain_diamter");
-        let SceneError::Syntax {
-            message, location, ..
-        } = Scene::from_toml(&text).unwrap_err()
-        else {
-            panic!("expected a syntax error")
-        };
-        assert!(message.contains("grain_diamter"), "{message}");
-        assert!(location.is_some());
-
-        let text = DEFAULT_SCENE.replace("type = \"walters\"", "type = \"walter\"");
-        let message = Scene::from_toml(&text).unwrap_err().to_string();
-        assert!(message.contains("walters"), "{message}");
-    }
-
-    #[test]
-    fn fill_must_be_given_exactly_once() {
-        let both = DEFAULT_SCENE.replace(
-            "fill_height = 0.30",
-            "fill_height = 0.30\ninitial_mass = 0.3",
-        );
-        let error = Scene::load(&both).unwrap_err();
-        assert!(error.to_string().contains("exactly one"), "{error}");
-        let neither = DEFAULT_SCENE.replace("fill_height = 0.30", "");
-        let error = Scene::load(&neither).unwrap_err();
-        assert!(error.to_string().contains("exactly one"), "{error}");
-    }
-
-    #[test]
-    fn range_errors_point_at_the_field() {
-        let text = DEFAULT_SCENE.replace("diameter = 0.030", "diameter = -0.030");
-        let error = Scene::load(&text).unwrap_err();
-        let SceneError::Field {
-            error: field,
-            location,
-        } = &error
-        else {
-            panic!("{error}")
-        };
-        assert_eq!(field.field, "silo.diameter");
-        let line = text.lines().position(|l| l.contains("-0.030")).unwrap() + 1;
-        assert_eq!(location.map(|l| l.line), Some(line));
-    }
-
-    #[test]
-    fn initial_mass_gives_the_same_column() {
-        let mass = 1475.0 * std::f64::consts::PI * 0.03f64.powi(2) / 4.0 * 0.3;
-        let text = DEFAULT_SCENE.replace("fill_height = 0.30", &format!("initial_mass = {mass}"));
-        let (_, model) = Scene::load(&text).unwrap();
-        assert!((model.initial_height / 0.3 - 1.0).abs() < 4.0 * f64::EPSILON);
     }
 }

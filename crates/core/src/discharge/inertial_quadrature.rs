@@ -140,11 +140,7 @@ impl Segments {
     }
 
     /// The samples nearest before and after time key `key`, if any.
-    fn neighbours(
-        &self,
-        samples: &[Sample],
-        key: f64,
-    ) -> (Option<Sample>, Option<Sample>) {
+    fn neighbours(&self, samples: &[Sample], key: f64) -> (Option<Sample>, Option<Sample>) {
         let (mut before, mut after) = (None::<Sample>, None::<Sample>);
         for &sample in samples {
             let k = self.time_key(sample.0);

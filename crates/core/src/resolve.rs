@@ -1,0 +1,267 @@
+//! Scene -> Model: every field checked against its physical range, the laws evaluated once
+//! (docs/model.md §1-§4). The data flow one way: a [`Scene`] knows nothing of its resolution.
+
+use siloflow_check::{self as check, FieldError};
+use siloflow_pressure::SliceSolution;
+
+use crate::discharge::Plan;
+use crate::inertia::Inertia;
+use crate::rheology::RateDependence;
+use crate::{Balance, Model, Scene, SceneError, SolveError, geometry, locate};
+
+impl Scene {
+    /// Check every field against its physical range and reduce the scene to plain numbers.
+    pub fn resolve(&self) -> Result<Model, FieldError> {
+        let grains = Grains::of(self)?;
+        let initial_height = fill(self, &grains)?;
+        let Grains {
+            silo_diameter,
+            grain_diameter,
+            bulk_density,
+            gravity,
+            particle_density,
+        } = grains;
+        let scene = self;
+        let orifice = scene
+            .orifice
+            .effective(grain_diameter, silo_diameter)
+            .map_err(|e| e.within("orifice"))?;
+        let coefficients = scene
+            .pressure
+            .coefficients()
+            .map_err(|e| e.within("pressure"))?;
+        let friction = scene
+            .dissipation
+            .friction()
+            .map_err(|e| e.within("dissipation"))?;
+        scene.solver.checked().map_err(|e| e.within("solver"))?;
+        let silo_area = geometry::circle_area(silo_diameter);
+        let (top_pressure, overweight_mass) = match &scene.load {
+            None => (0.0, 0.0),
+            Some(load) => (
+                load.top_pressure(silo_area, gravity)
+                    .map_err(|e| e.within("load"))?,
+                load.moving_mass(),
+            ),
+        };
+        let stresses = SliceSolution {
+            coefficients,
+            silo_diameter,
+            unit_weight: bulk_density * gravity,
+            top_pressure,
+        };
+        let mut balance = Balance::new(
+            silo_diameter,
+            gravity,
+            bulk_density,
+            &orifice,
+            &stresses,
+            &friction,
+        );
+        if friction.rheology.is_some() {
+            let particle_density = particle_density.ok_or_else(|| {
+                FieldError::missing(
+                    "material.particle_density",
+                    "given (kg/m^3): dissipation type mu_i needs it for the inertial number",
+                )
+            })?;
+            balance.rate_dependence = Some(RateDependence::new(
+                friction,
+                stresses,
+                &orifice,
+                grain_diameter,
+                particle_density,
+                bulk_density,
+                balance.flow_scale,
+            ));
+        }
+        Ok(Model {
+            silo_diameter,
+            silo_area,
+            grain_diameter,
+            bulk_density,
+            particle_density,
+            gravity,
+            orifice,
+            stresses,
+            friction,
+            initial_height,
+            overweight_mass,
+            inertia: scene
+                .balance
+                .inertia
+                .then(|| Inertia::new(scene.balance.kinetic_energy)),
+            balance,
+        })
+    }
+
+    /// Parse and resolve TOML text, and check that `[solver] method` applies to the scene; a
+    /// range error carries the location of its field in `text`.
+    pub fn load(text: &str) -> Result<(Self, Model), SceneError> {
+        let scene = Self::from_toml(text)?;
+        let located = |error: FieldError| SceneError::Field {
+            location: locate(text, &error.field),
+            error,
+        };
+        let model = scene.resolve().map_err(located)?;
+        if let Err(SolveError::MethodNotApplicable { method, reason }) =
+            Plan::resolve(scene.solver.method, &model)
+        {
+            return Err(located(FieldError::not_allowed(
+                "solver.method",
+                format!("\"{method}\""),
+                &format!("a method that applies to this scene: {reason}"),
+            )));
+        }
+        Ok((scene, model))
+    }
+}
+
+/// The silo's and the grains' numbers, checked.
+struct Grains {
+    silo_diameter: f64,
+    grain_diameter: f64,
+    bulk_density: f64,
+    gravity: f64,
+    particle_density: Option<f64>,
+}
+
+impl Grains {
+    fn of(scene: &Scene) -> Result<Self, FieldError> {
+        let silo_diameter = check::in_range("silo.diameter", scene.silo.diameter, 1e-6, 1e4, "m")?;
+        let material = &scene.material;
+        let grain_diameter = check::in_range(
+            "material.grain_diameter",
+            material.grain_diameter,
+            1e-9,
+            10.0,
+            "m",
+        )?;
+        let bulk_density = check::in_range(
+            "material.bulk_density",
+            material.bulk_density,
+            1e-3,
+            1e5,
+            "kg/m^3",
+        )?;
+        if grain_diameter >= silo_diameter {
+            return Err(FieldError::new(
+                "material.grain_diameter",
+                grain_diameter,
+                &format!("< silo.diameter = {silo_diameter} (m): a grain must fit in the silo"),
+            ));
+        }
+        let gravity = check::in_range("material.gravity", material.gravity, 1e-6, 1e4, "m/s^2")?;
+        let particle_density = match material.particle_density {
+            None => None,
+            Some(rho) => {
+                let rho = check::in_range("material.particle_density", rho, 1e-3, 1e5, "kg/m^3")?;
+                if rho < bulk_density {
+                    return Err(FieldError::new(
+                        "material.particle_density",
+                        rho,
+                        &format!(">= material.bulk_density = {bulk_density} (kg/m^3)"),
+                    ));
+                }
+                Some(rho)
+            }
+        };
+        Ok(Self {
+            silo_diameter,
+            grain_diameter,
+            bulk_density,
+            gravity,
+            particle_density,
+        })
+    }
+}
+
+/// z(0) (m), at least one grain deep.
+fn fill(scene: &Scene, grains: &Grains) -> Result<f64, FieldError> {
+    let (bulk_density, grain_diameter) = (grains.bulk_density, grains.grain_diameter);
+    let initial_height = scene.silo.initial_height(bulk_density)?;
+    if initial_height < grain_diameter {
+        let (field, value) = match scene.silo.initial_mass {
+            Some(mass) => ("silo.initial_mass", mass),
+            None => ("silo.fill_height", initial_height),
+        };
+        return Err(FieldError::new(
+            field,
+            value,
+            &format!(
+                "a column at least one grain deep: fill height >= material.grain_diameter = \
+             {grain_diameter} (m)"
+            ),
+        ));
+    }
+    Ok(initial_height)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::DEFAULT_SCENE;
+
+    #[test]
+    fn embedded_default_scene_is_the_paper_scene() {
+        let (scene, model) = Scene::load(DEFAULT_SCENE).unwrap();
+        let paper = Scene::paper().resolve().unwrap();
+        assert_eq!(model, paper);
+        assert_eq!(scene.silo, Scene::paper().silo);
+        assert_eq!(scene.material, Scene::paper().material);
+    }
+
+    #[test]
+    fn unknown_fields_and_types_are_errors() {
+        let text = DEFAULT_SCENE.replace("grain_diameter", "grain_diamter");
+        let SceneError::Syntax {
+            message, location, ..
+        } = Scene::from_toml(&text).unwrap_err()
+        else {
+            panic!("expected a syntax error")
+        };
+        assert!(message.contains("grain_diamter"), "{message}");
+        assert!(location.is_some());
+
+        let text = DEFAULT_SCENE.replace("type = \"walters\"", "type = \"walter\"");
+        let message = Scene::from_toml(&text).unwrap_err().to_string();
+        assert!(message.contains("walters"), "{message}");
+    }
+
+    #[test]
+    fn fill_must_be_given_exactly_once() {
+        let both = DEFAULT_SCENE.replace(
+            "fill_height = 0.30",
+            "fill_height = 0.30\ninitial_mass = 0.3",
+        );
+        let error = Scene::load(&both).unwrap_err();
+        assert!(error.to_string().contains("exactly one"), "{error}");
+        let neither = DEFAULT_SCENE.replace("fill_height = 0.30", "");
+        let error = Scene::load(&neither).unwrap_err();
+        assert!(error.to_string().contains("exactly one"), "{error}");
+    }
+
+    #[test]
+    fn range_errors_point_at_the_field() {
+        let text = DEFAULT_SCENE.replace("diameter = 0.030", "diameter = -0.030");
+        let error = Scene::load(&text).unwrap_err();
+        let SceneError::Field {
+            error: field,
+            location,
+        } = &error
+        else {
+            panic!("{error}")
+        };
+        assert_eq!(field.field, "silo.diameter");
+        let line = text.lines().position(|l| l.contains("-0.030")).unwrap() + 1;
+        assert_eq!(location.map(|l| l.line), Some(line));
+    }
+
+    #[test]
+    fn initial_mass_gives_the_same_column() {
+        let mass = 1475.0 * std::f64::consts::PI * 0.03f64.powi(2) / 4.0 * 0.3;
+        let text = DEFAULT_SCENE.replace("fill_height = 0.30", &format!("initial_mass = {mass}"));
+        let (_, model) = Scene::load(&text).unwrap();
+        assert!((model.initial_height / 0.3 - 1.0).abs() < 4.0 * f64::EPSILON);
+    }
+}
