@@ -10,7 +10,8 @@ use crate::args::{
     TableFormat,
 };
 use crate::failure::Failure;
-use crate::{accuracy, figures, fit, input, output, sweep, validate};
+use crate::output::FractionTime;
+use crate::{accuracy, figures, fit, fit_report, input, output, sweep, validate};
 
 /// One row of `siloflow discharge`.
 #[derive(Debug, Serialize)]
@@ -60,8 +61,8 @@ fn scene_name(scene: &SceneArg) -> String {
         .map_or_else(|| "<default scene>".to_owned(), |p| p.display().to_string())
 }
 
-fn common(args: crate::args::FitArgs) -> fit::Common {
-    fit::Common {
+fn common(args: crate::args::FitArgs) -> fit_report::Common {
+    fit_report::Common {
         data: args.data,
         dem: args.dem,
         scene: args.scene,
@@ -116,15 +117,6 @@ fn completions(shell: clap_complete::Shell) -> Result<(), Failure> {
     let mut script = Vec::new();
     clap_complete::generate(shell, &mut command, "siloflow", &mut script);
     output::text(&script)
-}
-
-/// The time at which one share of the initial mass has left the silo.
-#[derive(Debug, Serialize)]
-pub struct FractionTime {
-    /// The share of M0 discharged.
-    pub fraction: f64,
-    /// When (s); `None` if the discharge ends before.
-    pub time: Option<f64>,
 }
 
 fn run_summary(

@@ -1,6 +1,6 @@
 //! `siloflow fit`: calibrate the model against measurements or DEM runs.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use siloflow::core::Scene;
 use siloflow::fit::data::{DemRun, Table, discharge_series, non_negative};
@@ -11,50 +11,9 @@ use siloflow::fit::{Fit, FitError};
 
 use crate::args::SummaryFormat;
 use crate::failure::Failure;
+use crate::fit_report::{Common, failure, fit_json, fit_text};
 use crate::plot::{self, Axes, Series};
 use crate::{files, input, output};
-
-/// What every fit takes besides its own flags.
-pub struct Common {
-    pub data: Vec<PathBuf>,
-    pub dem: Vec<PathBuf>,
-    pub scene: Option<PathBuf>,
-    pub format: SummaryFormat,
-    pub plot: Option<PathBuf>,
-    pub write_scene: Option<PathBuf>,
-}
-
-impl Common {
-    /// Every file the fit reads: a plot may not overwrite one.
-    pub fn inputs(&self) -> Vec<&Path> {
-        self.data
-            .iter()
-            .chain(&self.dem)
-            .chain(&self.scene)
-            .map(PathBuf::as_path)
-            .collect()
-    }
-
-    /// The data files, for messages.
-    pub fn sources(&self) -> String {
-        let names: Vec<String> = self
-            .data
-            .iter()
-            .chain(&self.dem)
-            .map(|p| p.display().to_string())
-            .collect();
-        names.join(", ")
-    }
-}
-
-pub fn failure(error: FitError) -> Failure {
-    match error {
-        FitError::BadData(_) | FitError::NotIdentifiable { .. } => {
-            Failure::BadInput(error.to_string())
-        }
-        _ => Failure::Internal(error.to_string()),
-    }
-}
 
 /// A fit's bad-data error, naming the file it came from.
 fn failure_in(source: &str) -> impl Fn(FitError) -> Failure + '_ {
@@ -89,66 +48,6 @@ fn dem_runs(common: &Common, scene: &Scene) -> Result<Vec<DemRun>, Failure> {
         .iter()
         .map(|p| DemRun::read_for(p, scene).map_err(failure))
         .collect()
-}
-
-/// The fit as JSON: each parameter with its standard error and 95 % interval, the method that
-/// produced them, the parameters' correlation and the residual.
-pub fn fit_json(fit: &Fit) -> serde_json::Value {
-    let names: Vec<&str> = fit.parameters.iter().map(|(n, _)| n.as_str()).collect();
-    let parameters: serde_json::Map<String, serde_json::Value> = fit
-        .parameters
-        .iter()
-        .map(|(name, p)| {
-            (
-                name.clone(),
-                serde_json::json!({
-                    "value": p.value,
-                    "stderr": p.stderr,
-                    "interval95": p.interval95,
-                }),
-            )
-        })
-        .collect();
-    serde_json::json!({
-        "parameters": parameters,
-        "uncertainty": fit.uncertainty,
-        "degrees_of_freedom": fit.degrees_of_freedom,
-        "correlation": { "parameters": names, "matrix": fit.correlation },
-        "rms_residual": fit.rms_residual,
-        "n_points": fit.n_points,
-    })
-}
-
-/// The fit as a table, the residual in `residual_unit`.
-pub fn fit_text(fit: &Fit, residual_unit: &str) -> String {
-    let names: Vec<&str> = fit.parameters.iter().map(|(n, _)| n.as_str()).collect();
-    let mut text = format!(
-        "{:<30} {:>16} {:>11} {:>29}\n",
-        "parameter", "value", "stderr", "95 % interval"
-    );
-    for (name, p) in &fit.parameters {
-        text.push_str(&format!(
-            "{name:<30} {:>16.8e} {:>11.3e}  [{:>12.5e}, {:>12.5e}]\n",
-            p.value, p.stderr, p.interval95[0], p.interval95[1]
-        ));
-    }
-    text.push_str(&format!(
-        "errors: {}; intervals: Student's t with {:.1} degrees of freedom\n",
-        fit.uncertainty.describe(),
-        fit.degrees_of_freedom
-    ));
-    if names.len() > 1 {
-        text.push_str("correlation:\n");
-        for (name, row) in names.iter().zip(&fit.correlation) {
-            let cells: Vec<String> = row.iter().map(|c| format!("{c:>7.3}")).collect();
-            text.push_str(&format!("  {name:<28} {}\n", cells.join(" ")));
-        }
-    }
-    text.push_str(&format!(
-        "rms residual: {:.3e} {residual_unit}\npoints: {}\n",
-        fit.rms_residual, fit.n_points
-    ));
-    text
 }
 
 /// Print the fit as text or JSON.

@@ -9,7 +9,7 @@ use siloflow::fit::friction_groups::{FrictionGroups, fit_friction_groups};
 
 use crate::args::SummaryFormat;
 use crate::failure::Failure;
-use crate::fit::{Common, failure, fit_json, fit_text};
+use crate::fit_report::{Common, failure, fit_json, fit_text};
 use crate::plot::{self, Axes, Series};
 use crate::{files, output};
 

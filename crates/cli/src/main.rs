@@ -7,6 +7,7 @@ mod failure;
 mod figures;
 mod files;
 mod fit;
+mod fit_report;
 mod friction_table;
 mod input;
 mod output;

@@ -7,7 +7,6 @@ use serde::Serialize;
 use siloflow::core::Summary;
 
 use crate::args::TableFormat;
-use crate::commands::FractionTime;
 use crate::failure::Failure;
 
 /// A failed write to standard output: a closed pipe (`| head`) is not an error.
@@ -85,6 +84,15 @@ pub fn json<T: Serialize + ?Sized>(value: &T) -> Result<(), Failure> {
         serde_json::to_writer_pretty(&mut *out, value).map_err(json_failure)?;
         writeln!(out).map_err(stream_failure)
     })
+}
+
+/// The time at which one share of the initial mass has left the silo.
+#[derive(Debug, Serialize)]
+pub struct FractionTime {
+    /// The share of M0 discharged.
+    pub fraction: f64,
+    /// When (s); `None` if the discharge ends before.
+    pub time: Option<f64>,
 }
 
 /// The summary as readable text with units.

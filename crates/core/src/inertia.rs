@@ -12,13 +12,13 @@
 //! relaxation time onto the quasi-static Q is tau = (a M + m_w)(rho_o/rho_b)^2 (A_o/A_s)^2/Q,
 //! about 11 ms against a 117 s discharge in the default scene, and it vanishes as M -> 0 without
 //! an overweight: the system is stiff, hence the L-stable Rosenbrock pair of
-//! [`stepping::rosenbrock`](crate::discharge::stepping::rosenbrock).
+//! [`stepping::rosenbrock`](crate::ode::stepping::rosenbrock).
 
 use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
 
-use crate::discharge::radau::ImplicitSystem;
-use crate::discharge::stepping::StiffSystem;
+use crate::ode::radau::ImplicitSystem;
+use crate::ode::stepping::StiffSystem;
 use crate::{Model, SolveError};
 
 /// Which kinetic energy the column carries (docs/model.md §7).

@@ -31,6 +31,7 @@ pub mod inertia;
 pub mod load;
 mod locate;
 pub mod model;
+pub mod ode;
 pub mod orifice;
 mod reference;
 mod resolve;

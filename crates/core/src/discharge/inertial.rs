@@ -13,9 +13,9 @@
 use nalgebra::Vector2;
 
 use super::Trajectory;
-use super::radau::{self, Controls};
-use super::stepping::{self, DenseStep, Event, Integration};
 use crate::inertia::{Inertia, InertialSystem};
+use crate::ode::radau::{self, Controls};
+use crate::ode::stepping::{self, DenseStep, Event, Integration};
 use crate::{ASYMPTOTIC_RESIDUAL_FRACTION, EndPoint, Method, Model, Outcome, SolveError, bracket};
 
 /// The local error bound per step as a fraction of the tolerance: local errors accumulate over

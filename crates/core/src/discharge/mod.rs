@@ -18,12 +18,10 @@ mod negligible_inertia;
 mod options;
 mod plan;
 mod quadrature;
-pub mod radau;
 pub mod regularisation;
 mod running_time;
 pub mod squared_flow;
 mod stepped;
-pub mod stepping;
 
 use std::sync::Arc;
 

@@ -6,8 +6,8 @@ use std::sync::Arc;
 use super::affine::Affine;
 use super::quadrature::Quadrature;
 use super::regularisation::Regularisation;
-use super::stepping::{self, ErrorNorm, Event, Integration};
 use super::{QuasiStaticMethod, Trajectory};
+use crate::ode::stepping::{self, ErrorNorm, Event, Integration};
 use crate::{Method, Model, SolveError};
 
 /// The regularised method's local error bound per step, as a fraction of the tolerance: local

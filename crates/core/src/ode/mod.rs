@@ -1,0 +1,6 @@
+//! General ODE integrators, with nothing of silos in them: explicit Runge-Kutta pairs and the
+//! Rosenbrock pair ([`stepping`]), and Radau IIA of order 5 ([`radau`]). The discharge solvers and
+//! the inertial system use them; they use neither.
+
+pub mod radau;
+pub mod stepping;
