@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use crate::{Model, geometry};
+use crate::Model;
 
 /// Every power of the balance at one mass (W), and each divided by Q (J/kg, the paper's Fig. 4).
 ///
@@ -63,15 +63,12 @@ impl PowerBudget {
         let z = model.height_of_mass(mass);
         let column = model.bulk_density * model.silo_area;
         let v = q / column;
-        let stresses = &model.stresses;
         let mu = model.effective_friction(z, q);
-        let wall_area = geometry::wall_area(model.silo_diameter, z);
-        let converging_area =
-            geometry::converging_area(model.orifice.effective_size, model.silo_diameter);
-        // Forces (N): each power is a force times v, and each power per Q a force over rho_b A_s.
-        let upper = mu * stresses.sigma_rr_mean(z) * wall_area;
-        let converging = mu * model.friction.alpha * stresses.sigma_zz_bottom(z) * converging_area;
-        let load = stresses.top_pressure * model.silo_area;
+        // F_d = mu_eff rho_b g A_s D (docs/model.md §4).
+        let weight = column * model.gravity;
+        let parts = model.friction_head().parts(z);
+        let (upper, converging) = (mu * weight * parts.upper, mu * weight * parts.converging);
+        let load = model.stresses.top_pressure * model.silo_area;
         let k = model.balance.flow_scale;
         let outflow_per_q = if k > 0.0 {
             model.gravity * (q / k) * (q / k)

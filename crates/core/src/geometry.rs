@@ -1,4 +1,5 @@
-//! The silo's geometry, one home for each formula: the areas of docs/model.md §1, §2 and §4.
+//! The silo's geometry, one home for each formula: the areas of docs/model.md §1 and §2, and the
+//! converging zone's share of the base (§4; its areas enter through [`crate::friction_head`]).
 
 use std::f64::consts::PI;
 
@@ -16,29 +17,14 @@ pub fn converging_share(effective_size: f64, silo_diameter: f64) -> f64 {
     1.0 - effective_size / silo_diameter
 }
 
-/// A_2 = 2 pi R_s (R_s - h/2) = 2 A_s (1 - h/D_s) (m^2), the converging zone's area on which the
-/// base stress does friction work (docs/model.md §4).
-pub fn converging_area(effective_size: f64, silo_diameter: f64) -> f64 {
-    2.0 * circle_area(silo_diameter) * converging_share(effective_size, silo_diameter)
-}
-
-/// pi D_s z (m^2), the wall area of a column of height `height` z (m) (docs/model.md §4).
-pub fn wall_area(silo_diameter: f64, height: f64) -> f64 {
-    PI * silo_diameter * height
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn areas_of_the_paper_silo() {
-        // D_s = 30 mm: A_s = 7.0685834705770345e-4 m^2 (pi 0.03^2/4); h = 4.28 mm:
-        // A_2 = 2 pi 0.015 (0.015 - 0.00214) = 1.2120530944153e-3 m^2.
+        // D_s = 30 mm: A_s = 7.0685834705770345e-4 m^2 (pi 0.03^2/4); h = 4.28 mm.
         assert!((circle_area(0.03) - 7.068_583_470_577_034_5e-4).abs() < 1e-19);
-        let a2 = 2.0 * PI * 0.015 * (0.015 - 0.00214);
-        assert!((converging_area(0.00428, 0.03) - a2).abs() < 1e-18, "{a2}");
         assert!((converging_share(0.00428, 0.03) - (1.0 - 0.00428 / 0.03)).abs() < 1e-16);
-        assert!((wall_area(0.03, 0.3) - PI * 0.009).abs() < 1e-17);
     }
 }

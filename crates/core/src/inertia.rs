@@ -113,7 +113,7 @@ impl<'a> InertialSystem<'a> {
             None => (head, 0.0),
             Some(rate) => {
                 let (excess, slope) = rate.excess_and_slope(z, q.abs());
-                let dissipation = rate.dissipation_head(z);
+                let dissipation = rate.head.at(z);
                 (
                     head - excess * dissipation,
                     -slope * dissipation * q.signum(),

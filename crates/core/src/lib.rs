@@ -25,6 +25,7 @@ pub mod endpoint;
 pub mod error;
 mod explain;
 pub mod fields;
+pub mod friction_head;
 mod gauss_kronrod;
 pub mod geometry;
 pub mod inertia;

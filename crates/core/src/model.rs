@@ -5,6 +5,7 @@ use siloflow_dissipation::Friction;
 use siloflow_pressure::SliceSolution;
 
 use crate::Balance;
+use crate::friction_head::FrictionHead;
 use crate::inertia::Inertia;
 use crate::orifice::EffectiveOrifice;
 
@@ -40,6 +41,15 @@ pub struct Model {
 }
 
 impl Model {
+    /// D(z), the head a unit of effective friction removes (docs/model.md §4).
+    pub fn friction_head(&self) -> FrictionHead {
+        FrictionHead::new(
+            &self.stresses,
+            self.friction.alpha,
+            self.orifice.effective_size,
+        )
+    }
+
     /// The largest mass a question about this model may name (kg): that of the tallest column a
     /// scene may hold, [`crate::FILL_HEIGHT_RANGE`]'s upper end.
     pub fn largest_mass(&self) -> f64 {

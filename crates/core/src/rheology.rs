@@ -16,18 +16,17 @@ use std::f64::consts::PI;
 use siloflow_dissipation::Friction;
 use siloflow_pressure::{SliceSolution, phi1, phi2};
 
+use crate::bracket;
+use crate::friction_head::FrictionHead;
 use crate::orifice::EffectiveOrifice;
-use crate::{bracket, geometry};
 
 /// What the implicit flow rate needs, in plain numbers.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RateDependence {
     /// mu(I): mu_s (`friction.mu`), mu_2 and I_0.
     pub friction: Friction,
-    /// (4/D_s) K_w (1/m).
-    pub wall_weight: f64,
-    /// 2 alpha (1 - h/D_s).
-    pub converging_weight: f64,
+    /// D(z), the head a unit of friction removes.
+    pub head: FrictionHead,
     /// The stresses, for <sigma_rr>.
     pub stresses: SliceSolution,
     /// d sqrt(rho_p)/(rho_b A_s R_s): I = inertial_scale Q/sqrt(<sigma_rr>).
@@ -52,38 +51,13 @@ impl RateDependence {
         let silo_diameter = stresses.silo_diameter;
         Self {
             friction,
-            wall_weight: 4.0 / silo_diameter * stresses.coefficients.wall_stress_ratio,
-            converging_weight: 2.0
-                * friction.alpha
-                * geometry::converging_share(orifice.effective_size, silo_diameter),
+            head: FrictionHead::new(&stresses, friction.alpha, orifice.effective_size),
             stresses,
             // I = v d sqrt(rho_p)/(R_s sqrt(<sigma_rr>)) with v = Q/(rho_b A_s), §4.
             inertial_scale: grain_diameter * particle_density.sqrt()
                 / (bulk_density * PI * silo_diameter.powi(3) / 8.0),
             flow_scale,
         }
-    }
-
-    /// D(z), the head removed per unit of friction at height `z` (m).
-    pub fn dissipation_head(&self, z: f64) -> f64 {
-        let b = self.stresses.decay_rate();
-        let x = b * z;
-        let p = self.stresses.top_pressure / self.stresses.unit_weight;
-        let wall = self.wall_weight * z * (z * phi2(x) + p * phi1(x));
-        let converging = self.converging_weight * (z * phi1(x) + p * (-x).exp());
-        wall + converging
-    }
-
-    /// dD/dz (dimensionless), with d(z phi1(bz))/dz = e^{-bz},
-    /// d(z^2 phi2(bz))/dz = z phi1(bz) and d(p z phi1(bz))/dz = p e^{-bz} (docs/model.md §4),
-    /// `w (z phi1 + p e^{-x}) + c e^{-x} (1 - b p)`.
-    pub fn dissipation_head_slope(&self, z: f64) -> f64 {
-        let b = self.stresses.decay_rate();
-        let x = b * z;
-        let p = self.stresses.top_pressure / self.stresses.unit_weight;
-        let decay = (-x).exp();
-        self.wall_weight * (z * phi1(x) + p * decay)
-            + self.converging_weight * decay * (1.0 - b * p)
     }
 
     /// d<sigma_rr>/dz (Pa/m): K_w (phi1 - phi2)(bz) (rho_b g - b P_t), since
@@ -109,7 +83,7 @@ impl RateDependence {
         } else {
             0.0
         };
-        d_excess * self.dissipation_head(z) + excess * self.dissipation_head_slope(z)
+        d_excess * self.head.at(z) + excess * self.head.slope(z)
     }
 
     /// mu(I) - mu_s for a flow rate `q` where `<sigma_rr>` is `sigma`, and its derivative in q.
@@ -141,7 +115,7 @@ impl RateDependence {
         }
         let k2 = self.flow_scale * self.flow_scale;
         let upper = self.flow_scale * static_head.sqrt();
-        let dissipation = self.dissipation_head(z);
+        let dissipation = self.head.at(z);
         let sigma = self.stresses.sigma_rr_mean(z);
         let g = |q: f64| {
             let (excess, slope) = self.friction_excess(q, sigma);
