@@ -44,6 +44,9 @@ impl Common {
 /// A fit error as a failure: bad data or an unidentifiable parameter is bad input (exit 2).
 pub fn failure(error: FitError) -> Failure {
     match error {
+        FitError::UnknownParameter { name, allowed } => {
+            Failure::BadInput(format!("--free {name}: expected {allowed}"))
+        }
         FitError::BadData(_) | FitError::NotIdentifiable { .. } => {
             Failure::BadInput(error.to_string())
         }

@@ -154,7 +154,7 @@ pub fn discharge_series(
         return Err(bad(format!(
             "{}: no `mass` or `discharged_mass` column: a discharge is read as time,mass (kg \
              inside) or time,discharged_mass (kg out, the scene's initial mass at the first row); \
-             LIGGGHTS runs go with --dem (columns: {})",
+             a LIGGGHTS run is read as a DEM run (columns: {})",
             table.source,
             table.columns.join(", ")
         )));

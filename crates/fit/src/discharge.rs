@@ -41,8 +41,9 @@ pub fn fit_discharge(curves: &[Curve], free: &[&str], window: (f64, f64)) -> Res
                 .iter()
                 .find(|(n, _)| n == name)
                 .map(|(_, f)| *f)
-                .ok_or_else(|| {
-                    FitError::BadData(format!("--free {name}: expected some of mu, alpha, k"))
+                .ok_or_else(|| FitError::UnknownParameter {
+                    name: (*name).to_string(),
+                    allowed: "some of mu, alpha, k",
                 })
         })
         .collect::<Result<_, _>>()?;

@@ -22,6 +22,14 @@ pub enum FitError {
     /// The data are unusable: the message names the file, row and column.
     #[error("{0}")]
     BadData(String),
+    /// A parameter asked to be free is not one this fit can vary.
+    #[error("free parameter `{name}`: expected {allowed}")]
+    UnknownParameter {
+        /// The name given.
+        name: String,
+        /// The parameters this fit can vary.
+        allowed: &'static str,
+    },
     /// The model cannot be evaluated at the starting parameters or during the fit.
     #[error("the model cannot be evaluated: {0}")]
     Model(String),

@@ -142,7 +142,7 @@ pub fn fit_orifice(
     if free_c {
         if model == OrificeModel::Eq8 {
             return Err(FitError::BadData(
-                "--free C applies to --model beverloo only: Eq. (8) predicts C".into(),
+                "C can be free in the Beverloo model only: Eq. (8) predicts C".into(),
             ));
         }
         parameters.push(Parameter {

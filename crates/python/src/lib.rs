@@ -527,9 +527,9 @@ fn _fit_discharge(
 
 fn fit_failure(e: FitError) -> PyErr {
     match e {
-        FitError::BadData(_) | FitError::NotIdentifiable { .. } => {
-            PyValueError::new_err(e.to_string())
-        }
+        FitError::BadData(_)
+        | FitError::NotIdentifiable { .. }
+        | FitError::UnknownParameter { .. } => PyValueError::new_err(e.to_string()),
         other => PyRuntimeError::new_err(other.to_string()),
     }
 }
