@@ -1,5 +1,5 @@
 //! The hard cases of the discharge, one test each, generated from one table:
-//! `tests/data/hard_cases.json` holds every scene (TOML), the outcome the model reference
+//! `siloflow_references::HARD_CASES` (crates/references/data/hard_cases.json) holds every scene (TOML), the outcome the model reference
 //! (docs/model.md §6) predicts for it, and its discharge time and M(t) samples from 40-digit
 //! mpmath (`python3 tools/reference/hard_cases.py` regenerates them, independently of the Rust
 //! code). Every case also checks: no NaN, no negative mass, M(t) never increasing, no output past
@@ -8,7 +8,7 @@
 use serde_json::Value;
 use siloflow::core::{DEFAULT_TOLERANCE, Discharge, Outcome, Scene, Summary};
 
-const REFERENCES: &str = include_str!("data/hard_cases.json");
+const REFERENCES: &str = siloflow_references::HARD_CASES;
 
 /// Relative error allowed in the discharge time and in M(t)/M0 at the default tolerance.
 const ALLOWED: f64 = 1e-11;

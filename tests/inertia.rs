@@ -192,13 +192,13 @@ fn end_flow_rate_scales_as_the_square_root_of_the_applied_pressure() {
     assert!(rel(end_rate(900.0), 3.0 * end_rate(100.0)) < 1e-14);
 }
 
-/// The inertial references of `tests/data/inertial.json` (30-digit mpmath, the Laplace-type
+/// The inertial references of `siloflow_references::INERTIAL` (30-digit mpmath, the Laplace-type
 /// integral of Q^2, `tools/reference/inertial.py`), independent of the Rust code.
 mod references {
     use serde_json::Value;
     use siloflow::core::{Discharge, Method, Scene, SolverOptions};
 
-    const REFERENCES: &str = include_str!("data/inertial.json");
+    const REFERENCES: &str = siloflow_references::INERTIAL;
 
     fn cases() -> Vec<Value> {
         let doc: Value = serde_json::from_str(REFERENCES).unwrap();

@@ -10,7 +10,7 @@ z = z_end + s^2 (z = z0 e^{-u} for the asymptotic case), with breakpoints refine
 towards the end point.
 
 Each case is a scene in TOML, parsed back with tomllib, so that the numbers are the doubles the
-Rust code reads. Writes tests/data/hard_cases.json:
+Rust code reads. Writes crates/references/data/hard_cases.json:
     python3 tools/reference/hard_cases.py            # every case
     python3 tools/reference/hard_cases.py NAME ...   # recompute these (and any whose scene changed)
 """
@@ -298,7 +298,7 @@ def end_of(model, outcome, z_end):
 
 def main():
     only = set(sys.argv[1:])
-    path = Path(__file__).resolve().parents[2] / "tests" / "data" / "hard_cases.json"
+    path = Path(__file__).resolve().parents[2] / "crates" / "references" / "data" / "hard_cases.json"
     previous = {c["name"]: c for c in json.loads(path.read_text())["cases"]} if only else {}
     out = []
     for name, description, scene in CASES:

@@ -12,7 +12,7 @@ a Laplace-type integral evaluated here by tanh-sinh quadrature with the textbook
 hard_cases.py (not the slow-manifold series the Rust code sums). Then
 t(M) = int_M^{M0} dM'/sqrt(Y), the start-up time solves Y = 0.99^2 K^2 beta, and the peak solves
 dQ/dt = 0, i.e. (1 - c lambda) Y = K^2 beta (or is Q at the base if Q still rises there).
-mpmath at 30 digits. Writes tests/data/inertial.json:
+mpmath at 30 digits. Writes crates/references/data/inertial.json:
     python3 tools/reference/inertial.py
 """
 import json
@@ -177,7 +177,7 @@ def main():
         out.append(entry)
     doc = {"generator": "tools/reference/inertial.py: mpmath %s, %d digits, Laplace-type integral of Y = Q^2"
            % (__import__("mpmath").__version__, mp.dps), "cases": out}
-    path = Path(__file__).resolve().parents[2] / "tests" / "data" / "inertial.json"
+    path = Path(__file__).resolve().parents[2] / "crates" / "references" / "data" / "inertial.json"
     path.write_text(json.dumps(doc, indent=1) + "\n")
     print("wrote", path)
 

@@ -1,6 +1,6 @@
 //! `siloflow accuracy`: speed against error for every method on the reference scenes.
 //!
-//! References: `tests/data/hard_cases.json`, made by `tools/reference/hard_cases.py` with mpmath
+//! References: `siloflow_references::HARD_CASES`, made by `tools/reference/hard_cases.py` with mpmath
 //! (40 digits plus 60 guard digits, tanh-sinh quadrature), independent of the Rust code. Times
 //! come from this command's own loop of repeated solves; `cargo bench -p siloflow-core` is the
 //! benchmark of record.
@@ -15,7 +15,7 @@ use crate::failure::Failure;
 use crate::plot::{self, Axes, Series};
 
 /// The reference file, embedded.
-const REFERENCES: &str = include_str!("../../../tests/data/hard_cases.json");
+const REFERENCES: &str = siloflow_references::HARD_CASES;
 
 /// Methods compared (`auto` is one of these).
 const METHODS: [Method; 5] = [
@@ -182,7 +182,7 @@ fn markdown(rows: &[Row]) -> String {
 
 /// The inertial references: tools/reference/inertial.py (mpmath, 30 digits, the exact solution
 /// of docs/model.md §7 by a Laplace-type integral of Y = Q^2).
-const INERTIAL_REFERENCES: &str = include_str!("../../../tests/data/inertial.json");
+const INERTIAL_REFERENCES: &str = siloflow_references::INERTIAL;
 
 /// One inertial reference case.
 #[derive(Debug, Deserialize)]
