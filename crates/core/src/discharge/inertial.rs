@@ -161,8 +161,44 @@ impl InertialIntegration {
         let m0 = model.initial_mass();
         let q_scale = model.flow_rate(m0);
         let mut system = InertialSystem::new(model, inertia);
+        let (stop_mass, stop) = Self::stop(model, quasi_static_end);
+        let refiner = Refiner {
+            model: *model,
+            inertia,
+            local: RADAU_LOCAL_FACTOR * tolerance.powf(2.0 / 3.0),
+            stop_mass,
+            q_scale,
+        };
+        let integration = Self::integrate(&mut system, &refiner, method, tolerance)?;
+        let event_time = integration.end_time();
+        let (outcome, residual, tail) = Self::ending(&refiner, &mut system, &integration, stop);
+        let duration = event_time + tail.map_or(0.0, |t| t.duration);
+        let tail_peak = tail.map_or(0.0, |t| t.flow_rate.max(t.final_flow_rate));
+        let (startup_time, peak_flow_rate) =
+            Self::events(&refiner, &mut system, &integration, method == Method::Radau);
+        let evaluations = system.evaluations + integration.evaluations();
+        Ok(Self {
+            integration,
+            tail,
+            end: EndPoint {
+                outcome,
+                height: model.height_of_mass(residual),
+            },
+            duration,
+            peak_flow_rate: peak_flow_rate.max(tail_peak),
+            startup_time,
+            evaluations,
+            column: model.bulk_density * model.silo_area,
+            refiner: (method == Method::Radau).then_some(refiner),
+        })
+    }
+
+    /// Where the integration stops, and why: near the empty base, on the asymptotic approach, or
+    /// (under mu(I)) within 1e-9 (M0 - M*) of the static arrest M*.
+    fn stop(model: &Model, quasi_static_end: &EndPoint) -> (f64, Stop) {
+        let m0 = model.initial_mass();
         let resting = model.mass_at_height(quasi_static_end.height);
-        let (stop_mass, stop) = match quasi_static_end.outcome {
+        match quasi_static_end.outcome {
             Outcome::Asymptotic => (resting, Stop::Asymptotic),
             // Under mu(I) the friction excess vanishes with Q, so the flow creeps onto the
             // static arrest M*, Q decaying exponentially (and, once Q is small enough for the
@@ -173,7 +209,19 @@ impl InertialIntegration {
                 Stop::Approached(resting),
             ),
             _ => (ASYMPTOTIC_RESIDUAL_FRACTION * m0, Stop::Emptied),
-        };
+        }
+    }
+
+    /// Integrate from rest until the mass reaches the stop mass or Q returns to 0.
+    fn integrate(
+        system: &mut InertialSystem,
+        refiner: &Refiner,
+        method: Method,
+        tolerance: f64,
+    ) -> Result<Integration<Vector2<f64>>, SolveError> {
+        let model = &refiner.model;
+        let (stop_mass, q_scale) = (refiner.stop_mass, refiner.q_scale);
+        let m0 = model.initial_mass();
         let event = Event::<Vector2<f64>> {
             value: Box::new(move |y| ((y[0] - stop_mass) / m0).min(y[1] / q_scale)),
             slope: Box::new(move |y, dy| {
@@ -184,7 +232,6 @@ impl InertialIntegration {
                 }
             }),
         };
-        let local = INERTIAL_LOCAL_FRACTION * tolerance;
         let y0 = Vector2::new(m0, 0.0);
         // The first step resolves the start-up: a fraction of the shortest of the relaxation time
         // at M0, the quasi-static drain time and the time to drain at the initial acceleration
@@ -193,138 +240,135 @@ impl InertialIntegration {
         let tau = (m0 + model.overweight_mass) * ratio * ratio / q_scale;
         let acceleration = system.velocity(y0)[1];
         let h0 = 1e-3 * tau.min(m0 / q_scale).min((2.0 * m0 / acceleration).sqrt());
-        let refiner = Refiner {
-            model: *model,
-            inertia,
-            local: RADAU_LOCAL_FACTOR * tolerance.powf(2.0 / 3.0),
-            stop_mass,
-            q_scale,
-        };
-        let noise = InertialSystem::new(model, inertia);
-        let radau_scale = |y: Vector2<f64>| refiner.scale(&noise, y);
-        let integration = match method {
-            Method::Radau => {
-                // Mass errors relative to the mass left, so that the stop near the base is
-                // located to the tolerance of the time left; no step drains more than a tenth of it (the
-                // stiffness grows like 1/M without an overweight, and Newton keeps the Jacobian
-                // of the step start).
-                let scale = &radau_scale;
-                let max_step = move |y: Vector2<f64>| {
-                    if y[1] > 0.0 {
-                        0.1 * y[0].max(stop_mass) / y[1]
-                    } else {
-                        f64::INFINITY
-                    }
-                };
-                let controls = Controls {
-                    scale,
-                    max_step: &max_step,
-                    initial_step: h0,
-                    max_steps: MAX_INERTIAL_STEPS,
-                };
-                radau::radau5(&mut system, y0, &controls, &event)?
-            }
-            _ => {
-                let error_ratio = move |y0: Vector2<f64>, y1: Vector2<f64>, e: Vector2<f64>| {
-                    let mass = e[0].abs() / (local * (m0 + y0[0].abs().max(y1[0].abs())));
-                    let flow = e[1].abs() / (local * (q_scale + y0[1].abs().max(y1[1].abs())));
-                    mass.max(flow)
-                };
-                if method == Method::DormandPrince {
-                    stepping::dormand_prince(
-                        Method::DormandPrince,
-                        |y| system.velocity(y),
-                        y0,
-                        error_ratio,
-                        h0,
-                        &event,
-                    )?
+        if method == Method::Radau {
+            // Mass errors relative to the mass left, so that the stop near the base is located
+            // to the tolerance of the time left; no step drains more than a tenth of it (the
+            // stiffness grows like 1/M without an overweight, and Newton keeps the Jacobian of
+            // the step start).
+            let noise = InertialSystem::new(model, refiner.inertia);
+            let scale = |y: Vector2<f64>| refiner.scale(&noise, y);
+            let max_step = move |y: Vector2<f64>| {
+                if y[1] > 0.0 {
+                    0.1 * y[0].max(stop_mass) / y[1]
                 } else {
-                    stepping::rosenbrock(&mut system, y0, error_ratio, h0, &event)?
+                    f64::INFINITY
                 }
-            }
+            };
+            let controls = Controls {
+                scale: &scale,
+                max_step: &max_step,
+                initial_step: h0,
+                max_steps: MAX_INERTIAL_STEPS,
+            };
+            return radau::radau5(system, y0, &controls, &event);
+        }
+        let local = INERTIAL_LOCAL_FRACTION * tolerance;
+        let error_ratio = move |y0: Vector2<f64>, y1: Vector2<f64>, e: Vector2<f64>| {
+            let mass = e[0].abs() / (local * (m0 + y0[0].abs().max(y1[0].abs())));
+            let flow = e[1].abs() / (local * (q_scale + y0[1].abs().max(y1[1].abs())));
+            mass.max(flow)
         };
+        if method == Method::DormandPrince {
+            stepping::dormand_prince(
+                Method::DormandPrince,
+                |y| system.velocity(y),
+                y0,
+                error_ratio,
+                h0,
+                &event,
+            )
+        } else {
+            stepping::rosenbrock(system, y0, error_ratio, h0, &event)
+        }
+    }
+
+    /// How the integration ended: the outcome, the residual mass (kg) and, where the silo
+    /// empties, the tail from the stop mass to the base.
+    fn ending(
+        refiner: &Refiner,
+        system: &mut InertialSystem,
+        integration: &Integration<Vector2<f64>>,
+        stop: Stop,
+    ) -> (Outcome, f64, Option<Tail>) {
+        let model = &refiner.model;
+        let (stop_mass, q_scale) = (refiner.stop_mass, refiner.q_scale);
+        let m0 = model.initial_mass();
         let event_time = integration.end_time();
         let last = integration.value_at(event_time);
-        let (outcome, residual, tail) = if last[1] / q_scale <= (last[0] - stop_mass) / m0 {
+        if last[1] / q_scale <= (last[0] - stop_mass) / m0 {
             // Q returned to 0 with friction holding the grains: arrested where they stopped.
-            (Outcome::Arrested, last[0].max(0.0), None)
-        } else if stop == Stop::Asymptotic {
-            (Outcome::Asymptotic, stop_mass, None)
-        } else if let Stop::Approached(resting) = stop {
-            (Outcome::Arrested, resting, None)
-        } else {
-            let (mass, q) = (last[0], last[1]);
-            // On the slow manifold Q/Q_qs(M) is constant to O(M/M0) near the base, so that
-            // Q(0) = Q_s Q_qs(0)/Q_qs(M_s): 0 without a load. Off it (a heavy overweight drives
-            // the flow where the quasi-static balance would arrest), Y is affine in M with
-            // dY/dM = -2 dQ/dt from the balance itself.
-            let quasi_static = model.flow_rate(mass);
-            let final_flow_rate = if quasi_static > 0.0 {
-                q * model.flow_rate(0.0) / quasi_static
-            } else {
-                (q * q + 2.0 * system.velocity(last)[1] * mass)
-                    .max(0.0)
-                    .sqrt()
-            };
-            let tail = Tail {
-                start: event_time,
-                mass,
-                flow_rate: q,
-                final_flow_rate,
-                duration: 2.0 * mass / (q + final_flow_rate),
-            };
-            (Outcome::Emptied, 0.0, Some(tail))
-        };
-        let duration = event_time + tail.map_or(0.0, |t| t.duration);
-        let tail_peak = tail.map_or(0.0, |t| t.flow_rate.max(t.final_flow_rate));
+            return (Outcome::Arrested, last[0].max(0.0), None);
+        }
+        match stop {
+            Stop::Asymptotic => (Outcome::Asymptotic, stop_mass, None),
+            Stop::Approached(resting) => (Outcome::Arrested, resting, None),
+            Stop::Emptied => {
+                let (mass, q) = (last[0], last[1]);
+                // On the slow manifold Q/Q_qs(M) is constant to O(M/M0) near the base, so that
+                // Q(0) = Q_s Q_qs(0)/Q_qs(M_s): 0 without a load. Off it (a heavy overweight
+                // drives the flow where the quasi-static balance would arrest), Y is affine in M
+                // with dY/dM = -2 dQ/dt from the balance itself.
+                let quasi_static = model.flow_rate(mass);
+                let final_flow_rate = if quasi_static > 0.0 {
+                    q * model.flow_rate(0.0) / quasi_static
+                } else {
+                    (q * q + 2.0 * system.velocity(last)[1] * mass)
+                        .max(0.0)
+                        .sqrt()
+                };
+                let tail = Tail {
+                    start: event_time,
+                    mass,
+                    flow_rate: q,
+                    final_flow_rate,
+                    duration: 2.0 * mass / (q + final_flow_rate),
+                };
+                (Outcome::Emptied, 0.0, Some(tail))
+            }
+        }
+    }
+
+    /// The start-up time (s) and the peak flow rate (kg/s) from the dense output; after Radau,
+    /// whose dense output is of third order, refined by full-order steps to both events.
+    fn events(
+        refiner: &Refiner,
+        system: &mut InertialSystem,
+        integration: &Integration<Vector2<f64>>,
+        refine: bool,
+    ) -> (f64, f64) {
+        let model = &refiner.model;
         let column = model.bulk_density * model.silo_area;
+        let event_time = integration.end_time();
         let startup_gap =
             |y: Vector2<f64>| STARTUP_FRACTION * model.flow_rate(y[0].max(0.0)) - y[1];
         let mut startup_time = integration.first_crossing(startup_gap, |y, dy| {
             STARTUP_FRACTION * model.flow_rate_slope(y[0].max(0.0) / column) / column * dy[0]
                 - dy[1]
         });
-        let (peak_time, mut peak_flow_rate) = peak(&integration);
-        if method == Method::Radau {
-            // Radau's dense output is of third order: step to both events with full-order steps.
-            if let Some(y) = refiner.state(&integration, peak_time) {
-                peak_flow_rate = y[1];
+        let (peak_time, mut peak_flow_rate) = peak(integration);
+        if !refine {
+            return (startup_time, peak_flow_rate);
+        }
+        if let Some(y) = refiner.state(integration, peak_time) {
+            peak_flow_rate = y[1];
+        }
+        for _ in 0..4 {
+            let Some(y) = refiner.state(integration, startup_time) else {
+                break;
+            };
+            let rate = system.velocity(y);
+            let slope =
+                -STARTUP_FRACTION * model.flow_rate_slope(y[0] / column) / column * y[1] - rate[1];
+            let step = startup_gap(y) / slope;
+            if !step.is_finite() {
+                break;
             }
-            for _ in 0..4 {
-                let Some(y) = refiner.state(&integration, startup_time) else {
-                    break;
-                };
-                let rate = system.velocity(y);
-                let slope = -STARTUP_FRACTION * model.flow_rate_slope(y[0] / column) / column
-                    * y[1]
-                    - rate[1];
-                let step = startup_gap(y) / slope;
-                if !step.is_finite() {
-                    break;
-                }
-                startup_time = (startup_time - step).clamp(0.0, event_time);
-                if step.abs() <= 1e-15 * startup_time {
-                    break;
-                }
+            startup_time = (startup_time - step).clamp(0.0, event_time);
+            if step.abs() <= 1e-15 * startup_time {
+                break;
             }
         }
-        let peak_flow_rate = peak_flow_rate.max(tail_peak);
-        let evaluations = system.evaluations + integration.evaluations();
-        Ok(Self {
-            integration,
-            tail,
-            end: EndPoint {
-                outcome,
-                height: model.height_of_mass(residual),
-            },
-            duration,
-            peak_flow_rate,
-            startup_time,
-            evaluations,
-            column,
-            refiner: (method == Method::Radau).then_some(refiner),
-        })
+        (startup_time, peak_flow_rate)
     }
 
     /// How and where the inertial discharge ends.
