@@ -5,12 +5,12 @@
 //! come from this command's own loop of repeated solves; `cargo bench -p siloflow-core` is the
 //! benchmark of record.
 
-use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 use siloflow::core::{Discharge, Method, Scene, SolveError, SolverOptions};
 
+use crate::args::AccuracyArgs;
 use crate::failure::Failure;
 use crate::plot::{self, Axes, Series};
 
@@ -70,17 +70,6 @@ pub struct Row {
     /// Why the method failed, if it did (its errors are then NaN-free placeholders of 1).
     #[serde(skip_serializing_if = "Option::is_none")]
     failure: Option<String>,
-}
-
-/// Options of the report.
-pub struct Options {
-    pub cases: Vec<String>,
-    pub tolerances: Vec<f64>,
-    pub plot: Option<PathBuf>,
-    pub plot_case: String,
-    pub json: bool,
-    pub min_time: Duration,
-    pub inertial: bool,
 }
 
 fn solve_and_sample(
@@ -286,7 +275,7 @@ fn inertial_markdown(rows: &[InertialRow]) -> String {
 }
 
 /// Run the report.
-pub fn run(options: &Options) -> Result<(), Failure> {
+pub fn run(options: &AccuracyArgs) -> Result<(), Failure> {
     let references: References = serde_json::from_str(REFERENCES)
         .map_err(|e| Failure::Internal(format!("embedded references: {e}")))?;
     let known: Vec<&str> = references.cases.iter().map(|c| c.name.as_str()).collect();
@@ -317,7 +306,12 @@ pub fn run(options: &Options) -> Result<(), Failure> {
     for case in &selected {
         for method in METHODS {
             for &tolerance in &options.tolerances {
-                if let Some(row) = measure(case, method, tolerance, options.min_time)? {
+                if let Some(row) = measure(
+                    case,
+                    method,
+                    tolerance,
+                    Duration::from_millis(options.min_time_ms),
+                )? {
                     rows.push(row);
                 }
             }
@@ -352,8 +346,11 @@ pub fn run(options: &Options) -> Result<(), Failure> {
         };
         plot::write(path, &[], &axes, &series)?;
     }
-    let inertial = if options.inertial {
-        inertial_rows(&options.tolerances, options.min_time)?
+    let inertial = if !options.no_inertial {
+        inertial_rows(
+            &options.tolerances,
+            Duration::from_millis(options.min_time_ms),
+        )?
     } else {
         Vec::new()
     };
@@ -368,12 +365,12 @@ pub fn run(options: &Options) -> Result<(), Failure> {
     let mut report = format!(
         "# Speed against error\n\nReferences: {}.\nTimes: this command's own loop of repeated solves (mean over at least {} ms and 3 solves, each solve plus M at the reference times); `cargo bench -p siloflow-core` is the benchmark of record.\nEvent floor: for the classic methods, the relative time from their stop mass (1e-12 M0 above a square-root end) to the end.\n\n## Every case at tolerance {:e}\n\n{}\n## Every case and tolerance\n\n{}",
         references.generator,
-        options.min_time.as_millis(),
+        options.min_time_ms,
         siloflow::core::DEFAULT_TOLERANCE,
         markdown(&at_default),
         markdown(&rows)
     );
-    if options.inertial {
+    if !options.no_inertial {
         report.push_str(&format!(
             "\n## The inertial balance (docs/model.md §7)\n\nThe inertial reference cases of `tools/reference/inertial.py` (mpmath, 30 digits: the exact solution by a Laplace-type integral of Y = Q^2). `quadrature` is the exact solution `auto` picks under a constant friction; `radau` the Radau IIA(5) integration it falls back on; `rosenbrock` and `dormand_prince` the classic methods, for comparison (tolerances down to 1e-10; `stopped` where a method gave up at its step budget).\n\n{}",
             inertial_markdown(&inertial)

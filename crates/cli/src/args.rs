@@ -146,22 +146,7 @@ pub enum Command {
     #[command(
         after_help = "Examples:\n  siloflow sweep --vary orifice.diameter=0.004:0.012:100 --out sweep.csv\n  siloflow sweep --vary dissipation.mu=0.1,0.15,0.2 --vary silo.fill_height=0.01:10:50:log --out grid.csv\n  siloflow sweep --vary orifice.diameter=0.004:0.012:1000 --shard 2/8 --out part2.csv   # Slurm: --shard $SLURM_ARRAY_TASK_ID/8\n  siloflow merge part*.csv --out all.csv"
     )]
-    Sweep {
-        #[command(flatten)]
-        scene: SceneArg,
-        /// FIELD=SPEC: a dotted scene field (e.g. orifice.diameter, dissipation.mu) and
-        /// start:stop:count, start:stop:count:log, or v1,v2,... (SI units). Repeat for a grid.
-        #[arg(long, required = true)]
-        vary: Vec<String>,
-        /// Output file, written whole or not at all; its extension picks the format: `.csv`,
-        /// `.jsonl` (one JSON object per line) or `.parquet` (typed columns, SI units in the
-        /// metadata key `siloflow.units`; pandas and polars read it).
-        #[arg(long)]
-        out: PathBuf,
-        /// Run only the K-th of N contiguous blocks of the grid (K from 1 to N), for job arrays.
-        #[arg(long)]
-        shard: Option<String>,
-    },
+    Sweep(SweepArgs),
     /// Join the outputs of sweep shards (all .csv, all .jsonl or all .parquet) back in grid order;
     /// refuses overlaps, gaps and mismatched columns.
     #[command(
@@ -188,28 +173,7 @@ pub enum Command {
     #[command(
         after_help = "Examples:\n  siloflow validate examples/scenes/dem_16mm.toml --dem tests/data/dem/liggghts_mu0.5_Do6mm.txt --dem tests/data/dem/liggghts_mu0.5_Do8mm.txt\n  siloflow validate calibrated.toml --data run.csv --format csv --plot mass.svg --plot-flow flow.svg"
     )]
-    Validate {
-        /// The runs' scene (silo, grains, friction): each run's initial mass, and for a LIGGGHTS
-        /// run its bulk density and orifice (`Do<N>mm` in the file name), replace the scene's.
-        scene: PathBuf,
-        /// LIGGGHTS time series (`fix print`: t, grains_inside, base_force_z, ke_trans, ke_rot,
-        /// pe_grav).
-        #[arg(long)]
-        dem: Vec<PathBuf>,
-        /// Measured discharges: CSV with columns time (s) and mass (kg), the opening at the
-        /// first row.
-        #[arg(long)]
-        data: Vec<PathBuf>,
-        /// Output format.
-        #[arg(long, value_enum, default_value_t = ValidateFormat::Text)]
-        format: ValidateFormat,
-        /// Draw M(t), data against model, for every run (SVG).
-        #[arg(long)]
-        plot: Option<PathBuf>,
-        /// Draw Q against M, data (centred differences over 25 ms) against model (SVG).
-        #[arg(long)]
-        plot_flow: Option<PathBuf>,
-    },
+    Validate(ValidateArgs),
     /// Print a shell completion script.
     #[command(
         after_help = "Example:\n  siloflow completions bash > /etc/bash_completion.d/siloflow"
@@ -229,30 +193,7 @@ pub enum Command {
     #[command(
         after_help = "Examples:\n  siloflow accuracy\n  siloflow accuracy --cases default,arrest_midway --plot docs/work_precision.svg"
     )]
-    Accuracy {
-        /// Reference cases to include (comma-separated names; default: all that flow).
-        #[arg(long, value_delimiter = ',')]
-        cases: Vec<String>,
-        /// Tolerances to run each method at (relative, comma-separated).
-        #[arg(long, value_delimiter = ',', default_values_t = [1e-4, 1e-6, 1e-8, 1e-10, 1e-12, 1e-14])]
-        tolerances: Vec<f64>,
-        /// Write the work-precision plot (error against time per solve, log-log) to this SVG file.
-        #[arg(long)]
-        plot: Option<PathBuf>,
-        /// The case the plot shows.
-        #[arg(long, default_value = "default")]
-        plot_case: String,
-        /// Minimum timing loop per row (ms), at most 60000.
-        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(0..=60_000))]
-        min_time_ms: u64,
-        /// Print JSON rows instead of markdown.
-        #[arg(long)]
-        json: bool,
-        /// Skip the inertial-balance comparison (the exact solution, Radau, Rosenbrock and
-        /// Dormand-Prince against 30-digit references).
-        #[arg(long)]
-        no_inertial: bool,
-    },
+    Accuracy(AccuracyArgs),
 }
 
 /// The fits.
@@ -426,4 +367,75 @@ pub enum TableFormat {
     Csv,
     /// A JSON array of objects keyed by column name (SI units).
     Json,
+}
+
+/// The arguments of `siloflow sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub scene: SceneArg,
+    /// FIELD=SPEC: a dotted scene field (e.g. orifice.diameter, dissipation.mu) and
+    /// start:stop:count, start:stop:count:log, or v1,v2,... (SI units). Repeat for a grid.
+    #[arg(long, required = true)]
+    pub vary: Vec<String>,
+    /// Output file, written whole or not at all; its extension picks the format: `.csv`,
+    /// `.jsonl` (one JSON object per line) or `.parquet` (typed columns, SI units in the
+    /// metadata key `siloflow.units`; pandas and polars read it).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Run only the K-th of N contiguous blocks of the grid (K from 1 to N), for job arrays.
+    #[arg(long)]
+    pub shard: Option<String>,
+}
+
+/// The arguments of `siloflow validate`.
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    /// The runs' scene (silo, grains, friction): each run's initial mass, and for a LIGGGHTS
+    /// run its bulk density and orifice (`Do<N>mm` in the file name), replace the scene's.
+    pub scene: PathBuf,
+    /// LIGGGHTS time series (`fix print`: t, grains_inside, base_force_z, ke_trans, ke_rot,
+    /// pe_grav).
+    #[arg(long)]
+    pub dem: Vec<PathBuf>,
+    /// Measured discharges: CSV with columns time (s) and mass (kg), the opening at the
+    /// first row.
+    #[arg(long)]
+    pub data: Vec<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = ValidateFormat::Text)]
+    pub format: ValidateFormat,
+    /// Draw M(t), data against model, for every run (SVG).
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Draw Q against M, data (centred differences over 25 ms) against model (SVG).
+    #[arg(long)]
+    pub plot_flow: Option<PathBuf>,
+}
+
+/// The arguments of `siloflow accuracy`.
+#[derive(Debug, Args)]
+pub struct AccuracyArgs {
+    /// Reference cases to include (comma-separated names; default: all that flow).
+    #[arg(long, value_delimiter = ',')]
+    pub cases: Vec<String>,
+    /// Tolerances to run each method at (relative, comma-separated).
+    #[arg(long, value_delimiter = ',', default_values_t = [1e-4, 1e-6, 1e-8, 1e-10, 1e-12, 1e-14])]
+    pub tolerances: Vec<f64>,
+    /// Write the work-precision plot (error against time per solve, log-log) to this SVG file.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// The case the plot shows.
+    #[arg(long, default_value = "default")]
+    pub plot_case: String,
+    /// Minimum timing loop per row (ms), at most 60000.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(0..=60_000))]
+    pub min_time_ms: u64,
+    /// Print JSON rows instead of markdown.
+    #[arg(long)]
+    pub json: bool,
+    /// Skip the inertial-balance comparison (the exact solution, Radau, Rosenbrock and
+    /// Dormand-Prince against 30-digit references).
+    #[arg(long)]
+    pub no_inertial: bool,
 }

@@ -264,57 +264,17 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
             inputs.extend(data.as_deref());
             figures::plot(figure, &drawn, data.as_deref(), &out, &inputs)
         }
-        Command::Sweep {
-            scene,
-            vary,
-            out,
-            shard,
-        } => sweep::run(&sweep::Options {
-            scene: scene.scene,
-            vary,
-            out,
-            shard,
-        }),
+        Command::Sweep(args) => sweep::run(&args),
         Command::Merge { files, out } => sweep::merge(&files, &out),
         Command::Fit(command) => run_fit(command),
-        Command::Validate {
-            scene,
-            dem,
-            data,
-            format,
-            plot,
-            plot_flow,
-        } => validate::run(&validate::Options {
-            scene,
-            dem,
-            data,
-            format,
-            plot,
-            plot_flow,
-        }),
+        Command::Validate(args) => validate::run(&args),
         Command::Completions { shell } => completions(shell),
         Command::Example => output::text(DEFAULT_SCENE.as_bytes()),
-        Command::Accuracy {
-            cases,
-            tolerances,
-            plot,
-            plot_case,
-            min_time_ms,
-            json,
-            no_inertial,
-        } => {
-            for &tolerance in &tolerances {
+        Command::Accuracy(args) => {
+            for &tolerance in &args.tolerances {
                 input::check_tolerance(tolerance)?;
             }
-            accuracy::run(&accuracy::Options {
-                cases,
-                tolerances,
-                plot,
-                plot_case,
-                json,
-                min_time: std::time::Duration::from_millis(min_time_ms),
-                inertial: !no_inertial,
-            })
+            accuracy::run(&args)
         }
     }
 }

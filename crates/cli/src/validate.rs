@@ -8,26 +8,10 @@ use siloflow::core::{Discharge, Scene};
 use siloflow::fit::data::{DemRun, Table, discharge_series};
 use siloflow::fit::validate::{Comparison, Validation, validate};
 
-use crate::args::ValidateFormat;
+use crate::args::{ValidateArgs, ValidateFormat};
 use crate::failure::Failure;
 use crate::plot::{self, Axes, Series};
 use crate::{input, output};
-
-/// What `siloflow validate` takes.
-pub struct Options {
-    /// The runs' scene.
-    pub scene: PathBuf,
-    /// LIGGGHTS runs.
-    pub dem: Vec<PathBuf>,
-    /// `time,mass` CSV files.
-    pub data: Vec<PathBuf>,
-    /// The output format.
-    pub format: ValidateFormat,
-    /// M(t), data against model (SVG).
-    pub plot: Option<PathBuf>,
-    /// Q against M, data against model (SVG).
-    pub plot_flow: Option<PathBuf>,
-}
 
 /// One measured run: its name, scene (the data's initial mass, and for a LIGGGHTS run its bulk
 /// density and orifice), times from the opening (s) and masses (kg).
@@ -50,7 +34,7 @@ fn name_of(path: &Path) -> String {
 }
 
 /// The runs of `options`, with their scenes derived from `scene`.
-fn runs(options: &Options, scene: &Scene) -> Result<Vec<Run>, Failure> {
+fn runs(options: &ValidateArgs, scene: &Scene) -> Result<Vec<Run>, Failure> {
     let mut runs = Vec::new();
     for path in &options.dem {
         let run = DemRun::read_for(path, scene).map_err(bad)?;
@@ -165,7 +149,7 @@ fn csv_field(text: &str) -> String {
 }
 
 /// The overlays: M(t) and Q(M), data as markers and the model as lines, for every run.
-fn plots(options: &Options, runs: &[Run], inputs: &[&Path]) -> Result<(), Failure> {
+fn plots(options: &ValidateArgs, runs: &[Run], inputs: &[&Path]) -> Result<(), Failure> {
     let mut mass_series = Vec::new();
     let mut flow_series = Vec::new();
     for run in runs {
@@ -245,7 +229,7 @@ fn data_span(times: &[f64], duration: f64) -> usize {
 }
 
 /// Run `siloflow validate`.
-pub fn run(options: &Options) -> Result<(), Failure> {
+pub fn run(options: &ValidateArgs) -> Result<(), Failure> {
     let (scene, _) = input::load_scene(Some(&options.scene))?;
     let runs = runs(options, &scene)?;
     let validations = runs

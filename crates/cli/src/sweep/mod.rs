@@ -20,6 +20,7 @@ use rayon::prelude::*;
 use siloflow::core::Summary;
 use siloflow::core::sweep::{Grid, PointError, Variation, shard};
 
+use crate::args::SweepArgs;
 use crate::failure::Failure;
 use crate::{files, input};
 use format::Row;
@@ -32,18 +33,6 @@ const CHUNK: u64 = 64;
 
 /// Chunks per thread in one block.
 const CHUNKS_PER_THREAD: u64 = 8;
-
-/// Options of a sweep.
-pub struct Options {
-    /// The base scene (the default scene if `None`).
-    pub scene: Option<PathBuf>,
-    /// `FIELD=SPEC` variations.
-    pub vary: Vec<String>,
-    /// The output; its extension chooses the format.
-    pub out: PathBuf,
-    /// `K/N`: only the K-th of N blocks of the grid.
-    pub shard: Option<String>,
-}
 
 fn bad(error: impl std::fmt::Display) -> Failure {
     Failure::BadInput(error.to_string())
@@ -145,11 +134,11 @@ fn progress_bar(len: u64) -> ProgressBar {
 }
 
 /// Run a sweep, streaming its rows to `options.out` (written whole or not at all).
-pub fn run(options: &Options) -> Result<(), Failure> {
-    let inputs: Vec<&std::path::Path> = options.scene.iter().map(PathBuf::as_path).collect();
+pub fn run(options: &SweepArgs) -> Result<(), Failure> {
+    let inputs: Vec<&std::path::Path> = options.scene.scene.iter().map(PathBuf::as_path).collect();
     files::refuse_input_as_output(&options.out, &inputs)?;
     let format = RowFormat::of(&options.out, "--out")?;
-    let (scene, _) = input::load_scene(options.scene.as_deref())?;
+    let (scene, _) = input::load_scene(options.scene.scene.as_deref())?;
     let variations = options
         .vary
         .iter()
