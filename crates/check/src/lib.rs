@@ -185,10 +185,22 @@ pub fn in_range(field: &str, value: f64, lo: f64, hi: f64, unit: &str) -> Result
     if value >= lo && value <= hi {
         Ok(value + 0.0)
     } else {
+        let bound = |x: f64| {
+            if x == 0.0 {
+                "0".to_owned()
+            } else {
+                format!("{x:e}")
+            }
+        };
+        let unit = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" ({unit})")
+        };
         Err(FieldError::new(
             field,
             value,
-            &format!("in [{lo:e}, {hi:e}] ({unit})"),
+            &format!("in [{}, {}]{unit}", bound(lo), bound(hi)),
         ))
     }
 }

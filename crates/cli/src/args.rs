@@ -187,6 +187,14 @@ pub enum Command {
         after_help = "Example:\n  siloflow example > my_silo.toml && siloflow run my_silo.toml"
     )]
     Example,
+    /// Write a LIGGGHTS deck that simulates the scene (settle, then discharge, with the base
+    /// meshes): the silo, the orifice (circle or square), the fill as a grain count, the grains'
+    /// diameter and density (material.particle_density, kg/m^3, is needed); the DEM-only contact
+    /// parameters as options. The discharge series it writes is what `validate --dem` reads.
+    #[command(
+        after_help = "Example:\n  siloflow dem-deck my_silo.toml --out deck/ --friction 0.5\n  cd deck && mpirun -np 2 liggghts -in settle.in && mpirun -np 2 liggghts -in discharge.in\n  siloflow validate my_silo.toml --dem deck/liggghts_mu0.5_Do6mm.txt"
+    )]
+    DemDeck(DemDeckArgs),
     /// Speed against error of every discharge method on the reference scenes (the hard cases),
     /// against 40-digit mpmath references: a markdown table (times in us, errors relative), and
     /// optionally the work-precision plot as SVG.
@@ -438,4 +446,32 @@ pub struct AccuracyArgs {
     /// Dormand-Prince against 30-digit references).
     #[arg(long)]
     pub no_inertial: bool,
+}
+
+/// The arguments of `siloflow dem-deck`.
+#[derive(Debug, Args)]
+pub struct DemDeckArgs {
+    #[command(flatten)]
+    pub scene: SceneArg,
+    /// Directory to write the deck into (created if missing; its deck files are replaced whole).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Coulomb friction of grain-grain and grain-wall contacts, in [0, 10].
+    #[arg(long, default_value_t = 0.5)]
+    pub friction: f64,
+    /// Young's modulus of the grains and walls (Pa), in [1e4, 1e12].
+    #[arg(long, default_value_t = 5e6)]
+    pub young_modulus: f64,
+    /// Poisson's ratio, in [0, 0.49].
+    #[arg(long, default_value_t = 0.25)]
+    pub poisson_ratio: f64,
+    /// Normal coefficient of restitution, in [0.01, 1].
+    #[arg(long, default_value_t = 0.95)]
+    pub restitution: f64,
+    /// The time step as a fraction of the Rayleigh time, in [0.01, 0.5].
+    #[arg(long, default_value_t = 0.2)]
+    pub rayleigh_fraction: f64,
+    /// MPI ranks the domain is split into (processors N 1 1), in [1, 1024].
+    #[arg(long, default_value_t = 2)]
+    pub ranks: u32,
 }

@@ -3,6 +3,7 @@
 mod accuracy;
 mod args;
 mod commands;
+mod dem_deck;
 mod failure;
 mod figures;
 mod files;

@@ -682,3 +682,96 @@ fn the_inertial_accuracy_rows_meet_their_tolerance_against_the_references() {
         }
     }
 }
+
+#[test]
+fn dem_deck_writes_a_complete_deck_or_names_what_is_wrong() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("deck");
+    let output = siloflow()
+        .args(["dem-deck", "../../examples/scenes/dem_16mm.toml", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{output:?}");
+    let stdout = String::from_utf8(output.stdout).unwrap();
+    // 1450 pi 0.008^2 0.049/(pi 1e-9 2500/6) = 10,913.3 grains.
+    assert!(stdout.contains("10913 grains"), "{stdout}");
+    for name in [
+        "settle.in",
+        "discharge.in",
+        "closed_base.stl",
+        "open_base.stl",
+        "README.txt",
+    ] {
+        assert!(out.join(name).is_file(), "{name}");
+    }
+    // A scene without the grains' density, an option out of range (named as a flag), and an
+    // output that is a regular file are refused.
+    let refused = |args: &[&str], expected: &str| {
+        let output = siloflow().args(args).output().unwrap();
+        assert_eq!(output.status.code(), Some(2), "{args:?}");
+        let stderr = String::from_utf8(output.stderr).unwrap();
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+    };
+    let out_text = out.to_str().unwrap();
+    let scene = std::fs::read_to_string("../../examples/scenes/dem_16mm.toml").unwrap();
+    let no_density = dir.path().join("no_density.toml");
+    let kept: Vec<&str> = scene
+        .lines()
+        .filter(|l| !l.starts_with("particle_density"))
+        .collect();
+    std::fs::write(&no_density, kept.join("\n")).unwrap();
+    refused(
+        &["dem-deck", no_density.to_str().unwrap(), "--out", out_text],
+        "material.particle_density",
+    );
+    refused(
+        &[
+            "dem-deck",
+            "../../examples/scenes/dem_16mm.toml",
+            "--out",
+            out_text,
+            "--friction",
+            "11",
+        ],
+        "--friction",
+    );
+    let file = out.join("README.txt");
+    refused(
+        &[
+            "dem-deck",
+            "../../examples/scenes/dem_16mm.toml",
+            "--out",
+            file.to_str().unwrap(),
+        ],
+        "not a directory",
+    );
+}
+
+/// The round trip of `dem-deck`: the deck it wrote for `tests/data/dem/dem_deck_small` ran in
+/// LIGGGHTS, and `validate` reads its output: the initial and residual masses are the first and
+/// last rows' grain counts times the grain mass pi d^3 rho_p/6 (d = 1 mm, rho_p = 2500 kg/m^3).
+#[test]
+fn validate_reads_the_run_of_a_written_deck() {
+    let dir = "../../tests/data/dem/dem_deck_small";
+    let run = format!("{dir}/liggghts_mu0.5_Do6mm.txt");
+    let output = siloflow()
+        .args(["validate", &format!("{dir}/scene.toml"), "--dem", &run])
+        .args(["--format", "json"])
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{output:?}");
+    let rows: Value = serde_json::from_slice(&output.stdout).unwrap();
+    let text = std::fs::read_to_string(&run).unwrap();
+    let counts: Vec<f64> = text
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| l.split_whitespace().nth(1).unwrap().parse().unwrap())
+        .collect();
+    let grain = std::f64::consts::PI * 1e-9 / 6.0 * 2500.0;
+    let initial = rows[0]["initial_mass"].as_f64().unwrap();
+    assert!((initial / (counts[0] * grain) - 1.0).abs() < 1e-12);
+    let residual = rows[0]["residual_mass"]["data"].as_f64().unwrap();
+    assert!((residual / (counts[counts.len() - 1] * grain) - 1.0).abs() < 1e-12);
+    assert!(rows[0]["plateau_flow_rate"]["data"].as_f64().unwrap() > 0.0);
+}

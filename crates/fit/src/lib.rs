@@ -10,9 +10,10 @@
 //! - [`friction_groups`]: mu_eff per particle friction, a friction table (Fig. 7b).
 //!
 //! [`data`] reads the CSV files and LIGGGHTS time series; [`validate`] compares the model with
-//! a measured discharge.
+//! a measured discharge; [`dem_deck`] writes a LIGGGHTS deck that simulates a scene.
 
 pub mod data;
+pub mod dem_deck;
 pub mod discharge;
 pub mod friction_groups;
 pub mod least_squares;

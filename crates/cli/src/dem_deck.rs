@@ -1,0 +1,53 @@
+//! `siloflow dem-deck`: write the LIGGGHTS deck of a scene ([`siloflow::fit::dem_deck`]).
+
+use siloflow::fit::dem_deck::{DemOptions, dem_deck};
+
+use crate::args::DemDeckArgs;
+use crate::failure::Failure;
+use crate::{files, input, output};
+
+/// The options' names as the command line spells them, for messages.
+fn flag(field: &str) -> String {
+    match field {
+        "friction" | "young_modulus" | "poisson_ratio" | "restitution" | "rayleigh_fraction"
+        | "ranks" => format!("--{}", field.replace('_', "-")),
+        _ => field.to_owned(),
+    }
+}
+
+/// Write the deck into `--out`, each file whole or not at all, and print its README.
+pub fn run(args: &DemDeckArgs) -> Result<(), Failure> {
+    let (scene, _) = input::load_scene(args.scene.scene.as_deref())?;
+    let options = DemOptions {
+        friction: args.friction,
+        young_modulus: args.young_modulus,
+        poisson_ratio: args.poisson_ratio,
+        restitution: args.restitution,
+        rayleigh_fraction: args.rayleigh_fraction,
+        ranks: args.ranks,
+    };
+    let deck = dem_deck(&scene, &options).map_err(|mut error| {
+        error.field = flag(&error.field);
+        Failure::BadInput(error.to_string())
+    })?;
+    let dir = &args.out;
+    if dir.exists() && !dir.is_dir() {
+        return Err(Failure::BadInput(format!(
+            "--out {}: not a directory",
+            dir.display()
+        )));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| {
+        Failure::BadInput(format!("--out {}: cannot create it: {e}", dir.display()))
+    })?;
+    let inputs: Vec<&std::path::Path> = args.scene.scene.iter().map(|p| p.as_path()).collect();
+    for (name, text) in &deck.files {
+        files::write_atomically(&dir.join(name), &inputs, text.as_bytes())?;
+    }
+    let readme = deck
+        .files
+        .iter()
+        .find(|(name, _)| name == "README.txt")
+        .map_or("", |(_, text)| text.as_str());
+    output::text(format!("{}: written\n{readme}", dir.display()).as_bytes())
+}
