@@ -118,7 +118,7 @@ pub enum Command {
         #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
         format: TableFormat,
     },
-    /// Draw a figure as SVG: flow-vs-mass (Fig. 6a), mass-vs-time (Fig. 6b), pressures-vs-mass
+    /// Draw a figure as SVG or PNG: flow-vs-mass (Fig. 6a), mass-vs-time (Fig. 6b), pressures-vs-mass
     /// (Fig. 3), budget (Figs. 4, 8) or pressure-profile; axes in SI units.
     #[command(
         after_help = "Examples:\n  siloflow plot --figure flow-vs-mass --out flow.svg\n  siloflow plot a.toml --figure mass-vs-time --compare b.toml c.toml --out m.svg\n  siloflow plot --figure mass-vs-time --data measured.csv --out m.svg   # CSV columns time,mass (s, kg)"
@@ -129,9 +129,16 @@ pub enum Command {
         /// Which figure.
         #[arg(long, value_enum)]
         figure: Figure,
-        /// Output SVG file (written whole or not at all).
+        /// Output file, written whole or not at all: `.svg`, or `.png` (rasterised with an
+        /// embedded font, the same on every machine).
         #[arg(long)]
         out: PathBuf,
+        /// Width of the chart (px; an SVG's user units), in [100, 10000].
+        #[arg(long, default_value_t = 900, value_parser = clap::value_parser!(u32).range(100..=10_000))]
+        width: u32,
+        /// Height of the chart (px), in [100, 10000].
+        #[arg(long, default_value_t = 600, value_parser = clap::value_parser!(u32).range(100..=10_000))]
+        height: u32,
         /// More scenes to overlay, each labelled by its file name.
         #[arg(long, num_args = 1..)]
         compare: Vec<PathBuf>,
@@ -197,7 +204,7 @@ pub enum Command {
     DemDeck(DemDeckArgs),
     /// Speed against error of every discharge method on the reference scenes (the hard cases),
     /// against 40-digit mpmath references: a markdown table (times in us, errors relative), and
-    /// optionally the work-precision plot as SVG.
+    /// optionally the work-precision plot as SVG or PNG.
     #[command(
         after_help = "Examples:\n  siloflow accuracy\n  siloflow accuracy --cases default,arrest_midway --plot docs/work_precision.svg"
     )]
@@ -265,7 +272,7 @@ pub struct FitArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
     pub format: SummaryFormat,
-    /// Write a data-against-fit plot (SVG).
+    /// Write a data-against-fit plot (.svg or .png).
     #[arg(long)]
     pub plot: Option<PathBuf>,
     /// Write the scene with the fitted values (TOML, written whole or not at all), the data,
@@ -413,10 +420,10 @@ pub struct ValidateArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = ValidateFormat::Text)]
     pub format: ValidateFormat,
-    /// Draw M(t), data against model, for every run (SVG).
+    /// Draw M(t), data against model, for every run (.svg or .png).
     #[arg(long)]
     pub plot: Option<PathBuf>,
-    /// Draw Q against M, data (centred differences over 25 ms) against model (SVG).
+    /// Draw Q against M, data (centred differences over 25 ms) against model (.svg or .png).
     #[arg(long)]
     pub plot_flow: Option<PathBuf>,
 }
@@ -430,7 +437,7 @@ pub struct AccuracyArgs {
     /// Tolerances to run each method at (relative, comma-separated).
     #[arg(long, value_delimiter = ',', default_values_t = [1e-4, 1e-6, 1e-8, 1e-10, 1e-12, 1e-14])]
     pub tolerances: Vec<f64>,
-    /// Write the work-precision plot (error against time per solve, log-log) to this SVG file.
+    /// Write the work-precision plot (error against time per solve, log-log) to this file (.svg or .png).
     #[arg(long)]
     pub plot: Option<PathBuf>,
     /// The case the plot shows.

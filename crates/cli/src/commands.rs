@@ -255,6 +255,8 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
             scene,
             figure,
             out,
+            width,
+            height,
             compare,
             data,
         } => {
@@ -262,7 +264,14 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
             let mut inputs: Vec<&std::path::Path> = compare.iter().map(|p| p.as_path()).collect();
             inputs.extend(scene.scene.as_deref());
             inputs.extend(data.as_deref());
-            figures::plot(figure, &drawn, data.as_deref(), &out, &inputs)
+            figures::plot(
+                figure,
+                &drawn,
+                data.as_deref(),
+                &out,
+                &inputs,
+                (width, height),
+            )
         }
         Command::Sweep(args) => sweep::run(&args),
         Command::Merge { files, out } => sweep::merge(&files, &out),

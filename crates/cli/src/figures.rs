@@ -271,7 +271,9 @@ pub fn plot(
     data: Option<&Path>,
     out: &Path,
     inputs: &[&Path],
+    size: plot::Size,
 ) -> Result<(), Failure> {
+    plot::ImageFormat::of(out)?;
     let beverloo = drawn[0].model.beverloo_flow_rate();
     let ratio =
         figure == Figure::FlowVsMass && drawn.iter().all(|d| d.model.beverloo_flow_rate() > 0.0);
@@ -291,5 +293,5 @@ pub fn plot(
         log_x: false,
         log_y: false,
     };
-    plot::write(out, inputs, &axes, &all)
+    plot::write_sized(out, inputs, &axes, &all, size)
 }

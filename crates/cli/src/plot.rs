@@ -1,5 +1,8 @@
-//! Line charts as SVG (plotters), written atomically.
+//! Line charts (plotters) as SVG, or as PNG rasterised by resvg with an embedded font (DejaVu
+//! Sans, `fonts/`), so that a PNG looks the same on every machine; written atomically, the format
+//! chosen by the output's extension.
 
+use std::io::Write as _;
 use std::path::Path;
 
 use plotters::prelude::*;
@@ -93,11 +96,52 @@ fn plot_error(e: impl std::fmt::Display) -> Failure {
     Failure::Internal(format!("cannot draw the plot: {e}"))
 }
 
-/// Render `series` on `axes` into an SVG string.
-pub fn render(axes: &Axes, series: &[Series]) -> Result<String, Failure> {
+/// A chart's size in pixels (an SVG's user units).
+pub type Size = (u32, u32);
+
+/// 900 x 600 px.
+pub const DEFAULT_SIZE: Size = (900, 600);
+
+/// The font every chart's text is set in, embedded for PNG output.
+static FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
+
+/// What a chart is written as.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ImageFormat {
+    Svg,
+    Png,
+}
+
+impl ImageFormat {
+    /// The format `path`'s extension names, or a bad-input failure that says which exist.
+    pub fn of(path: &Path) -> Result<Self, Failure> {
+        let extension = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match extension.as_deref() {
+            Some("svg") => Ok(Self::Svg),
+            Some("png") => Ok(Self::Png),
+            _ => Err(Failure::BadInput(format!(
+                "{}: a chart is written as .svg or .png (the extension chooses)",
+                path.display()
+            ))),
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Self::Svg => "SVG",
+            Self::Png => "PNG",
+        }
+    }
+}
+
+/// Render `series` on `axes` into an SVG string of `size` pixels.
+pub fn render(axes: &Axes, series: &[Series], size: Size) -> Result<String, Failure> {
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (900, 600)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         root.fill(&WHITE).map_err(plot_error)?;
         let xs = series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
         let ys = series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
@@ -186,8 +230,52 @@ pub fn render(axes: &Axes, series: &[Series]) -> Result<String, Failure> {
     Ok(svg)
 }
 
-/// Render and write the chart to `path` atomically; `inputs` may not be the output.
+/// The SVG `svg` of `size` pixels as PNG bytes, its text in the embedded font.
+pub fn rasterise(svg: &str, size: Size) -> Result<Vec<u8>, Failure> {
+    use resvg::{tiny_skia, usvg};
+    let mut options = usvg::Options::default();
+    let fonts = options.fontdb_mut();
+    fonts.load_font_data(FONT.to_vec());
+    fonts.set_sans_serif_family("DejaVu Sans");
+    options.font_family = "DejaVu Sans".to_owned();
+    let tree = usvg::Tree::from_str(svg, &options).map_err(plot_error)?;
+    let mut pixmap = tiny_skia::Pixmap::new(size.0, size.1)
+        .ok_or_else(|| plot_error(format!("no {} x {} px image", size.0, size.1)))?;
+    pixmap.fill(tiny_skia::Color::WHITE);
+    resvg::render(&tree, tiny_skia::Transform::default(), &mut pixmap.as_mut());
+    pixmap.encode_png().map_err(plot_error)
+}
+
+/// Render and write the chart to `path` atomically at the default size; `inputs` may not be
+/// the output.
 pub fn write(path: &Path, inputs: &[&Path], axes: &Axes, series: &[Series]) -> Result<(), Failure> {
-    let svg = render(axes, series)?;
-    files::write_atomically(path, inputs, svg.as_bytes())
+    write_sized(path, inputs, axes, series, DEFAULT_SIZE)
+}
+
+/// Render and write the chart to `path` atomically at `size` pixels, as SVG or PNG by its
+/// extension, and say so on stderr.
+pub fn write_sized(
+    path: &Path,
+    inputs: &[&Path],
+    axes: &Axes,
+    series: &[Series],
+    size: Size,
+) -> Result<(), Failure> {
+    let format = ImageFormat::of(path)?;
+    let svg = render(axes, series, size)?;
+    let bytes = match format {
+        ImageFormat::Svg => svg.into_bytes(),
+        ImageFormat::Png => rasterise(&svg, size)?,
+    };
+    files::write_atomically(path, inputs, &bytes)?;
+    // A closed or full stderr loses the note, not the chart.
+    let _ = writeln!(
+        std::io::stderr(),
+        "{}: {} chart, {} x {} px",
+        path.display(),
+        format.name(),
+        size.0,
+        size.1
+    );
+    Ok(())
 }

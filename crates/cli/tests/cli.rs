@@ -775,3 +775,69 @@ fn validate_reads_the_run_of_a_written_deck() {
     assert!((residual / (counts[counts.len() - 1] * grain) - 1.0).abs() < 1e-12);
     assert!(rows[0]["plateau_flow_rate"]["data"].as_f64().unwrap() > 0.0);
 }
+
+/// A PNG chart has the size asked for and its text drawn (dark pixels of the embedded font, not
+/// only the curve's blue); an SVG takes the size as its own; another extension is refused.
+#[test]
+fn plot_writes_png_or_svg_of_the_size_asked_for() {
+    let dir = tempfile::tempdir().unwrap();
+    let png_path = dir.path().join("flow.png");
+    let output = siloflow()
+        .args([
+            "plot",
+            "--figure",
+            "flow-vs-mass",
+            "--width",
+            "640",
+            "--height",
+            "480",
+        ])
+        .arg("--out")
+        .arg(&png_path)
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{output:?}");
+    assert!(String::from_utf8_lossy(&output.stderr).contains("PNG chart, 640 x 480 px"));
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(&png_path).unwrap(),
+    ));
+    let mut reader = decoder.read_info().unwrap();
+    let mut pixels = vec![0; reader.output_buffer_size()];
+    let frame = reader.next_frame(&mut pixels).unwrap();
+    assert_eq!((frame.width, frame.height), (640, 480));
+    let channels = frame.line_size / frame.width as usize;
+    let dark = pixels[..frame.buffer_size()]
+        .chunks(channels)
+        .filter(|p| p[0] < 80 && p[1] < 80 && p[2] < 80)
+        .count();
+    assert!(dark > 500, "{dark} dark pixels: no text?");
+    let svg_path = dir.path().join("flow.svg");
+    siloflow()
+        .args([
+            "plot",
+            "--figure",
+            "mass-vs-time",
+            "--width",
+            "1200",
+            "--height",
+            "300",
+        ])
+        .arg("--out")
+        .arg(&svg_path)
+        .assert()
+        .success();
+    let svg = std::fs::read_to_string(&svg_path).unwrap();
+    let document = roxmltree::Document::parse(&svg).unwrap();
+    let root = document.root_element();
+    assert_eq!(root.attribute("width"), Some("1200"));
+    assert_eq!(root.attribute("height"), Some("300"));
+    let jpg = dir.path().join("flow.jpg");
+    let output = siloflow()
+        .args(["plot", "--figure", "budget", "--out"])
+        .arg(&jpg)
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&output.stderr).contains(".svg or .png"));
+    assert!(!jpg.exists());
+}
