@@ -286,8 +286,13 @@ pub fn plot(
         let scale = if ratio { beverloo } else { 1.0 };
         all.extend(data_series(path, x_column, y_columns, scale)?);
     }
+    // The title names the scene drawn (its file's stem), or says how many are compared.
+    let title = match drawn {
+        [one] => format!("{title}: {}", one.label),
+        many => format!("{title}: {} scenes", many.len()),
+    };
     let axes = Axes {
-        title,
+        title: &title,
         x_label,
         y_label,
         log_x: false,

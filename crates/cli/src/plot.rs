@@ -102,6 +102,9 @@ pub type Size = (u32, u32);
 /// 900 x 600 px.
 pub const DEFAULT_SIZE: Size = (900, 600);
 
+/// How many times finer than a pixel the chart is drawn (see [`render`]).
+pub const SUBPIXEL: u32 = 8;
+
 /// The font every chart's text is set in, embedded for PNG output.
 static FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
 
@@ -138,10 +141,17 @@ impl ImageFormat {
 }
 
 /// Render `series` on `axes` into an SVG string of `size` pixels.
+///
+/// plotters places every element on whole units of its backend, so the chart is drawn on a
+/// canvas [`SUBPIXEL`] times larger (every width, radius and font size scaled alike) and the
+/// SVG's viewBox maps it back to `size`: points fall within 1/8 px of their place.
 pub fn render(axes: &Axes, series: &[Series], size: Size) -> Result<String, Failure> {
+    let k = SUBPIXEL;
+    let fine = (size.0 * k, size.1 * k);
+    let (k, k32) = (k, k as i32);
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, fine).into_drawing_area();
         root.fill(&WHITE).map_err(plot_error)?;
         let xs = series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
         let ys = series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
@@ -149,10 +159,10 @@ pub fn render(axes: &Axes, series: &[Series], size: Size) -> Result<String, Fail
         let (y0, y1) = range(ys.collect::<Vec<_>>().into_iter(), axes.log_y);
         let mut builder = ChartBuilder::on(&root);
         builder
-            .caption(axes.title, ("sans-serif", 22))
-            .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(80);
+            .caption(axes.title, ("sans-serif", 18 * k))
+            .margin(15 * k)
+            .x_label_area_size(50 * k)
+            .y_label_area_size(80 * k);
         macro_rules! draw {
             ($chart:expr) => {{
                 let mut chart = $chart.map_err(plot_error)?;
@@ -160,6 +170,11 @@ pub fn render(axes: &Axes, series: &[Series], size: Size) -> Result<String, Fail
                 let y_format = |v: &f64| tick(*v, axes.log_y);
                 chart
                     .configure_mesh()
+                    .label_style(("sans-serif", 11 * k))
+                    .axis_desc_style(("sans-serif", 12 * k))
+                    .axis_style(BLACK.stroke_width(k))
+                    .bold_line_style(BLACK.mix(0.2).stroke_width(k))
+                    .light_line_style(BLACK.mix(0.1).stroke_width(k))
                     .x_desc(axes.x_label)
                     .y_desc(axes.y_label)
                     .x_label_formatter(&x_format)
@@ -184,35 +199,43 @@ pub fn render(axes: &Axes, series: &[Series], size: Size) -> Result<String, Fail
                             .draw_series(
                                 points
                                     .into_iter()
-                                    .map(|p| Circle::new(p, 3, colour.filled())),
+                                    .map(|p| Circle::new(p, 3 * k32, colour.filled())),
                             )
                             .map_err(plot_error)?
                             .label(s.label.as_str())
-                            .legend(move |(x, y)| Circle::new((x + 10, y), 3, colour.filled()));
+                            .legend(move |(x, y)| {
+                                Circle::new((x + 10 * k32, y), 3 * k32, colour.filled())
+                            });
                         continue;
                     }
                     let markers = points.len() <= 20;
                     chart
-                        .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2)))
+                        .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2 * k)))
                         .map_err(plot_error)?
                         .label(s.label.as_str())
                         .legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+                            PathElement::new(
+                                vec![(x, y), (x + 20 * k32, y)],
+                                colour.stroke_width(2 * k),
+                            )
                         });
                     if markers {
                         chart
                             .draw_series(
                                 points
                                     .into_iter()
-                                    .map(|p| Circle::new(p, 3, colour.filled())),
+                                    .map(|p| Circle::new(p, 3 * k32, colour.filled())),
                             )
                             .map_err(plot_error)?;
                     }
                 }
                 chart
                     .configure_series_labels()
+                    .label_font(("sans-serif", 11 * k))
+                    .margin(5 * k)
+                    .legend_area_size(30 * k)
                     .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
+                    .border_style(BLACK.stroke_width(k))
                     .draw()
                     .map_err(plot_error)?;
             }};
@@ -227,7 +250,10 @@ pub fn render(axes: &Axes, series: &[Series], size: Size) -> Result<String, Fail
         }
         root.present().map_err(plot_error)?;
     }
-    Ok(svg)
+    // The fine canvas shown at `size`: only the root's width and height change.
+    let fine_root = format!("<svg width=\"{}\" height=\"{}\" ", fine.0, fine.1);
+    let shown_root = format!("<svg width=\"{}\" height=\"{}\" ", size.0, size.1);
+    Ok(svg.replacen(&fine_root, &shown_root, 1))
 }
 
 /// The SVG `svg` of `size` pixels as PNG bytes, its text in the embedded font.

@@ -42,17 +42,60 @@ fn path(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+/// How many viewBox units make a shown pixel: the viewBox's width over the root's.
+fn units_per_pixel(doc: &roxmltree::Document) -> f64 {
+    let root = doc.root_element();
+    let view: Vec<f64> = root
+        .attribute("viewBox")
+        .unwrap()
+        .split_whitespace()
+        .map(|v| v.parse().unwrap())
+        .collect();
+    view[2] / root.attribute("width").unwrap().parse::<f64>().unwrap()
+}
+
+/// The series' polylines: series are drawn 2 px wide, the mesh 1 px.
+fn series_lines<'a>(doc: &'a roxmltree::Document) -> Vec<roxmltree::Node<'a, 'a>> {
+    let width = (2.0 * units_per_pixel(doc)).to_string();
+    doc.descendants()
+        .filter(|n| n.has_tag_name("polyline") && n.attribute("stroke-width") == Some(&width))
+        .collect()
+}
+
 /// The SVG parses as XML; returns its polylines (model curves) and its text.
 fn svg(file: &Path) -> (usize, String) {
     let text = std::fs::read_to_string(file).unwrap();
     let doc = roxmltree::Document::parse(&text).unwrap();
-    // Series are drawn 2 px wide, the mesh 1 px.
-    let lines = doc
-        .descendants()
-        .filter(|n| n.has_tag_name("polyline") && n.attribute("stroke-width") == Some("2"))
-        .count();
+    let lines = series_lines(&doc).len();
     let words: Vec<&str> = doc.descendants().filter_map(|n| n.text()).collect();
     (lines, words.join(" | "))
+}
+
+/// A curve's points are not snapped to whole pixels: in shown pixels, most of its coordinates
+/// have a fractional part (plotters draws on whole units of its canvas, which is finer).
+#[test]
+fn curves_are_drawn_finer_than_a_pixel() {
+    let dir = Dir::new("subpixel");
+    let out = dir.file("flow.svg");
+    ok(&["plot", "--figure", "flow-vs-mass", "--out", path(&out)]);
+    let text = std::fs::read_to_string(&out).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let k = units_per_pixel(&doc);
+    assert!(k >= 4.0, "{k} units per pixel");
+    let curve = series_lines(&doc)[0];
+    let coordinates: Vec<f64> = curve
+        .attribute("points")
+        .unwrap()
+        .split([' ', ','])
+        .filter(|v| !v.is_empty())
+        .map(|v| v.parse::<f64>().unwrap() / k)
+        .collect();
+    let fractional = coordinates.iter().filter(|c| c.fract() != 0.0).count();
+    assert!(
+        fractional * 2 > coordinates.len(),
+        "{fractional} of {} coordinates off the pixel grid",
+        coordinates.len()
+    );
 }
 
 #[test]
@@ -93,6 +136,10 @@ fn every_figure_parses_and_holds_its_series() {
         let out = dir.file(&format!("{figure}.svg"));
         ok(&["plot", "--figure", figure, "--out", path(&out)]);
         let (lines, text) = svg(&out);
+        assert!(
+            text.contains(": default scene"),
+            "{figure}: the title names the scene"
+        );
         // One polyline per series plus one per legend entry.
         assert_eq!(lines, 2 * series, "{figure}");
         for label in labels {
@@ -122,6 +169,10 @@ fn compare_and_data_overlays() {
     ]);
     let (lines, text) = svg(&out);
     assert_eq!(lines, 6, "three scenes, each a curve and a legend line");
+    assert!(
+        text.contains("mass against time (Fig. 6b): 3 scenes"),
+        "{text}"
+    );
     for label in ["default scene", "walker", "overweight", "data: mass"] {
         assert!(text.contains(label), "{label}");
     }
