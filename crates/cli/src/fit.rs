@@ -264,33 +264,7 @@ pub fn pressure(common: &Common) -> Result<(), Failure> {
 /// `fit discharge`: columns time (s), mass (kg) per file, or `--dem` runs.
 pub fn discharge(common: &Common, free: &[String], window: (f64, f64)) -> Result<(), Failure> {
     let (scene, _) = input::load_scene(common.scene.as_deref())?;
-    let mut curves = Vec::new();
-    for path in &common.data {
-        let table = Table::read(path).map_err(failure)?;
-        let scene_mass = scene.resolve().map_err(model_failure)?.initial_mass();
-        let (times, masses) = discharge_series(&table, scene_mass).map_err(failure)?;
-        curves.push(Curve {
-            name: name_of(path),
-            scene: scene.clone(),
-            times,
-            masses,
-        });
-    }
-    let mut frictions = Vec::new();
-    for run in dem_runs(common, &scene)? {
-        frictions.push(run.particle_friction());
-        curves.push(Curve {
-            name: name_of(Path::new(&run.source)),
-            scene: run.scene(&scene).map_err(failure)?,
-            times: run.times,
-            masses: run.masses,
-        });
-    }
-    if curves.is_empty() {
-        return Err(Failure::BadInput(
-            "give DATA.csv files or --dem runs".into(),
-        ));
-    }
+    let (curves, frictions) = discharge_curves(common, &scene)?;
     let free: Vec<&str> = free.iter().map(String::as_str).collect();
     // LIGGGHTS runs of several particle frictions (`mu<N>` in their names): mu_eff per friction.
     let mut distinct: Vec<f64> = frictions.iter().flatten().copied().collect();
@@ -316,57 +290,7 @@ pub fn discharge(common: &Common, free: &[String], window: (f64, f64)) -> Result
     }
     let fit = fit_discharge(&curves, &free, window).map_err(failure)?;
     if let Some(path) = &common.plot {
-        let fields: Vec<&str> = free
-            .iter()
-            .filter_map(|n| {
-                siloflow::fit::discharge::FREE_PARAMETERS
-                    .iter()
-                    .find(|(name, _)| name == n)
-                    .map(|(_, f)| *f)
-            })
-            .collect();
-        let values: Vec<f64> = free
-            .iter()
-            .filter_map(|n| fit.parameter(n))
-            .map(|p| p.value)
-            .collect();
-        let mut series = Vec::new();
-        for curve in &curves {
-            let offset = fit
-                .parameter(&format!("offset[{}]", curve.name))
-                .map_or(0.0, |p| p.value);
-            let model = curve
-                .scene
-                .with_fields(&fields, &values)
-                .map_err(model_failure)?
-                .resolve()
-                .map_err(model_failure)?;
-            let solved = siloflow::core::Discharge::solve(&model, 1e-10)
-                .map_err(|e| Failure::Internal(e.to_string()))?;
-            let end = solved.discharge_time();
-            let points = siloflow::core::evenly_spaced(0.0, end, 200)
-                .into_iter()
-                .map(|t| (t + offset, solved.mass_at(t)))
-                .collect();
-            series.push(Series {
-                label: format!("model, {}", curve.name),
-                points,
-                markers_only: false,
-            });
-            series.push(Series::measured(
-                format!("data, {}", curve.name),
-                &curve.times,
-                &curve.masses,
-            ));
-        }
-        let axes = Axes {
-            title: "mass against time: data and fit",
-            x_label: "time t (s)",
-            y_label: "mass in the silo M (kg)",
-            log_x: false,
-            log_y: false,
-        };
-        plot::write(path, &common.inputs(), &axes, &series)?;
+        plot_discharge_fit(path, common, &curves, &free, &fit)?;
     }
     let fields: Vec<(&str, &str)> = siloflow::fit::discharge::FREE_PARAMETERS
         .iter()
@@ -383,6 +307,103 @@ pub fn discharge(common: &Common, free: &[String], window: (f64, f64)) -> Result
         "(of the initial mass)",
     )?;
     report(&fit, common.format, "(of the initial mass)")
+}
+
+/// The discharge curves of the `DATA.csv` files and the `--dem` runs, each with its scene, and
+/// each run's particle friction from its name (`None` for a CSV file or a name without one).
+fn discharge_curves(
+    common: &Common,
+    scene: &Scene,
+) -> Result<(Vec<Curve>, Vec<Option<f64>>), Failure> {
+    let mut curves = Vec::new();
+    let scene_mass = scene.resolve().map_err(model_failure)?.initial_mass();
+    for path in &common.data {
+        let table = Table::read(path).map_err(failure)?;
+        let (times, masses) = discharge_series(&table, scene_mass).map_err(failure)?;
+        curves.push(Curve {
+            name: name_of(path),
+            scene: scene.clone(),
+            times,
+            masses,
+        });
+    }
+    let mut frictions = vec![None; curves.len()];
+    for run in dem_runs(common, scene)? {
+        frictions.push(run.particle_friction());
+        curves.push(Curve {
+            name: name_of(Path::new(&run.source)),
+            scene: run.scene(scene).map_err(failure)?,
+            times: run.times,
+            masses: run.masses,
+        });
+    }
+    if curves.is_empty() {
+        return Err(Failure::BadInput(
+            "give DATA.csv files or --dem runs".into(),
+        ));
+    }
+    Ok((curves, frictions))
+}
+
+/// Draw every curve's data and its fitted model M(t) (shifted by the curve's fitted offset).
+fn plot_discharge_fit(
+    path: &Path,
+    common: &Common,
+    curves: &[Curve],
+    free: &[&str],
+    fit: &Fit,
+) -> Result<(), Failure> {
+    let fields: Vec<&str> = free
+        .iter()
+        .filter_map(|n| {
+            siloflow::fit::discharge::FREE_PARAMETERS
+                .iter()
+                .find(|(name, _)| name == n)
+                .map(|(_, f)| *f)
+        })
+        .collect();
+    let values: Vec<f64> = free
+        .iter()
+        .filter_map(|n| fit.parameter(n))
+        .map(|p| p.value)
+        .collect();
+    let mut series = Vec::new();
+    for curve in curves {
+        let offset = fit
+            .parameter(&format!("offset[{}]", curve.name))
+            .map_or(0.0, |p| p.value);
+        let model = curve
+            .scene
+            .with_fields(&fields, &values)
+            .map_err(model_failure)?
+            .resolve()
+            .map_err(model_failure)?;
+        let solved = siloflow::core::Discharge::solve(&model, 1e-10)
+            .map_err(|e| Failure::Internal(e.to_string()))?;
+        let end = solved.discharge_time();
+        let points = siloflow::core::evenly_spaced(0.0, end, 200)
+            .into_iter()
+            .map(|t| (t + offset, solved.mass_at(t)))
+            .collect();
+        series.push(Series {
+            label: format!("model, {}", curve.name),
+            points,
+            markers_only: false,
+        });
+        series.push(Series::measured(
+            format!("data, {}", curve.name),
+            &curve.times,
+            &curve.masses,
+        ));
+    }
+    let axes = Axes {
+        title: "mass against time: data and fit",
+        x_label: "time t (s)",
+        y_label: "mass in the silo M (kg)",
+        log_x: false,
+        log_y: false,
+    };
+    plot::write(path, &common.inputs(), &axes, &series)
 }
 
 fn name_of(path: &Path) -> String {
