@@ -519,3 +519,34 @@ fn completions_and_help_examples() {
         assert!(help.contains("Example"), "{command} --help has no example");
     }
 }
+
+/// A scene whose file name holds XML's special characters and a non-ASCII letter labels the
+/// chart escaped in the SVG (which still parses) and drawn in the PNG's embedded font.
+#[test]
+fn labels_with_markup_and_unicode_stay_text() {
+    let dir = Dir::new("unicode");
+    let scene = dir.file("a&b<μ>.toml");
+    let walker = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenes/walker.toml");
+    std::fs::copy(walker, &scene).unwrap();
+    let svg_out = dir.file("u.svg");
+    ok(&[
+        "plot",
+        path(&scene),
+        "--figure",
+        "flow-vs-mass",
+        "--out",
+        path(&svg_out),
+    ]);
+    let (_, text) = svg(&svg_out);
+    assert!(text.contains("a&b<μ>"), "{text}");
+    let png_out = dir.file("u.png");
+    ok(&[
+        "plot",
+        path(&scene),
+        "--figure",
+        "flow-vs-mass",
+        "--out",
+        path(&png_out),
+    ]);
+    assert!(std::fs::metadata(&png_out).unwrap().len() > 1000);
+}
