@@ -334,12 +334,12 @@ pub fn run(options: &AccuracyArgs) -> Result<(), Failure> {
             .filter(|s| !s.points.is_empty())
             .collect();
         let title = format!(
-            "work-precision, scene `{}` (errors below 1e-17 drawn at 1e-17)",
+            "work-precision, scene {} (errors below 10⁻¹⁷ drawn at 10⁻¹⁷)",
             options.plot_case
         );
         let axes = Axes {
             title: &title,
-            x_label: "time per solve (us)",
+            x_label: "time per solve (µs)",
             y_label: "relative error of the discharge time",
             log_x: true,
             log_y: true,

@@ -92,11 +92,11 @@ fn series(figure: Figure, d: &Drawn, several: bool) -> Result<Vec<Series>, Failu
                 masses.iter().map(|&mass| CurvePoint::at(m, mass)).collect();
             vec![
                 line(
-                    name("sigma_zz_bottom"),
+                    name("σ_zz on the base"),
                     points.iter().map(|p| (p.mass, p.sigma_zz_bottom)).collect(),
                 ),
                 line(
-                    name("sigma_rr_mean"),
+                    name("⟨σ_rr⟩ on the wall"),
                     points.iter().map(|p| (p.mass, p.sigma_rr_mean)).collect(),
                 ),
             ]
@@ -130,14 +130,14 @@ fn series(figure: Figure, d: &Drawn, several: bool) -> Result<Vec<Series>, Failu
             let depths = evenly_spaced(0.0, m.initial_height, POINTS);
             vec![
                 line(
-                    name("sigma_zz"),
+                    name("σ_zz"),
                     depths
                         .iter()
                         .map(|&z| (z, m.stresses.sigma_zz(z)))
                         .collect(),
                 ),
                 line(
-                    name("sigma_rr"),
+                    name("σ_rr"),
                     depths
                         .iter()
                         .map(|&z| (z, m.stresses.sigma_rr(z)))
@@ -164,7 +164,7 @@ fn layout(
             "flow rate against mass (Fig. 6a)",
             "mass in the silo M (kg)",
             if ratio {
-                "Q / Q_Beverloo (-)"
+                "Q / Q_Beverloo (dimensionless)"
             } else {
                 "flow rate Q (kg/s)"
             },
@@ -181,14 +181,14 @@ fn layout(
         Figure::PressuresVsMass => (
             "base and mean wall stresses (Fig. 3)",
             "mass in the silo M (kg)",
-            "stress (Pa)",
+            "stress σ (Pa)",
             "mass",
             &["sigma_zz_bottom", "sigma_rr_mean"],
         ),
         Figure::Budget => (
             "energy budget per unit flow rate (Figs. 4, 8)",
             "mass in the silo M (kg)",
-            "power / Q (J/kg)",
+            "power per unit flow rate, P/Q (J/kg)",
             "mass",
             &[
                 "gravity_power_per_flow_rate",
@@ -201,7 +201,7 @@ fn layout(
         Figure::PressureProfile => (
             "stresses down the column at the initial fill",
             "depth below the free surface (m)",
-            "stress (Pa)",
+            "stress σ (Pa)",
             "depth",
             &["sigma_zz", "sigma_rr"],
         ),

@@ -11,7 +11,7 @@ use siloflow::fit::{Fit, FitError};
 
 use crate::args::SummaryFormat;
 use crate::failure::Failure;
-use crate::fit_report::{Common, failure, fit_json, fit_text};
+use crate::fit_report::{Common, drawn_rows, failure, fit_json, fit_text, model_curve};
 use crate::plot::{self, Axes, Series};
 use crate::{files, input, output};
 
@@ -380,11 +380,8 @@ fn plot_discharge_fit(
             .map_err(model_failure)?;
         let solved = siloflow::core::Discharge::solve(&model, 1e-10)
             .map_err(|e| Failure::Internal(e.to_string()))?;
-        let end = solved.discharge_time();
-        let points = siloflow::core::evenly_spaced(0.0, end, 200)
-            .into_iter()
-            .map(|t| (t + offset, solved.mass_at(t)))
-            .collect();
+        let rows = drawn_rows(&curve.times, &curve.masses);
+        let points = model_curve(&solved, offset, &curve.times[..rows]);
         series.push(Series {
             label: format!("model, {}", curve.name),
             points,
@@ -392,8 +389,8 @@ fn plot_discharge_fit(
         });
         series.push(Series::measured(
             format!("data, {}", curve.name),
-            &curve.times,
-            &curve.masses,
+            &curve.times[..rows],
+            &curve.masses[..rows],
         ));
     }
     let axes = Axes {

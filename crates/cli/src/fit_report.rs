@@ -113,3 +113,55 @@ pub fn fit_text(fit: &Fit, residual_unit: &str) -> String {
     ));
     text
 }
+
+/// The rows of a measured discharge worth drawing: up to a fifth beyond the time at which it has
+/// lost 99.5 % of what it loses in all, so that a DEM run's idle tail (its heap at rest for many
+/// seconds) does not stretch the time axis.
+pub fn drawn_rows(times: &[f64], masses: &[f64]) -> usize {
+    let (Some(&first), Some(&last)) = (masses.first(), masses.last()) else {
+        return 0;
+    };
+    let settled = last + 0.005 * (first - last);
+    let Some(done) = masses.iter().position(|&m| m <= settled) else {
+        return times.len();
+    };
+    let until = times[0] + 1.2 * (times[done] - times[0]);
+    times
+        .iter()
+        .take_while(|&&t| t <= until)
+        .count()
+        .max(done + 1)
+}
+
+/// The fitted model's M(t) over the drawn `data_times` (s, the data's clock: the model's time
+/// plus the fitted `offset`), 200 points.
+pub fn model_curve(
+    solved: &siloflow::core::Discharge,
+    offset: f64,
+    data_times: &[f64],
+) -> Vec<(f64, f64)> {
+    let last = data_times.last().copied().unwrap_or(0.0);
+    let span = (last - offset).max(0.0);
+    siloflow::core::evenly_spaced(0.0, span, 200)
+        .into_iter()
+        .map(|t| (t + offset, solved.mass_at(t)))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A discharge that empties at t = 2 s to a heap of 1 kg of 11 and then rests until 40 s is
+    /// drawn to about 2.4 s (to the sample's rounding); one that never settles is drawn whole.
+    #[test]
+    fn a_resting_tail_is_not_drawn() {
+        let times: Vec<f64> = (0..=400).map(|i| f64::from(i) * 0.1).collect();
+        let masses: Vec<f64> = times.iter().map(|&t| (11.0 - 5.0 * t).max(1.0)).collect();
+        let rows = drawn_rows(&times, &masses);
+        assert!((2.3..=2.4).contains(&times[rows - 1]), "{}", times[rows - 1]);
+        let steady: Vec<f64> = times.iter().map(|&t| 100.0 - t).collect();
+        assert_eq!(drawn_rows(&times, &steady), times.len());
+        assert_eq!(drawn_rows(&[], &[]), 0);
+    }
+}

@@ -9,7 +9,7 @@ use siloflow::fit::friction_groups::{FrictionGroups, fit_friction_groups};
 
 use crate::args::SummaryFormat;
 use crate::failure::Failure;
-use crate::fit_report::{Common, failure, fit_json, fit_text};
+use crate::fit_report::{Common, drawn_rows, failure, fit_json, fit_text, model_curve};
 use crate::plot::{self, Axes, Series};
 use crate::{files, output};
 
@@ -146,19 +146,17 @@ fn plot_groups(
             .map_err(|e| Failure::BadInput(e.to_string()))?;
         let solved =
             Discharge::solve(&model, 1e-10).map_err(|e| Failure::Internal(e.to_string()))?;
-        let points = siloflow::core::evenly_spaced(0.0, solved.discharge_time(), 200)
-            .into_iter()
-            .map(|t| (t + offset, solved.mass_at(t)))
-            .collect();
+        let rows = drawn_rows(&curve.times, &curve.masses);
+        let points = model_curve(&solved, offset, &curve.times[..rows]);
         series.push(Series {
-            label: format!("model, {} (mu_eff {mu:.3})", curve.name),
+            label: format!("model, {} (μ_eff {mu:.3})", curve.name),
             points,
             markers_only: false,
         });
         series.push(Series::measured(
             format!("data, {}", curve.name),
-            &curve.times,
-            &curve.masses,
+            &curve.times[..rows],
+            &curve.masses[..rows],
         ));
     }
     let axes = Axes {

@@ -82,10 +82,34 @@ fn range(values: impl Iterator<Item = f64> + Clone, log: bool) -> (f64, f64) {
     }
 }
 
-/// A tick label: powers of ten on a log axis, at most 4 significant digits on a linear one.
+/// A tick label: powers of ten on a log axis (10⁻³, or 2×10⁻³ between decades), at most 4
+/// significant digits on a linear one.
 fn tick(value: f64, log: bool) -> String {
     if log {
-        format!("{value:.0e}")
+        let text = format!("{value:.0e}");
+        let (mantissa, exponent) = text.split_once('e').unwrap_or((&text, "0"));
+        let superscript: String = exponent
+            .chars()
+            .map(|c| match c {
+                '-' => '⁻',
+                '0' => '⁰',
+                '1' => '¹',
+                '2' => '²',
+                '3' => '³',
+                '4' => '⁴',
+                '5' => '⁵',
+                '6' => '⁶',
+                '7' => '⁷',
+                '8' => '⁸',
+                '9' => '⁹',
+                other => other,
+            })
+            .collect();
+        if mantissa == "1" {
+            format!("10{superscript}")
+        } else {
+            format!("{mantissa}×10{superscript}")
+        }
     } else {
         let text = format!("{value:.4}");
         text.trim_end_matches('0').trim_end_matches('.').to_owned()
@@ -304,4 +328,19 @@ pub fn write_sized(
         size.1
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log_ticks_are_powers_of_ten_with_superscripts() {
+        assert_eq!(tick(1e-3, true), "10⁻³");
+        assert_eq!(tick(1e12, true), "10¹²");
+        assert_eq!(tick(2e-5, true), "2×10⁻⁵");
+        assert_eq!(tick(1.0, true), "10⁰");
+        assert_eq!(tick(0.25, false), "0.25");
+        assert_eq!(tick(120.0, false), "120");
+    }
 }

@@ -107,7 +107,7 @@ fn every_figure_parses_and_holds_its_series() {
             1,
             vec![
                 "default scene",
-                "Q / Q_Beverloo (-)",
+                "Q / Q_Beverloo (dimensionless)",
                 "mass in the silo M (kg)",
             ],
         ),
@@ -115,7 +115,7 @@ fn every_figure_parses_and_holds_its_series() {
         (
             "pressures-vs-mass",
             2,
-            vec!["sigma_zz_bottom", "sigma_rr_mean", "stress (Pa)"],
+            vec!["σ_zz on the base", "⟨σ_rr⟩ on the wall", "stress σ (Pa)"],
         ),
         (
             "budget",
@@ -124,13 +124,13 @@ fn every_figure_parses_and_holds_its_series() {
                 "gravity",
                 "outflow",
                 "dissipated, converging zone",
-                "power / Q (J/kg)",
+                "power per unit flow rate, P/Q (J/kg)",
             ],
         ),
         (
             "pressure-profile",
             2,
-            vec!["sigma_zz", "sigma_rr", "depth below the free surface (m)"],
+            vec!["σ_zz", "σ_rr", "depth below the free surface (m)"],
         ),
     ] {
         let out = dir.file(&format!("{figure}.svg"));
