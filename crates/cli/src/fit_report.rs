@@ -159,7 +159,11 @@ mod tests {
         let times: Vec<f64> = (0..=400).map(|i| f64::from(i) * 0.1).collect();
         let masses: Vec<f64> = times.iter().map(|&t| (11.0 - 5.0 * t).max(1.0)).collect();
         let rows = drawn_rows(&times, &masses);
-        assert!((2.3..=2.4).contains(&times[rows - 1]), "{}", times[rows - 1]);
+        assert!(
+            (2.3..=2.4).contains(&times[rows - 1]),
+            "{}",
+            times[rows - 1]
+        );
         let steady: Vec<f64> = times.iter().map(|&t| 100.0 - t).collect();
         assert_eq!(drawn_rows(&times, &steady), times.len());
         assert_eq!(drawn_rows(&[], &[]), 0);
