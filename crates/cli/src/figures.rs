@@ -273,7 +273,6 @@ pub fn plot(
     inputs: &[&Path],
     size: plot::Size,
 ) -> Result<(), Failure> {
-    plot::ImageFormat::of(out)?;
     let beverloo = drawn[0].model.beverloo_flow_rate();
     let ratio =
         figure == Figure::FlowVsMass && drawn.iter().all(|d| d.model.beverloo_flow_rate() > 0.0);

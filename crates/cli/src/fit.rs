@@ -11,7 +11,7 @@ use siloflow::fit::{Fit, FitError};
 
 use crate::args::SummaryFormat;
 use crate::failure::Failure;
-use crate::fit_report::{Common, drawn_rows, failure, fit_json, fit_text, model_curve};
+use crate::fit_report::{Common, failure, fit_json, fit_text, fitted_series};
 use crate::plot::{self, Axes, Series};
 use crate::{files, input, output};
 
@@ -378,20 +378,12 @@ fn plot_discharge_fit(
             .map_err(model_failure)?
             .resolve()
             .map_err(model_failure)?;
-        let solved = siloflow::core::Discharge::solve(&model, 1e-10)
-            .map_err(|e| Failure::Internal(e.to_string()))?;
-        let rows = drawn_rows(&curve.times, &curve.masses);
-        let points = model_curve(&solved, offset, &curve.times[..rows]);
-        series.push(Series {
-            label: format!("model, {}", curve.name),
-            points,
-            markers_only: false,
-        });
-        series.push(Series::measured(
-            format!("data, {}", curve.name),
-            &curve.times[..rows],
-            &curve.masses[..rows],
-        ));
+        series.extend(fitted_series(
+            curve,
+            &model,
+            offset,
+            format!("model, {}", curve.name),
+        )?);
     }
     let axes = Axes {
         title: "mass against time: data and fit",

@@ -3,10 +3,13 @@
 
 use std::path::{Path, PathBuf};
 
+use siloflow::core::{Discharge, Model, evenly_spaced};
+use siloflow::fit::discharge::Curve;
 use siloflow::fit::{Fit, FitError};
 
 use crate::args::SummaryFormat;
 use crate::failure::Failure;
+use crate::plot::Series;
 
 /// What every fit takes besides its own flags.
 pub struct Common {
@@ -117,7 +120,7 @@ pub fn fit_text(fit: &Fit, residual_unit: &str) -> String {
 /// The rows of a measured discharge worth drawing: up to a fifth beyond the time at which it has
 /// lost 99.5 % of what it loses in all, so that a DEM run's idle tail (its heap at rest for many
 /// seconds) does not stretch the time axis.
-pub fn drawn_rows(times: &[f64], masses: &[f64]) -> usize {
+fn drawn_rows(times: &[f64], masses: &[f64]) -> usize {
     let (Some(&first), Some(&last)) = (masses.first(), masses.last()) else {
         return 0;
     };
@@ -133,19 +136,30 @@ pub fn drawn_rows(times: &[f64], masses: &[f64]) -> usize {
         .max(done + 1)
 }
 
-/// The fitted model's M(t) over the drawn `data_times` (s, the data's clock: the model's time
-/// plus the fitted `offset`), 200 points.
-pub fn model_curve(
-    solved: &siloflow::core::Discharge,
+/// A curve's data as markers and its fitted model's M(t) as a line labelled `label`, both over
+/// the curve's [`drawn_rows`], on the data's clock (the model's time plus the fitted `offset`).
+pub fn fitted_series(
+    curve: &Curve,
+    model: &Model,
     offset: f64,
-    data_times: &[f64],
-) -> Vec<(f64, f64)> {
-    let last = data_times.last().copied().unwrap_or(0.0);
-    let span = (last - offset).max(0.0);
-    siloflow::core::evenly_spaced(0.0, span, 200)
+    label: String,
+) -> Result<[Series; 2], Failure> {
+    let solved = Discharge::solve(model, 1e-10).map_err(|e| Failure::Internal(e.to_string()))?;
+    let rows = drawn_rows(&curve.times, &curve.masses);
+    let (times, masses) = (&curve.times[..rows], &curve.masses[..rows]);
+    let span = (times.last().copied().unwrap_or(0.0) - offset).max(0.0);
+    let points = evenly_spaced(0.0, span, 200)
         .into_iter()
         .map(|t| (t + offset, solved.mass_at(t)))
-        .collect()
+        .collect();
+    Ok([
+        Series {
+            label,
+            points,
+            markers_only: false,
+        },
+        Series::measured(format!("data, {}", curve.name), times, masses),
+    ])
 }
 
 #[cfg(test)]

@@ -2,15 +2,15 @@
 //! the friction table (the paper's Fig. 7b) with its uncertainty, and a `friction_table` scene
 //! that predicts any friction inside it (docs/model.md §12).
 
-use siloflow::core::{Discharge, Scene};
+use siloflow::core::Scene;
 use siloflow::dissipation::FrictionTable;
 use siloflow::fit::discharge::Curve;
 use siloflow::fit::friction_groups::{FrictionGroups, fit_friction_groups};
 
 use crate::args::SummaryFormat;
 use crate::failure::Failure;
-use crate::fit_report::{Common, drawn_rows, failure, fit_json, fit_text, model_curve};
-use crate::plot::{self, Axes, Series};
+use crate::fit_report::{Common, failure, fit_json, fit_text, fitted_series};
+use crate::plot::{self, Axes};
 use crate::{files, output};
 
 /// Fit mu_eff per particle friction (`frictions[i]` of `curves[i]`) and report the table.
@@ -144,20 +144,8 @@ fn plot_groups(
             .map_err(|e| Failure::BadInput(e.to_string()))?
             .resolve()
             .map_err(|e| Failure::BadInput(e.to_string()))?;
-        let solved =
-            Discharge::solve(&model, 1e-10).map_err(|e| Failure::Internal(e.to_string()))?;
-        let rows = drawn_rows(&curve.times, &curve.masses);
-        let points = model_curve(&solved, offset, &curve.times[..rows]);
-        series.push(Series {
-            label: format!("model, {} (μ_eff {mu:.3})", curve.name),
-            points,
-            markers_only: false,
-        });
-        series.push(Series::measured(
-            format!("data, {}", curve.name),
-            &curve.times[..rows],
-            &curve.masses[..rows],
-        ));
+        let label = format!("model, {} (μ_eff {mu:.3})", curve.name);
+        series.extend(fitted_series(curve, &model, offset, label)?);
     }
     let axes = Axes {
         title: "mass against time: runs of several particle frictions",

@@ -88,21 +88,14 @@ fn tick(value: f64, log: bool) -> String {
     if log {
         let text = format!("{value:.0e}");
         let (mantissa, exponent) = text.split_once('e').unwrap_or((&text, "0"));
+        const SUPERSCRIPTS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
         let superscript: String = exponent
             .chars()
             .map(|c| match c {
                 '-' => '⁻',
-                '0' => '⁰',
-                '1' => '¹',
-                '2' => '²',
-                '3' => '³',
-                '4' => '⁴',
-                '5' => '⁵',
-                '6' => '⁶',
-                '7' => '⁷',
-                '8' => '⁸',
-                '9' => '⁹',
-                other => other,
+                digit => digit
+                    .to_digit(10)
+                    .map_or(digit, |d| SUPERSCRIPTS[d as usize]),
             })
             .collect();
         if mantissa == "1" {
@@ -141,7 +134,7 @@ pub enum ImageFormat {
 
 impl ImageFormat {
     /// The format `path`'s extension names, or a bad-input failure that says which exist.
-    pub fn of(path: &Path) -> Result<Self, Failure> {
+    fn of(path: &Path) -> Result<Self, Failure> {
         let extension = path
             .extension()
             .and_then(|e| e.to_str())
@@ -170,9 +163,8 @@ impl ImageFormat {
 /// canvas [`SUBPIXEL`] times larger (every width, radius and font size scaled alike) and the
 /// SVG's viewBox maps it back to `size`: points fall within 1/8 px of their place.
 pub fn render(axes: &Axes, series: &[Series], size: Size) -> Result<String, Failure> {
-    let k = SUBPIXEL;
+    let (k, k32) = (SUBPIXEL, SUBPIXEL as i32);
     let fine = (size.0 * k, size.1 * k);
-    let (k, k32) = (k, k as i32);
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, fine).into_drawing_area();

@@ -528,25 +528,18 @@ fn labels_with_markup_and_unicode_stay_text() {
     let scene = dir.file("a&b<μ>.toml");
     let walker = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenes/walker.toml");
     std::fs::copy(walker, &scene).unwrap();
-    let svg_out = dir.file("u.svg");
-    ok(&[
-        "plot",
-        path(&scene),
-        "--figure",
-        "flow-vs-mass",
-        "--out",
-        path(&svg_out),
-    ]);
-    let (_, text) = svg(&svg_out);
+    for name in ["u.svg", "u.png"] {
+        let out = dir.file(name);
+        ok(&[
+            "plot",
+            path(&scene),
+            "--figure",
+            "flow-vs-mass",
+            "--out",
+            path(&out),
+        ]);
+    }
+    let (_, text) = svg(&dir.file("u.svg"));
     assert!(text.contains("a&b<μ>"), "{text}");
-    let png_out = dir.file("u.png");
-    ok(&[
-        "plot",
-        path(&scene),
-        "--figure",
-        "flow-vs-mass",
-        "--out",
-        path(&png_out),
-    ]);
-    assert!(std::fs::metadata(&png_out).unwrap().len() > 1000);
+    assert!(std::fs::metadata(dir.file("u.png")).unwrap().len() > 1000);
 }

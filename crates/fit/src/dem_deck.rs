@@ -138,7 +138,12 @@ pub fn dem_deck(scene: &Scene, options: &DemOptions) -> Result<DemDeck, FieldErr
             check::number(size * 1e3)
         ),
     };
-    let geometry = Geometry::new(model.silo_diameter, d, model.initial_mass() / rho_p);
+    let geometry = Geometry::new(
+        model.silo_diameter,
+        d,
+        model.initial_mass() / rho_p,
+        model.gravity,
+    );
     let drain_estimate = model.initial_mass() / model.flow_rate(model.initial_mass()).max(1e-300);
     let files = vec![
         (
@@ -200,7 +205,8 @@ fn check_options(options: &DemOptions) -> Result<(), FieldError> {
     Ok(())
 }
 
-/// The Rayleigh time of a grain of radius `radius` (m) and density `density` (kg/m^3) (s).
+/// The Rayleigh time of a grain of radius `radius` (m) and density `density` (kg/m^3) (s):
+/// `pi r sqrt(rho_p/G)/(0.1631 nu + 0.8766)`, G = E/(2 (1 + nu)) (docs/model.md §14).
 pub fn rayleigh_time(radius: f64, density: f64, options: &DemOptions) -> f64 {
     let nu = options.poisson_ratio;
     let shear_modulus = options.young_modulus / (2.0 * (1.0 + nu));
@@ -251,13 +257,13 @@ const POUR_FRACTION: f64 = 0.25;
 
 impl Geometry {
     /// For a silo of diameter `silo` holding grains of diameter `d` whose solid volume is
-    /// `solid` (m^3).
-    fn new(silo: f64, d: f64, solid: f64) -> Self {
+    /// `solid` (m^3), under `gravity` (m/s^2).
+    fn new(silo: f64, d: f64, solid: f64, gravity: f64) -> Self {
         let radius = silo / 2.0;
         let pour_radius = radius - 0.6 * d;
         let pour_bottom = 2.0 * d;
         let pour_top = pour_bottom + solid / (POUR_FRACTION * PI * pour_radius * pour_radius);
-        let fall = (2.0 * pour_top / 9.81).sqrt();
+        let fall = (2.0 * pour_top / gravity).sqrt();
         Self {
             radius,
             grain_radius: d / 2.0,
@@ -272,17 +278,21 @@ impl Geometry {
     }
 }
 
-/// The lines both decks share: box settings, materials, contacts, gravity and the wall.
-fn common(out: &mut String, options: &DemOptions, time_step: f64, gravity: f64, radius: f64) {
-    let n = check::number;
-    let _ = writeln!(
-        out,
+/// The first lines of both decks: the atom style, boundaries, units and the ranks.
+fn box_settings(options: &DemOptions) -> String {
+    format!(
         "atom_style      granular\natom_modify     map array\nboundary        f f f\n\
          newton          off\ncommunicate     single vel yes\nunits           si\n\
-         processors      {} 1 1",
+         processors      {} 1 1\n",
         options.ranks
-    );
-    let materials = format!(
+    )
+}
+
+/// The lines both decks share after the box: materials, contacts, gravity and the silo's wall
+/// of radius `radius` (m).
+fn contacts(options: &DemOptions, time_step: f64, gravity: f64, radius: f64) -> String {
+    let n = check::number;
+    format!(
         "fix m1 all property/global youngsModulus peratomtype {}\n\
          fix m2 all property/global poissonsRatio peratomtype {}\n\
          fix m3 all property/global coefficientRestitution peratomtypepair 1 {}\n\
@@ -290,7 +300,7 @@ fn common(out: &mut String, options: &DemOptions, time_step: f64, gravity: f64, 
          pair_style      gran model hertz tangential history\npair_coeff      * *\n\
          timestep        {}\nfix             gravi all gravity {} vector 0.0 0.0 -1.0\n\
          fix             cyl all wall/gran model hertz tangential history primitive type 1 \
-         zcylinder {} 0. 0.",
+         zcylinder {} 0. 0.\n",
         n(options.young_modulus),
         n(options.poisson_ratio),
         n(options.restitution),
@@ -298,10 +308,7 @@ fn common(out: &mut String, options: &DemOptions, time_step: f64, gravity: f64, 
         n(time_step),
         n(gravity),
         n(radius)
-    );
-    out.push_str("#MATERIALS\n");
-    out.push_str(&materials);
-    out.push('\n');
+    )
 }
 
 fn settle_deck(
@@ -317,10 +324,7 @@ fn settle_deck(
         "# Written by siloflow dem-deck: pour the grains into the silo on a closed base and let\n\
          # them settle. Run: mpirun -np RANKS liggghts -in settle.in\n",
     );
-    let mut head = String::new();
-    common(&mut head, options, time_step, gravity, g.radius);
-    let (box_lines, materials) = head.split_once("#MATERIALS\n").unwrap_or((&head, ""));
-    out.push_str(box_lines);
+    out.push_str(&box_settings(options));
     let half = g.plate;
     let _ = writeln!(
         out,
@@ -334,7 +338,7 @@ fn settle_deck(
         n(g.top),
         n(0.4 * g.grain_radius)
     );
-    out.push_str(materials);
+    out.push_str(&contacts(options, time_step, gravity, g.radius));
     let steps = (g.settle_time / time_step).ceil();
     let _ = writeln!(
         out,
@@ -371,16 +375,13 @@ fn discharge_deck(
         "# Written by siloflow dem-deck: open the orifice of the settled silo and record the\n\
          # discharge. Run after settle.in: mpirun -np RANKS liggghts -in discharge.in\n",
     );
-    let mut head = String::new();
-    common(&mut head, options, time_step, gravity, g.radius);
-    let (box_lines, materials) = head.split_once("#MATERIALS\n").unwrap_or((&head, ""));
-    out.push_str(box_lines);
+    out.push_str(&box_settings(options));
     let _ = writeln!(
         out,
         "read_restart    settled.restart\nneighbor        {} bin\nneigh_modify    delay 0",
         n(0.4 * g.grain_radius)
     );
-    out.push_str(materials);
+    out.push_str(&contacts(options, time_step, gravity, g.radius));
     // The open base's fix takes another ID than the closed one's: a restart brings back the
     // mesh of a fix of the same ID, which would close the orifice again.
     // Report every 5 ms; loops of 0.1 s until the silo holds no grain, the count has not changed

@@ -367,10 +367,7 @@ impl Solution {
         py: Python<'py>,
         times: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let times = checked(&times, "times", f64::MAX, "s")?;
-        let d = &self.inner;
-        let values: Vec<f64> = py.detach(|| times.iter().map(|t| d.mass_at(*t)).collect());
-        Ok(PyArray1::from_vec(py, values))
+        self.at_times(py, &times, Discharge::mass_at)
     }
 
     /// Q (kg/s) at each time (s) of `times`; releases the lock.
@@ -379,10 +376,7 @@ impl Solution {
         py: Python<'py>,
         times: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let times = checked(&times, "times", f64::MAX, "s")?;
-        let d = &self.inner;
-        let values: Vec<f64> = py.detach(|| times.iter().map(|t| d.flow_rate_at(*t)).collect());
-        Ok(PyArray1::from_vec(py, values))
+        self.at_times(py, &times, Discharge::flow_rate_at)
     }
 
     /// The time (s) at which the share `fraction` of M0 has left, or None if the discharge ends
@@ -400,6 +394,21 @@ impl Solution {
     fn _summary_json(&self) -> PyResult<String> {
         serde_json::to_string(&Summary::new(&self.inner))
             .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+    }
+}
+
+impl Solution {
+    /// `at` of the discharge at each time (s) of `times`, checked first; releases the lock.
+    fn at_times<'py>(
+        &self,
+        py: Python<'py>,
+        times: &PyReadonlyArray1<'py, f64>,
+        at: fn(&Discharge, f64) -> f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let times = checked(times, "times", f64::MAX, "s")?;
+        let d = &self.inner;
+        let values: Vec<f64> = py.detach(|| times.iter().map(|t| at(d, *t)).collect());
+        Ok(PyArray1::from_vec(py, values))
     }
 }
 

@@ -340,8 +340,8 @@ impl SquaredFlow {
         -top * (-LAYER_EXPONENT * self.theta).exp_m1() / self.mass_factor
     }
 
-    /// K^2 beta(z)/(1 - c lambda) (kg^2/s^2): the Y at which dY/dz = 0 by the equation for Y,
-    /// where the flow rate turns (its peak, when it rises first).
+    /// K^2 beta(z)/(1 - c lambda) (kg^2/s^2): the Y at which dY/dz = 0 by the equation for Y
+    /// (docs/model.md §7), where the flow rate turns (its peak, when it rises first).
     pub(super) fn turning(&self, z: f64) -> f64 {
         self.quasi_static(z) / self.fixed_point_share
     }
