@@ -33,7 +33,7 @@
 //! rate-dependent friction (where the equation for Y is not linear), the inertial balance is
 //! integrated in time instead ([`super::inertial`]).
 //!
-//! The time t(z) = int_z^{z0} C dz/sqrt(Y) is a quadrature ([`super::inertial_quadrature`]).
+//! The time t(z) = int_z^{z0} C dz/sqrt(Y) is a quadrature (`inertial_quadrature.rs`).
 
 use siloflow_pressure::phi1;
 

@@ -4,12 +4,15 @@
 //! Each piece interpolates the integrand at [`NODES`] Chebyshev points of the first kind (interior
 //! points only, so an integrand that is 0/0 at an end of the interval is never evaluated there),
 //! integrates the interpolant exactly, and is bisected until its trailing coefficients fall below
-//! the tolerance relative to its largest one. The running integral and its inverse then cost no
-//! further integrand evaluations.
+//! the tolerance relative to its largest one. The running integral and its inverse (Halley's
+//! method on the piece, `piece.rs`) then cost no further integrand evaluations.
 
 use std::sync::LazyLock;
 
-use crate::{SolveError, bracket};
+use crate::SolveError;
+
+mod piece;
+use piece::Piece;
 
 /// Chebyshev points per piece.
 pub const NODES: usize = 16;
@@ -24,105 +27,6 @@ static CHEBYSHEV_TABLE: LazyLock<[[f64; NODES]; NODES]> = LazyLock::new(|| {
     }
     table
 });
-
-/// Clenshaw's sum of `sum_k c_k T_k(x)`.
-fn clenshaw(coefficients: &[f64], x: f64) -> f64 {
-    let (mut b1, mut b2) = (0.0, 0.0);
-    for &c in coefficients.iter().skip(1).rev() {
-        let b0 = 2.0 * x * b1 + (c - b2);
-        b2 = b1;
-        b1 = b0;
-    }
-    x * b1 + (coefficients[0] - b2)
-}
-
-/// Clenshaw's sums of the running integral (`NODES + 1` terms) and of the integrand (`NODES`
-/// terms) of one piece at the same `x`, in one pass.
-fn clenshaw_pair(
-    antiderivative: &[f64; NODES + 1],
-    integrand: &[f64; NODES],
-    x: f64,
-) -> (f64, f64) {
-    let two_x = 2.0 * x;
-    let (mut b1, mut b2) = (0.0, 0.0);
-    let (mut d1, mut d2) = (0.0, 0.0);
-    let mut next_b = two_x * b1 + (antiderivative[NODES] - b2);
-    b2 = b1;
-    b1 = next_b;
-    for k in (1..NODES).rev() {
-        next_b = two_x * b1 + (antiderivative[k] - b2);
-        let next_d = two_x * d1 + (integrand[k] - d2);
-        (b2, b1, d2, d1) = (b1, next_b, d1, next_d);
-    }
-    (
-        x * b1 + (antiderivative[0] - b2),
-        x * d1 + (integrand[0] - d2),
-    )
-}
-
-/// Newton steps in an inversion before falling back to the safeguarded iteration.
-const NEWTON_STEPS: usize = 8;
-
-/// The error in x on [-1, 1] at which an inversion stops: a quarter of an ulp of 1.
-const INVERSION_TARGET: f64 = 0.25 * f64::EPSILON;
-
-/// Segments of the inverse's Hermite guide on a piece, evenly spaced in x: enough that the
-/// first Newton step is, in most cases, already below the piece's converged step.
-const GUIDE_SEGMENTS: usize = 4;
-
-/// One accepted piece on `[lo, hi]`.
-#[derive(Debug, Clone, PartialEq)]
-struct Piece {
-    lo: f64,
-    hi: f64,
-    /// Integrand in x in [-1, 1]: f = sum a_k T_k.
-    integrand: [f64; NODES],
-    /// Running integral from lo, in x: F = (hi - lo)/2 sum A_k T_k, F(-1) = 0.
-    antiderivative: [f64; NODES + 1],
-    /// Integral over the piece.
-    integral: f64,
-    /// The inverse's guide: F (in units of the half-width) and dx/dF = 1/f at evenly spaced x
-    /// from -1 to 1, for a piecewise cubic Hermite first guess of x(F).
-    guide: [(f64, f64); GUIDE_SEGMENTS + 1],
-    /// A Newton step below this leaves an error below [`INVERSION_TARGET`]: after a step s the
-    /// error is at most C s^2 with C = max|f'|/(2 min f), so the bound is sqrt(target/C).
-    converged_step: f64,
-}
-
-impl Piece {
-    fn half_width(&self) -> f64 {
-        0.5 * (self.hi - self.lo)
-    }
-
-    fn to_unit(&self, t: f64) -> f64 {
-        ((t - self.lo) / self.half_width() - 1.0).clamp(-1.0, 1.0)
-    }
-
-    /// The first guess of x(F) for `local` = F in units of the half-width: the cubic Hermite
-    /// interpolant through the guide's values and slopes on the segment that holds it.
-    fn inverse_guess(&self, local: f64) -> f64 {
-        let j = self.guide[1..GUIDE_SEGMENTS].partition_point(|(f, _)| *f <= local);
-        let ((f0, s0), (f1, s1)) = (self.guide[j], self.guide[j + 1]);
-        let width = f1 - f0;
-        if !(width > 0.0) {
-            return -1.0 + 2.0 * j as f64 / GUIDE_SEGMENTS as f64;
-        }
-        let u = ((local - f0) / width).clamp(0.0, 1.0);
-        let v = 1.0 - u;
-        let x0 = -1.0 + 2.0 * j as f64 / GUIDE_SEGMENTS as f64;
-        let dx = 2.0 / GUIDE_SEGMENTS as f64;
-        // Hermite basis on [0, 1] for values x0, x0 + dx and slopes s width (x per unit u).
-        let x = x0 * v * v * (1.0 + 2.0 * u)
-            + (x0 + dx) * u * u * (3.0 - 2.0 * u)
-            + s0 * width * u * v * v
-            - s1 * width * u * u * v;
-        x.clamp(-1.0, 1.0)
-    }
-
-    fn at_unit(&self, x: f64) -> f64 {
-        self.lo + self.half_width() * (x + 1.0)
-    }
-}
 
 /// The integral of a positive integrand over `[lo, hi]`, piecewise, with its running integral.
 #[derive(Debug, Clone, PartialEq)]
@@ -193,7 +97,7 @@ impl PiecewiseIntegral {
             let noise_limited =
                 finite && relative_tail <= NOISE_CEILING && relative_tail >= 0.25 * parent_tail;
             if noise_limited {
-                pieces.push(Self::piece(a, b, coefficients));
+                pieces.push(Piece::new(a, b, coefficients));
                 continue;
             }
             if !converged && (b - a) > min_width {
@@ -210,7 +114,7 @@ impl PiecewiseIntegral {
                 });
             }
             error_sum += half * tail;
-            pieces.push(Self::piece(a, b, coefficients));
+            pieces.push(Piece::new(a, b, coefficients));
         }
         let mut cumulative = Vec::with_capacity(pieces.len());
         let mut total = 0.0;
@@ -235,62 +139,11 @@ impl PiecewiseIntegral {
         })
     }
 
-    fn piece(lo: f64, hi: f64, integrand: [f64; NODES]) -> Piece {
-        // F = sum A_k T_k with A_1 = a_0 - a_2/2, A_k = (a_{k-1} - a_{k+1})/(2k), F(-1) = 0.
-        let a = |k: usize| if k < NODES { integrand[k] } else { 0.0 };
-        let mut antiderivative = [0.0; NODES + 1];
-        antiderivative[1] = a(0) - 0.5 * a(2);
-        for (k, entry) in antiderivative.iter_mut().enumerate().skip(2) {
-            *entry = (a(k - 1) - a(k + 1)) / (2.0 * k as f64);
-        }
-        antiderivative[0] = -(1..=NODES)
-            .map(|k| {
-                if k % 2 == 0 {
-                    antiderivative[k]
-                } else {
-                    -antiderivative[k]
-                }
-            })
-            .sum::<f64>();
-        let half = 0.5 * (hi - lo);
-        let integral = half * antiderivative.iter().sum::<f64>();
-        let guide = std::array::from_fn(|j| {
-            let x = -1.0 + 2.0 * j as f64 / GUIDE_SEGMENTS as f64;
-            let (value, slope) = clenshaw_pair(&antiderivative, &integrand, x);
-            (value, 1.0 / slope)
-        });
-        // |f'| <= sum k^2 |a_k| (Markov); f at its smallest guide value stands for min f.
-        let steepest: f64 = integrand
-            .iter()
-            .enumerate()
-            .map(|(k, a)| (k * k) as f64 * a.abs())
-            .sum();
-        let smallest = guide
-            .iter()
-            .map(|(_, dx)| 1.0 / dx)
-            .fold(f64::INFINITY, f64::min);
-        let curvature = steepest / (2.0 * smallest);
-        let converged_step = if curvature > 0.0 && curvature.is_finite() {
-            (INVERSION_TARGET / curvature).sqrt()
-        } else {
-            INVERSION_TARGET
-        };
-        Piece {
-            lo,
-            hi,
-            integrand,
-            antiderivative,
-            integral,
-            guide,
-            converged_step,
-        }
-    }
-
     /// A constant integrand on `[lo, hi]` whose integral is `total`.
     pub fn constant(lo: f64, hi: f64, total: f64) -> Self {
         let mut integrand = [0.0; NODES];
         integrand[0] = total / (hi - lo);
-        let piece = Self::piece(lo, hi, integrand);
+        let piece = Piece::new(lo, hi, integrand);
         Self {
             total: piece.integral,
             pieces: vec![piece],
@@ -323,42 +176,29 @@ impl PiecewiseIntegral {
             .partition_point(|p| p.hi < t)
             .min(self.pieces.len() - 1);
         let piece = &self.pieces[i];
-        self.cumulative[i] + piece.half_width() * clenshaw(&piece.antiderivative, piece.to_unit(t))
+        self.cumulative[i] + piece.half_width() * piece.running_unit(piece.to_unit(t))
     }
 
     /// The point `t` where the running integral equals `target`, for `0 <= target <= total`.
     pub fn invert(&self, target: f64) -> f64 {
-        let target = target.clamp(0.0, self.total);
+        self.invert_counted(target).0
+    }
+
+    /// [`Self::invert`] with the Halley iterations it took (0 at the ends).
+    fn invert_counted(&self, target: f64) -> (f64, usize) {
+        // The ends exactly: the sums reproduce F = 0 and F = total only to rounding.
+        if !(target > 0.0) {
+            return (self.pieces[0].lo, 0);
+        }
+        if target >= self.total {
+            return (self.pieces[self.pieces.len() - 1].hi, 0);
+        }
         let i = self
             .cumulative
             .partition_point(|&c| c <= target)
             .saturating_sub(1);
         let piece = &self.pieces[i];
-        let local = (target - self.cumulative[i]) / piece.half_width();
-        // Newton from a piecewise cubic Hermite guess of the inverse x(F); F is monotone with
-        // F' = f > 0, and a step below the piece's bound leaves an error below a quarter ulp.
-        let mut x = piece.inverse_guess(local);
-        for _ in 0..NEWTON_STEPS {
-            let (value, slope) = clenshaw_pair(&piece.antiderivative, &piece.integrand, x);
-            let step = (value - local) / slope;
-            let next = x - step;
-            if !(-1.0..=1.0).contains(&next) {
-                break;
-            }
-            x = next;
-            if step.abs() <= piece.converged_step {
-                return piece.at_unit(x);
-            }
-        }
-        let x = bracket::solve(
-            |x| {
-                let (value, slope) = clenshaw_pair(&piece.antiderivative, &piece.integrand, x);
-                (value - local, slope)
-            },
-            -1.0,
-            1.0,
-        );
-        piece.at_unit(x)
+        piece.invert_counted((target - self.cumulative[i]) / piece.half_width())
     }
 }
 
@@ -374,8 +214,23 @@ mod tests {
         assert!((integral.total() / exact - 1.0).abs() < 1e-14);
         assert!((integral.running(1.0) - (1f64.exp() - 1.0)).abs() < 1e-14);
         assert!((integral.invert(1.0) - 2f64.ln()).abs() < 1e-14);
-        assert!(integral.invert(0.0).abs() < 1e-15);
+        assert_eq!(integral.invert(0.0), 0.0);
         assert!((integral.invert(exact) - 2.0).abs() < 1e-14);
+        assert_eq!(integral.invert(integral.total()), 2.0);
+    }
+
+    /// From the guide, Halley's method takes at most two iterations (Newton's, from the same
+    /// guess, three), on e^t over several pieces.
+    #[test]
+    fn inversions_take_at_most_two_halley_iterations() {
+        let integral = PiecewiseIntegral::build(f64::exp, 0.0, 8.0, 1e-13).unwrap();
+        assert!(integral.breakpoints().len() > 2);
+        for i in 1..1000 {
+            let target = integral.total() * f64::from(i) / 1000.0;
+            let (t, iterations) = integral.invert_counted(target);
+            assert!((t.exp_m1() / target - 1.0).abs() < 1e-13);
+            assert!((1..=2).contains(&iterations), "{target}: {iterations}");
+        }
     }
 
     #[test]
