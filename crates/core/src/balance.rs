@@ -25,7 +25,7 @@ use crate::orifice::EffectiveOrifice;
 use crate::rheology::RateDependence;
 
 /// The energy balance of one scene, reduced to plain numbers once.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Balance {
     /// 1 - q, with q = 2 mu alpha (1 - h/D_s) = mu alpha A_2/A_s (docs/model.md §6).
     pub one_minus_q: f64,

@@ -10,7 +10,7 @@ use crate::inertia::Inertia;
 use crate::orifice::EffectiveOrifice;
 
 /// The numbers the balance and the solvers need, in SI units.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Model {
     /// D_s (m).
     pub silo_diameter: f64,

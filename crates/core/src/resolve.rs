@@ -62,11 +62,11 @@ impl Scene {
             let particle_density = particle_density.ok_or_else(|| {
                 FieldError::missing(
                     "material.particle_density",
-                    "given (kg/m^3): dissipation type mu_i needs it for the inertial number",
+                    "given (kg/m^3): a rate-dependent dissipation law (mu_i) needs it for the inertial number",
                 )
             })?;
             balance.rate_dependence = Some(RateDependence::new(
-                friction,
+                friction.clone(),
                 stresses,
                 &orifice,
                 grain_diameter,
@@ -206,7 +206,8 @@ mod tests {
     fn embedded_default_scene_is_the_paper_scene() {
         let (scene, model) = Scene::load(DEFAULT_SCENE).unwrap();
         let paper = Scene::paper().resolve().unwrap();
-        assert_eq!(model, paper);
+        // Debug prints every number to round trip: equal texts, equal models.
+        assert_eq!(format!("{model:?}"), format!("{paper:?}"));
         assert_eq!(scene.silo, Scene::paper().silo);
         assert_eq!(scene.material, Scene::paper().material);
     }

@@ -21,7 +21,7 @@ use crate::friction_head::FrictionHead;
 use crate::orifice::EffectiveOrifice;
 
 /// What the implicit flow rate needs, in plain numbers.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct RateDependence {
     /// mu(I): mu_s (`friction.mu`), mu_2 and I_0.
     pub friction: Friction,
@@ -50,8 +50,8 @@ impl RateDependence {
     ) -> Self {
         let silo_diameter = stresses.silo_diameter;
         Self {
-            friction,
             head: FrictionHead::new(&stresses, friction.alpha, orifice.effective_size),
+            friction,
             stresses,
             // I = v d sqrt(rho_p)/(R_s sqrt(<sigma_rr>)) with v = Q/(rho_b A_s), §4.
             inertial_scale: grain_diameter * particle_density.sqrt()

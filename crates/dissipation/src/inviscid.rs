@@ -27,7 +27,9 @@ mod tests {
     #[test]
     fn parses_and_has_no_friction() {
         let law: Box<dyn DissipationLaw> = toml::from_str("type = \"none\"").unwrap();
-        assert_eq!(law.friction().unwrap(), Friction::constant(0.0, 0.0));
+        let friction = law.friction().unwrap();
+        assert_eq!((friction.mu, friction.alpha), (0.0, 0.0));
+        assert!(friction.rheology.is_none());
         assert!(toml::from_str::<Box<dyn DissipationLaw>>("type = \"none\"\nmu = 1.0").is_err());
     }
 }

@@ -1,26 +1,34 @@
-//! The dissipation-law trait.
+//! The dissipation-law trait, and what a law resolves to.
+
+use std::sync::Arc;
 
 use siloflow_check::{FieldError, NumericFields};
 
 /// The effective friction and converging-zone weight, as they enter Eq. (5).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Friction {
     /// mu_eff at rest (I -> 0): the constant friction of the quasi-static law (>= 0).
     pub mu: f64,
     /// alpha, the weight of the converging zone's dissipation (>= 0).
     pub alpha: f64,
-    /// The rate dependence of mu(I) rheology, if any.
-    pub rheology: Option<Rheology>,
+    /// The rate dependence mu_eff(I) - mu, if any: any [`RateLaw`], from this crate or another.
+    pub rheology: Option<Arc<dyn RateLaw>>,
 }
 
-/// mu(I) = mu_s + (mu_2 - mu_s)/(I_0/I + 1) (docs/model.md §4; Jop, Forterre & Pouliquen 2006),
-/// with mu_s = [`Friction::mu`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Rheology {
-    /// mu_2 >= mu_s, the friction as I -> infinity.
-    pub mu_2: f64,
-    /// I_0 > 0.
-    pub i0: f64,
+/// How the effective friction grows with the inertial number I (docs/model.md §4):
+/// mu_eff(I) = mu + excess(I). The solver finds the flow rate as the root of an equation that is
+/// increasing in Q only if the excess is: a law must be non-negative, zero at I = 0 and
+/// non-decreasing, with a finite limit as I -> infinity.
+pub trait RateLaw: std::fmt::Debug + Send + Sync {
+    /// mu_eff(I) - mu at `inertial_number` >= 0, computed without subtracting mu (it is tiny in
+    /// a silo, I ~ 1e-4, and would lose its digits).
+    fn excess(&self, inertial_number: f64) -> f64;
+
+    /// d excess/dI at `inertial_number` >= 0.
+    fn excess_slope(&self, inertial_number: f64) -> f64;
+
+    /// The excess as I -> infinity (an empty column's limit).
+    fn saturated_excess(&self) -> f64;
 }
 
 impl Friction {
@@ -33,36 +41,32 @@ impl Friction {
         }
     }
 
-    /// mu_eff at inertial number `inertial_number` >= 0: mu_s + [`Self::excess`].
+    /// mu_eff at inertial number `inertial_number` >= 0: mu + [`Self::excess`].
     pub fn effective(&self, inertial_number: f64) -> f64 {
         self.mu + self.excess(inertial_number)
     }
 
-    /// mu_eff - mu_s = (mu_2 - mu_s) I/(I + I_0), computed without subtracting mu_s back (it is
-    /// tiny in a silo, I ~ 1e-4, and would lose its digits); 0 for a constant friction.
+    /// mu_eff - mu at `inertial_number`; 0 for a constant friction.
     pub fn excess(&self, inertial_number: f64) -> f64 {
-        match self.rheology {
-            None => 0.0,
-            Some(Rheology { mu_2, i0 }) => {
-                (mu_2 - self.mu) * inertial_number / (inertial_number + i0)
-            }
-        }
+        self.rheology
+            .as_ref()
+            .map_or(0.0, |law| law.excess(inertial_number))
     }
 
-    /// d mu_eff/dI at `inertial_number`: (mu_2 - mu_s) I_0/(I + I_0)^2, 0 for a constant friction.
+    /// d mu_eff/dI at `inertial_number`; 0 for a constant friction.
     pub fn effective_slope(&self, inertial_number: f64) -> f64 {
-        match self.rheology {
-            None => 0.0,
-            Some(Rheology { mu_2, i0 }) => {
-                let sum = inertial_number + i0;
-                (mu_2 - self.mu) * i0 / (sum * sum)
-            }
-        }
+        self.rheology
+            .as_ref()
+            .map_or(0.0, |law| law.excess_slope(inertial_number))
     }
 
-    /// mu_eff as I -> infinity: mu_2, or the constant friction.
+    /// mu_eff as I -> infinity.
     pub fn saturated(&self) -> f64 {
-        self.rheology.map_or(self.mu, |r| r.mu_2)
+        self.mu
+            + self
+                .rheology
+                .as_ref()
+                .map_or(0.0, |law| law.saturated_excess())
     }
 }
 

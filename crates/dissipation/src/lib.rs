@@ -18,6 +18,6 @@ pub mod quasi_static;
 
 pub use friction_table::FrictionTable;
 pub use inviscid::Inviscid;
-pub use law::{DissipationLaw, Friction, Rheology};
-pub use mu_i::{MuI, Preset};
+pub use law::{DissipationLaw, Friction, RateLaw};
+pub use mu_i::{JopRheology, MuI, Preset};
 pub use quasi_static::QuasiStatic;

@@ -1,9 +1,11 @@
 //! mu(I) rheology (docs/model.md §4): an effective friction that grows with the inertial number.
 
+use std::sync::Arc;
+
 use serde::{Deserialize, Serialize};
 use siloflow_check::{self as check, FieldError};
 
-use crate::{DissipationLaw, Friction, Rheology};
+use crate::{DissipationLaw, Friction, RateLaw};
 
 /// Named parameter sets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -25,6 +27,32 @@ impl Preset {
                 0.279,
             ),
         }
+    }
+}
+
+/// The rate dependence of Jop, Forterre & Pouliquen (2006): mu(I) - mu_s =
+/// (mu_2 - mu_s) I/(I + I_0) (docs/model.md §4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JopRheology {
+    /// mu_2 - mu_s > 0.
+    pub span: f64,
+    /// I_0 > 0.
+    pub i0: f64,
+}
+
+impl RateLaw for JopRheology {
+    fn excess(&self, inertial_number: f64) -> f64 {
+        self.span * inertial_number / (inertial_number + self.i0)
+    }
+
+    /// (mu_2 - mu_s) I_0/(I + I_0)^2.
+    fn excess_slope(&self, inertial_number: f64) -> f64 {
+        let sum = inertial_number + self.i0;
+        self.span * self.i0 / (sum * sum)
+    }
+
+    fn saturated_excess(&self) -> f64 {
+        self.span
     }
 }
 
@@ -91,7 +119,12 @@ impl DissipationLaw for MuI {
         Ok(Friction {
             mu: mu_s,
             alpha,
-            rheology: (mu_2 > mu_s).then_some(Rheology { mu_2, i0 }),
+            rheology: (mu_2 > mu_s).then(|| {
+                Arc::new(JopRheology {
+                    span: mu_2 - mu_s,
+                    i0,
+                }) as Arc<dyn RateLaw>
+            }),
         })
     }
 }
@@ -110,11 +143,11 @@ mod tests {
         let f = law("type = \"mu_i\"\npreset = \"glass_beads\"\nalpha = 1.0").unwrap();
         // tan 20.9 deg and tan 32.76 deg (Python's math.tan).
         assert!((f.mu - 0.3818628674187188).abs() < 1e-15);
-        let r = f.rheology.unwrap();
-        assert!((r.mu_2 - 0.6434683848584607).abs() < 1e-15);
-        assert_eq!(r.i0, 0.279);
-        // mu(I_0) is halfway between mu_s and mu_2.
-        assert!((f.effective(0.279) - 0.5 * (f.mu + r.mu_2)).abs() < 1e-15);
+        assert!((f.saturated() - 0.6434683848584607).abs() < 1e-15);
+        // mu(I_0) is halfway between mu_s and mu_2; its slope there (mu_2 - mu_s)/(4 I_0).
+        let mu_2 = f.saturated();
+        assert!((f.effective(0.279) - 0.5 * (f.mu + mu_2)).abs() < 1e-15);
+        assert!((f.effective_slope(0.279) - (mu_2 - f.mu) / (4.0 * 0.279)).abs() < 1e-14);
         assert_eq!(f.effective(0.0), f.mu);
     }
 

@@ -44,7 +44,9 @@ mod tests {
     #[test]
     fn defaults_are_the_papers_fit() {
         let law: Box<dyn DissipationLaw> = toml::from_str("type = \"quasi_static\"").unwrap();
-        assert_eq!(law.friction().unwrap(), Friction::constant(0.2, 2.5));
+        let friction = law.friction().unwrap();
+        assert_eq!((friction.mu, friction.alpha), (0.2, 2.5));
+        assert!(friction.rheology.is_none());
     }
 
     #[test]

@@ -302,7 +302,7 @@ impl Model {
         at: impl Fn(&siloflow::core::Model, f64) -> T + Send + Sync,
     ) -> PyResult<Vec<T>> {
         let masses = checked(masses, "masses", self.inner.largest_mass(), "kg")?;
-        let model = self.inner;
+        let model = self.inner.clone();
         Ok(py.detach(|| masses.iter().map(|m| at(&model, *m)).collect()))
     }
 }

@@ -84,7 +84,7 @@ enum Stop {
 }
 
 /// A solved inertial discharge by time integration.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct InertialIntegration {
     integration: Integration<Vector2<f64>>,
     tail: Option<Tail>,
@@ -101,7 +101,7 @@ pub struct InertialIntegration {
 
 /// Radau's error scale, and its full-order states at any time: sub-steps from the start of
 /// the step that holds the time (the dense output reproduces a step's start exactly).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 struct Refiner {
     model: Model,
     inertia: Inertia,
@@ -163,7 +163,7 @@ impl InertialIntegration {
         let mut system = InertialSystem::new(model, inertia);
         let (stop_mass, stop) = Self::stop(model, quasi_static_end);
         let refiner = Refiner {
-            model: *model,
+            model: model.clone(),
             inertia,
             local: RADAU_LOCAL_FACTOR * tolerance.powf(2.0 / 3.0),
             stop_mass,
@@ -385,6 +385,7 @@ impl InertialIntegration {
                 let time = time.min(event_time);
                 let y = self
                     .refiner
+                    .as_ref()
                     .and_then(|r| r.state(&self.integration, time))
                     .unwrap_or_else(|| self.integration.value_at(time));
                 (y[0].max(0.0), y[1].max(0.0))
@@ -402,7 +403,11 @@ impl InertialIntegration {
             .integration
             .first_crossing(|y| y[0] - mass, |_, dy| dy[0]);
         for _ in 0..3 {
-            let Some(y) = self.refiner.and_then(|r| r.state(&self.integration, time)) else {
+            let Some(y) = self
+                .refiner
+                .as_ref()
+                .and_then(|r| r.state(&self.integration, time))
+            else {
                 break;
             };
             if !(y[1] > 0.0) {

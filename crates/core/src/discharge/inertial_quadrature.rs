@@ -81,7 +81,7 @@ pub enum Unavailable {
 }
 
 /// The two segments' variables and the flow rate along them.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 struct Segments {
     flow: SquaredFlow,
     /// sigma at the end of the start segment.
@@ -193,11 +193,12 @@ impl InertialQuadrature {
             top: z0 - start_depth,
             ..end_map
         };
+        let root = end_map.exact_root.then(|| flow.anchor(end_map.origin));
         let segments = Segments {
             flow,
             start_span: start_depth.sqrt(),
             end_map,
-            root: end_map.exact_root.then(|| flow.anchor(end_map.origin)),
+            root,
             rest_top: end_map.variable_at(end_map.top),
         };
         // The quadratures' samples of Y, in no order: the scan for the start-up and the peak.

@@ -91,9 +91,9 @@ impl Discharge {
         let tolerance = options.tolerance;
         let done = |end, method, trajectory| {
             Ok(Self {
-                model: *model,
+                model: model.clone(),
                 end,
-                map,
+                map: map.clone(),
                 method,
                 trajectory,
             })
@@ -104,7 +104,8 @@ impl Discharge {
         match plan {
             Plan::QuasiStatic(method) => {
                 let event = Self::classic_event_mass(model, &quasi_static_end, &map);
-                let trajectory = stepped::quasi_static(model, map, method, tolerance, event)?;
+                let trajectory =
+                    stepped::quasi_static(model, map.clone(), method, tolerance, event)?;
                 done(quasi_static_end, plan.method(), Some(trajectory))
             }
             Plan::Inertial(method, inertia) => {
@@ -132,7 +133,10 @@ impl Discharge {
                     }
                     (InertialMethod::Quadrature { .. }, _) => {
                         if let Some(solution) = negligible_inertia::NegligibleInertia::solve(
-                            model, inertia, map, tolerance,
+                            model,
+                            inertia,
+                            map.clone(),
+                            tolerance,
                         )? {
                             return done(
                                 quasi_static_end,

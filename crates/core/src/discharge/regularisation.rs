@@ -34,7 +34,7 @@ pub enum Variable {
 }
 
 /// A discharge written in its smooth variable.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Regularisation {
     /// The variable.
     pub variable: Variable,
@@ -80,7 +80,7 @@ impl Regularisation {
         }
         Self {
             variable,
-            balance: *balance,
+            balance: balance.clone(),
             expansion,
             offset: balance.head(origin) - expansion.value,
             origin,

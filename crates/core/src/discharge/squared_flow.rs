@@ -54,7 +54,7 @@ const LAYER_EXPONENT: f64 = 50.0;
 pub const STARTUP_FRACTION: f64 = 0.99;
 
 /// The equation for Y = Q^2 of one model and its closed-form solution.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct SquaredFlow {
     pub(super) balance: Balance,
     /// K^2/(1 - c lambda) (kg^2/(s^2 m)).
@@ -101,7 +101,7 @@ impl SquaredFlow {
     /// The closed form for `model` under `inertia`, if it applies: a constant friction and a
     /// series that converges at the top and at the base.
     pub fn new(model: &Model, inertia: Inertia) -> Option<Self> {
-        let balance = model.balance;
+        let balance = &model.balance;
         if balance.rate_dependence.is_some() {
             return None;
         }
@@ -115,7 +115,7 @@ impl SquaredFlow {
             return None;
         }
         let mut flow = Self {
-            balance,
+            balance: balance.clone(),
             amplitude: k * k / fixed_point_share,
             epsilon,
             theta,

@@ -25,7 +25,7 @@ enum SteppedVariable {
 }
 
 /// Time stepping of y(t) with dense output; z = height(y).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 struct Stepped {
     integration: Integration<f64>,
     /// The integration's monotone bounds (see [`Integration::monotone_bounds`]).
