@@ -12,7 +12,7 @@ use siloflow::core::{Discharge, Method, Scene, SolveError, SolverOptions};
 
 use crate::args::AccuracyArgs;
 use crate::failure::Failure;
-use crate::plot::{self, Axes, Series};
+use crate::plot::{self, Axes, Scale, Series};
 
 /// The reference file, embedded.
 const REFERENCES: &str = siloflow_references::HARD_CASES;
@@ -341,8 +341,8 @@ pub fn run(options: &AccuracyArgs) -> Result<(), Failure> {
             title: &title,
             x_label: "time per solve (µs)",
             y_label: "relative error of the discharge time",
-            log_x: true,
-            log_y: true,
+            x_scale: Scale::Log,
+            y_scale: Scale::Log,
         };
         plot::write(path, &[], &axes, &series)?;
     }

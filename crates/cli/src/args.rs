@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use crate::plot::Scale;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use siloflow::core::Method;
 
@@ -139,6 +140,13 @@ pub enum Command {
         /// Height of the chart (px), in [100, 10000].
         #[arg(long, default_value_t = 600, value_parser = clap::value_parser!(u32).range(100..=10_000))]
         height: u32,
+        /// The x axis's scale: auto is logarithmic where the values spread over decades (a
+        /// quarter of them 2 decades or more below the largest, none negative).
+        #[arg(long, value_enum, default_value_t = Scale::Auto)]
+        x_scale: Scale,
+        /// The y axis's scale, as --x-scale.
+        #[arg(long, value_enum, default_value_t = Scale::Auto)]
+        y_scale: Scale,
         /// More scenes to overlay, each labelled by its file name.
         #[arg(long, num_args = 1..)]
         compare: Vec<PathBuf>,

@@ -257,6 +257,8 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
             out,
             width,
             height,
+            x_scale,
+            y_scale,
             compare,
             data,
         } => {
@@ -271,6 +273,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
                 &out,
                 &inputs,
                 (width, height),
+                [x_scale, y_scale],
             )
         }
         Command::Sweep(args) => sweep::run(&args),

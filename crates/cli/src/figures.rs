@@ -7,7 +7,7 @@ use siloflow::core::{CurvePoint, Discharge, EndPoint, Model, PowerBudget, evenly
 use crate::args::Figure;
 use crate::failure::Failure;
 use crate::input;
-use crate::plot::{self, Axes, Series};
+use crate::plot::{self, Axes, Scale, Series};
 
 /// Points per model curve.
 const POINTS: usize = 200;
@@ -272,6 +272,7 @@ pub fn plot(
     out: &Path,
     inputs: &[&Path],
     size: plot::Size,
+    [x_scale, y_scale]: [Scale; 2],
 ) -> Result<(), Failure> {
     let beverloo = drawn[0].model.beverloo_flow_rate();
     let ratio =
@@ -294,8 +295,8 @@ pub fn plot(
         title: &title,
         x_label,
         y_label,
-        log_x: false,
-        log_y: false,
+        x_scale,
+        y_scale,
     };
     plot::write_sized(out, inputs, &axes, &all, size)
 }

@@ -12,7 +12,7 @@ use siloflow::fit::{Fit, FitError};
 use crate::args::SummaryFormat;
 use crate::failure::Failure;
 use crate::fit_report::{Common, failure, fit_json, fit_text, fitted_series};
-use crate::plot::{self, Axes, Series};
+use crate::plot::{self, Axes, Scale, Series};
 use crate::{files, input, output};
 
 /// A fit's bad-data error, naming the file it came from.
@@ -389,8 +389,8 @@ fn plot_discharge_fit(
         title: "mass against time: data and fit",
         x_label: "time t (s)",
         y_label: "mass in the silo M (kg)",
-        log_x: false,
-        log_y: false,
+        x_scale: Scale::Auto,
+        y_scale: Scale::Auto,
     };
     plot::write(path, &common.inputs(), &axes, &series)
 }
@@ -415,8 +415,8 @@ fn plot_fit(
         title,
         x_label: x,
         y_label: y,
-        log_x: false,
-        log_y: false,
+        x_scale: Scale::Auto,
+        y_scale: Scale::Auto,
     };
     plot::write(
         path,

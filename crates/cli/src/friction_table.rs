@@ -10,7 +10,7 @@ use siloflow::fit::friction_groups::{FrictionGroups, fit_friction_groups};
 use crate::args::SummaryFormat;
 use crate::failure::Failure;
 use crate::fit_report::{Common, failure, fit_json, fit_text, fitted_series};
-use crate::plot::{self, Axes};
+use crate::plot::{self, Axes, Scale};
 use crate::{files, output};
 
 /// Fit mu_eff per particle friction (`frictions[i]` of `curves[i]`) and report the table.
@@ -151,8 +151,8 @@ fn plot_groups(
         title: "mass against time: runs of several particle frictions",
         x_label: "time t (s)",
         y_label: "mass in the silo M (kg)",
-        log_x: false,
-        log_y: false,
+        x_scale: Scale::Auto,
+        y_scale: Scale::Auto,
     };
     plot::write(path, &common.inputs(), &axes, &series)
 }

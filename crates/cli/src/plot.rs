@@ -40,7 +40,52 @@ impl Series {
     }
 }
 
-/// A chart's axes: labels with units, and whether each is logarithmic.
+/// How an axis is scaled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Scale {
+    /// A linear axis.
+    Linear,
+    /// A logarithmic axis, ticks at powers of ten (values <= 0 left out).
+    Log,
+    /// Logarithmic where the values are spread over decades (a quarter of the positive ones or
+    /// more lie [`DECADES_FOR_LOG`] decades or more below the largest), none is negative and at
+    /// most [`LOG_DROPPED_SHARE`] of them are 0 (a log axis cannot show them); linear otherwise.
+    /// A quantity that merely ends at 0, such as the mass of an emptying silo, stays linear.
+    Auto,
+}
+
+/// Decades below the largest value that a quarter of an [`Scale::Auto`] axis's positive values
+/// must reach for it to turn logarithmic.
+pub const DECADES_FOR_LOG: f64 = 2.0;
+
+/// The share of zeros an automatic log axis may leave out.
+pub const LOG_DROPPED_SHARE: f64 = 0.05;
+
+impl Scale {
+    /// Whether an axis over `values` is logarithmic.
+    pub fn is_log(self, values: &[f64]) -> bool {
+        match self {
+            Self::Linear => false,
+            Self::Log => true,
+            Self::Auto => {
+                let finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+                let mut positive: Vec<f64> = finite.iter().copied().filter(|v| *v > 0.0).collect();
+                positive.sort_by(f64::total_cmp);
+                let zeros = finite.len() - positive.len();
+                match (positive.get(positive.len() / 4), positive.last()) {
+                    (Some(quartile), Some(largest)) => {
+                        finite.iter().all(|v| *v >= 0.0)
+                            && (zeros as f64) <= LOG_DROPPED_SHARE * finite.len() as f64
+                            && (largest / quartile).log10() >= DECADES_FOR_LOG
+                    }
+                    _ => false,
+                }
+            }
+        }
+    }
+}
+
+/// A chart's axes: labels with units, and how each is scaled.
 pub struct Axes<'a> {
     /// Chart title.
     pub title: &'a str,
@@ -48,10 +93,10 @@ pub struct Axes<'a> {
     pub x_label: &'a str,
     /// y-axis label, with its unit.
     pub y_label: &'a str,
-    /// Logarithmic x axis.
-    pub log_x: bool,
-    /// Logarithmic y axis.
-    pub log_y: bool,
+    /// The x axis's scale.
+    pub x_scale: Scale,
+    /// The y axis's scale.
+    pub y_scale: Scale,
 }
 
 const COLOURS: [RGBColor; 8] = [
@@ -169,10 +214,17 @@ pub fn render(axes: &Axes, series: &[Series], size: Size) -> Result<String, Fail
     {
         let root = SVGBackend::with_string(&mut svg, fine).into_drawing_area();
         root.fill(&WHITE).map_err(plot_error)?;
-        let xs = series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
-        let ys = series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
-        let (x0, x1) = range(xs.collect::<Vec<_>>().into_iter(), axes.log_x);
-        let (y0, y1) = range(ys.collect::<Vec<_>>().into_iter(), axes.log_y);
+        let xs: Vec<f64> = series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.0))
+            .collect();
+        let ys: Vec<f64> = series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.1))
+            .collect();
+        let (log_x, log_y) = (axes.x_scale.is_log(&xs), axes.y_scale.is_log(&ys));
+        let (x0, x1) = range(xs.into_iter(), log_x);
+        let (y0, y1) = range(ys.into_iter(), log_y);
         let mut builder = ChartBuilder::on(&root);
         builder
             .caption(axes.title, ("sans-serif", 18 * k))
@@ -182,8 +234,8 @@ pub fn render(axes: &Axes, series: &[Series], size: Size) -> Result<String, Fail
         macro_rules! draw {
             ($chart:expr) => {{
                 let mut chart = $chart.map_err(plot_error)?;
-                let x_format = |v: &f64| tick(*v, axes.log_x);
-                let y_format = |v: &f64| tick(*v, axes.log_y);
+                let x_format = |v: &f64| tick(*v, log_x);
+                let y_format = |v: &f64| tick(*v, log_y);
                 chart
                     .configure_mesh()
                     .label_style(("sans-serif", 11 * k))
@@ -206,8 +258,8 @@ pub fn render(axes: &Axes, series: &[Series], size: Size) -> Result<String, Fail
                         .filter(|(x, y)| {
                             x.is_finite()
                                 && y.is_finite()
-                                && (!axes.log_x || *x > 0.0)
-                                && (!axes.log_y || *y > 0.0)
+                                && (!log_x || *x > 0.0)
+                                && (!log_y || *y > 0.0)
                         })
                         .collect();
                     if s.markers_only {
@@ -256,7 +308,7 @@ pub fn render(axes: &Axes, series: &[Series], size: Size) -> Result<String, Fail
                     .map_err(plot_error)?;
             }};
         }
-        match (axes.log_x, axes.log_y) {
+        match (log_x, log_y) {
             (true, true) => {
                 draw!(builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale()))
             }
@@ -325,6 +377,64 @@ pub fn write_sized(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Values spread over decades turn an automatic axis logarithmic; a negative value, too many
+    /// zeros, a narrower spread or a curve that only ends at 0 keep it linear; the fixed scales
+    /// ignore the values.
+    #[test]
+    fn an_automatic_axis_is_logarithmic_where_values_span_decades() {
+        let decay: Vec<f64> = (0..100).map(|i| (-0.1 * f64::from(i)).exp()).collect();
+        assert!(
+            Scale::Auto.is_log(&decay),
+            "the lower quartile e^-7.5: 3.3 decades down"
+        );
+        let narrow: Vec<f64> = (0..100).map(|i| (-0.04 * f64::from(i)).exp()).collect();
+        assert!(
+            !Scale::Auto.is_log(&narrow),
+            "the lower quartile 1.3 decades down"
+        );
+        // An emptying silo: M = M0 (1 - t/T)^2 reaches 1e-4 M0, but most of it is within one decade.
+        let emptying: Vec<f64> = (0..=100)
+            .map(|i| (1.0 - f64::from(i) / 100.0).powi(2))
+            .collect();
+        assert!(!Scale::Auto.is_log(&emptying));
+        let mut with_negative = decay.clone();
+        with_negative.push(-1e-9);
+        assert!(!Scale::Auto.is_log(&with_negative));
+        let mut few_zeros = decay.clone();
+        few_zeros.extend([0.0; 5]);
+        assert!(Scale::Auto.is_log(&few_zeros), "5 zeros in 105");
+        let mut many_zeros = decay.clone();
+        many_zeros.extend([0.0; 10]);
+        assert!(!Scale::Auto.is_log(&many_zeros), "10 zeros in 110");
+        assert!(!Scale::Auto.is_log(&[f64::NAN, 0.0]));
+        assert!(Scale::Log.is_log(&narrow) && !Scale::Linear.is_log(&decay));
+    }
+
+    /// A chart of a quantity falling over six decades is drawn with a log axis: its ticks are
+    /// powers of ten.
+    #[test]
+    fn a_chart_spanning_decades_gets_power_of_ten_ticks() {
+        let points: Vec<(f64, f64)> = (0..50)
+            .map(|i| (f64::from(i), 10f64.powf(-f64::from(i) / 8.0)))
+            .collect();
+        let series = [Series {
+            label: "decay".to_owned(),
+            points,
+            markers_only: false,
+        }];
+        let axes = |y_scale| Axes {
+            title: "t",
+            x_label: "x",
+            y_label: "y",
+            x_scale: Scale::Auto,
+            y_scale,
+        };
+        let svg = render(&axes(Scale::Auto), &series, DEFAULT_SIZE).unwrap();
+        assert!(svg.contains("10⁻³"), "no power-of-ten tick");
+        let svg = render(&axes(Scale::Linear), &series, DEFAULT_SIZE).unwrap();
+        assert!(!svg.contains("10⁻"));
+    }
 
     #[test]
     fn log_ticks_are_powers_of_ten_with_superscripts() {

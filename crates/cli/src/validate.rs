@@ -10,7 +10,7 @@ use siloflow::fit::validate::{Comparison, Validation, validate};
 
 use crate::args::{ValidateArgs, ValidateFormat};
 use crate::failure::Failure;
-use crate::plot::{self, Axes, Series};
+use crate::plot::{self, Axes, Scale, Series};
 use crate::{input, output};
 
 /// One measured run: its name, scene (the data's initial mass, and for a LIGGGHTS run its bulk
@@ -201,8 +201,8 @@ fn plots(options: &ValidateArgs, runs: &[Run], inputs: &[&Path]) -> Result<(), F
             title: "mass against time: data and model",
             x_label: "time since the opening t (s)",
             y_label: "mass in the silo M (kg)",
-            log_x: false,
-            log_y: false,
+            x_scale: Scale::Auto,
+            y_scale: Scale::Auto,
         };
         plot::write(path, inputs, &axes, &mass_series)?;
     }
@@ -211,8 +211,8 @@ fn plots(options: &ValidateArgs, runs: &[Run], inputs: &[&Path]) -> Result<(), F
             title: "flow rate against mass: data and model",
             x_label: "mass in the silo M (kg)",
             y_label: "flow rate Q (kg/s)",
-            log_x: false,
-            log_y: false,
+            x_scale: Scale::Auto,
+            y_scale: Scale::Auto,
         };
         plot::write(path, inputs, &axes, &flow_series)?;
     }

@@ -543,3 +543,40 @@ fn labels_with_markup_and_unicode_stay_text() {
     assert!(text.contains("a&b<μ>"), "{text}");
     assert!(std::fs::metadata(dir.file("u.png")).unwrap().len() > 1000);
 }
+
+/// The axes' scales: an emptying silo's M(t) stays linear by default (its ticks are plain
+/// numbers), `--y-scale log` gives powers of ten, and an unknown scale is refused.
+#[test]
+fn plot_scales_are_automatic_or_chosen() {
+    let dir = Dir::new("scales");
+    let out = dir.file("auto.svg");
+    ok(&["plot", "--figure", "mass-vs-time", "--out", path(&out)]);
+    assert!(!svg(&out).1.contains("10⁻"), "the default M(t) is linear");
+    let out = dir.file("log.svg");
+    ok(&[
+        "plot",
+        "--figure",
+        "mass-vs-time",
+        "--y-scale",
+        "log",
+        "--out",
+        path(&out),
+    ]);
+    assert!(
+        svg(&out).1.contains("10⁻"),
+        "a log y axis has power-of-ten ticks"
+    );
+    let output = siloflow()
+        .args([
+            "plot",
+            "--figure",
+            "mass-vs-time",
+            "--y-scale",
+            "cubic",
+            "--out",
+            path(&out),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(2));
+}
