@@ -5,6 +5,7 @@
 use std::io::Write as _;
 use std::path::Path;
 
+use plotters::coord::ranged1d::ValueFormatter;
 use plotters::prelude::*;
 
 use crate::failure::Failure;
@@ -208,7 +209,7 @@ impl ImageFormat {
 /// canvas [`SUBPIXEL`] times larger (every width, radius and font size scaled alike) and the
 /// SVG's viewBox maps it back to `size`: points fall within 1/8 px of their place.
 pub fn render(axes: &Axes, series: &[Series], size: Size) -> Result<String, Failure> {
-    let (k, k32) = (SUBPIXEL, SUBPIXEL as i32);
+    let k = SUBPIXEL;
     let fine = (size.0 * k, size.1 * k);
     let mut svg = String::new();
     {
@@ -222,106 +223,151 @@ pub fn render(axes: &Axes, series: &[Series], size: Size) -> Result<String, Fail
             .iter()
             .flat_map(|s| s.points.iter().map(|p| p.1))
             .collect();
-        let (log_x, log_y) = (axes.x_scale.is_log(&xs), axes.y_scale.is_log(&ys));
-        let (x0, x1) = range(xs.into_iter(), log_x);
-        let (y0, y1) = range(ys.into_iter(), log_y);
+        let log = Log {
+            x: axes.x_scale.is_log(&xs),
+            y: axes.y_scale.is_log(&ys),
+        };
+        let (x0, x1) = range(xs.into_iter(), log.x);
+        let (y0, y1) = range(ys.into_iter(), log.y);
         let mut builder = ChartBuilder::on(&root);
         builder
             .caption(axes.title, ("sans-serif", 18 * k))
             .margin(15 * k)
             .x_label_area_size(50 * k)
             .y_label_area_size(80 * k);
-        macro_rules! draw {
-            ($chart:expr) => {{
-                let mut chart = $chart.map_err(plot_error)?;
-                let x_format = |v: &f64| tick(*v, log_x);
-                let y_format = |v: &f64| tick(*v, log_y);
-                chart
-                    .configure_mesh()
-                    .label_style(("sans-serif", 11 * k))
-                    .axis_desc_style(("sans-serif", 12 * k))
-                    .axis_style(BLACK.stroke_width(k))
-                    .bold_line_style(BLACK.mix(0.2).stroke_width(k))
-                    .light_line_style(BLACK.mix(0.1).stroke_width(k))
-                    .x_desc(axes.x_label)
-                    .y_desc(axes.y_label)
-                    .x_label_formatter(&x_format)
-                    .y_label_formatter(&y_format)
-                    .draw()
-                    .map_err(plot_error)?;
-                for (i, s) in series.iter().enumerate() {
-                    let colour = COLOURS[i % COLOURS.len()];
-                    let points: Vec<(f64, f64)> = s
-                        .points
-                        .iter()
-                        .copied()
-                        .filter(|(x, y)| {
-                            x.is_finite()
-                                && y.is_finite()
-                                && (!log_x || *x > 0.0)
-                                && (!log_y || *y > 0.0)
-                        })
-                        .collect();
-                    if s.markers_only {
-                        chart
-                            .draw_series(
-                                points
-                                    .into_iter()
-                                    .map(|p| Circle::new(p, 3 * k32, colour.filled())),
-                            )
-                            .map_err(plot_error)?
-                            .label(s.label.as_str())
-                            .legend(move |(x, y)| {
-                                Circle::new((x + 10 * k32, y), 3 * k32, colour.filled())
-                            });
-                        continue;
-                    }
-                    let markers = points.len() <= 20;
-                    chart
-                        .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2 * k)))
-                        .map_err(plot_error)?
-                        .label(s.label.as_str())
-                        .legend(move |(x, y)| {
-                            PathElement::new(
-                                vec![(x, y), (x + 20 * k32, y)],
-                                colour.stroke_width(2 * k),
-                            )
-                        });
-                    if markers {
-                        chart
-                            .draw_series(
-                                points
-                                    .into_iter()
-                                    .map(|p| Circle::new(p, 3 * k32, colour.filled())),
-                            )
-                            .map_err(plot_error)?;
-                    }
-                }
-                chart
-                    .configure_series_labels()
-                    .label_font(("sans-serif", 11 * k))
-                    .margin(5 * k)
-                    .legend_area_size(30 * k)
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK.stroke_width(k))
-                    .draw()
-                    .map_err(plot_error)?;
-            }};
-        }
-        match (log_x, log_y) {
-            (true, true) => {
-                draw!(builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale()))
-            }
-            (true, false) => draw!(builder.build_cartesian_2d((x0..x1).log_scale(), y0..y1)),
-            (false, true) => draw!(builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale())),
-            (false, false) => draw!(builder.build_cartesian_2d(x0..x1, y0..y1)),
-        }
+        match (log.x, log.y) {
+            (true, true) => draw(
+                builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale()),
+                axes,
+                series,
+                log,
+            ),
+            (true, false) => draw(
+                builder.build_cartesian_2d((x0..x1).log_scale(), y0..y1),
+                axes,
+                series,
+                log,
+            ),
+            (false, true) => draw(
+                builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale()),
+                axes,
+                series,
+                log,
+            ),
+            (false, false) => draw(
+                builder.build_cartesian_2d(x0..x1, y0..y1),
+                axes,
+                series,
+                log,
+            ),
+        }?;
         root.present().map_err(plot_error)?;
     }
     // The fine canvas shown at `size`: only the root's width and height change.
     let fine_root = format!("<svg width=\"{}\" height=\"{}\" ", fine.0, fine.1);
     let shown_root = format!("<svg width=\"{}\" height=\"{}\" ", size.0, size.1);
     Ok(svg.replacen(&fine_root, &shown_root, 1))
+}
+
+/// Which axes are logarithmic.
+#[derive(Debug, Clone, Copy)]
+struct Log {
+    x: bool,
+    y: bool,
+}
+
+/// A chart on the fine SVG canvas, with linear or logarithmic axes `X` and `Y`.
+type Chart<'a, 'b, X, Y> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<X, Y>>;
+
+/// The mesh, every series and the legend on `chart`, whatever its axes' kinds.
+fn draw<'a, 'b: 'a, X, Y, E>(
+    chart: Result<Chart<'a, 'b, X, Y>, E>,
+    axes: &Axes,
+    series: &[Series],
+    log: Log,
+) -> Result<(), Failure>
+where
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    E: std::fmt::Display,
+{
+    let k = SUBPIXEL;
+    let mut chart = chart.map_err(plot_error)?;
+    let x_format = |v: &f64| tick(*v, log.x);
+    let y_format = |v: &f64| tick(*v, log.y);
+    chart
+        .configure_mesh()
+        .label_style(("sans-serif", 11 * k))
+        .axis_desc_style(("sans-serif", 12 * k))
+        .axis_style(BLACK.stroke_width(k))
+        .bold_line_style(BLACK.mix(0.2).stroke_width(k))
+        .light_line_style(BLACK.mix(0.1).stroke_width(k))
+        .x_desc(axes.x_label)
+        .y_desc(axes.y_label)
+        .x_label_formatter(&x_format)
+        .y_label_formatter(&y_format)
+        .draw()
+        .map_err(plot_error)?;
+    for (i, s) in series.iter().enumerate() {
+        draw_series(&mut chart, s, COLOURS[i % COLOURS.len()], log)?;
+    }
+    chart
+        .configure_series_labels()
+        .label_font(("sans-serif", 11 * k))
+        .margin(5 * k)
+        .legend_area_size(30 * k)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK.stroke_width(k))
+        .draw()
+        .map_err(plot_error)
+}
+
+/// One series with its legend entry: markers for measured data, else a line (with markers when
+/// it has 20 points or fewer); points a log axis cannot show are left out.
+fn draw_series<X, Y>(
+    chart: &mut Chart<'_, '_, X, Y>,
+    series: &Series,
+    colour: RGBColor,
+    log: Log,
+) -> Result<(), Failure>
+where
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    let (k, k32) = (SUBPIXEL, SUBPIXEL as i32);
+    let points: Vec<(f64, f64)> = series
+        .points
+        .iter()
+        .copied()
+        .filter(|(x, y)| {
+            x.is_finite() && y.is_finite() && (!log.x || *x > 0.0) && (!log.y || *y > 0.0)
+        })
+        .collect();
+    let markers = |points: Vec<(f64, f64)>| {
+        points
+            .into_iter()
+            .map(move |p| Circle::new(p, 3 * k32, colour.filled()))
+    };
+    if series.markers_only {
+        chart
+            .draw_series(markers(points))
+            .map_err(plot_error)?
+            .label(series.label.as_str())
+            .legend(move |(x, y)| Circle::new((x + 10 * k32, y), 3 * k32, colour.filled()));
+        return Ok(());
+    }
+    let few = points.len() <= 20;
+    chart
+        .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2 * k)))
+        .map_err(plot_error)?
+        .label(series.label.as_str())
+        .legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 20 * k32, y)], colour.stroke_width(2 * k))
+        });
+    if few {
+        chart.draw_series(markers(points)).map_err(plot_error)?;
+    }
+    Ok(())
 }
 
 /// The SVG `svg` of `size` pixels as PNG bytes, its text in the embedded font.
