@@ -20,9 +20,65 @@ fn bad(error: impl std::fmt::Display) -> Failure {
 
 /// The position of a row in its grid.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-struct Position {
-    grid_index: u64,
-    grid_size: u64,
+pub(super) struct Position {
+    pub(super) grid_index: u64,
+    pub(super) grid_size: u64,
+}
+
+/// The grid positions merged so far: every index of one grid once, in order.
+#[derive(Debug, Default)]
+pub(super) struct GridOrder {
+    next: u64,
+    size: Option<u64>,
+}
+
+impl GridOrder {
+    /// Take the row at `position` from the shard at `path`, or say how the shards fail to tile
+    /// the grid.
+    pub(super) fn take(&mut self, path: &Path, position: Position) -> Result<(), Failure> {
+        let Position {
+            grid_index: index,
+            grid_size,
+        } = position;
+        let path = path.display();
+        let size = *self.size.get_or_insert(grid_size);
+        let next = self.next;
+        if grid_size != size {
+            return Err(bad(format!(
+                "{path}: grid_index {index}: grid_size {grid_size} differs from {size}"
+            )));
+        }
+        if index >= size {
+            return Err(bad(format!(
+                "{path}: grid_index {index} is outside the grid 0..{size}"
+            )));
+        }
+        if index < next {
+            return Err(bad(format!(
+                "{path}: grid_index {index} appears twice: the inputs overlap"
+            )));
+        }
+        if index > next {
+            return Err(Self::gap(next, size));
+        }
+        self.next += 1;
+        Ok(())
+    }
+
+    /// After the last row: the grid complete, or what is missing.
+    pub(super) fn finish(&self) -> Result<(), Failure> {
+        match self.size {
+            None => Err(bad("no rows to merge")),
+            Some(size) if self.next < size => Err(Self::gap(self.next, size)),
+            Some(_) => Ok(()),
+        }
+    }
+
+    fn gap(next: u64, size: u64) -> Failure {
+        bad(format!(
+            "grid_index {next} of 0..{size} is missing: a shard is absent (gap)"
+        ))
+    }
 }
 
 /// One shard: its rows in order, as position and the row's bytes to copy.
@@ -222,49 +278,14 @@ pub fn merge(inputs: &[PathBuf], out: &Path) -> Result<(), Failure> {
                 .and_then(|()| csv_writer.flush().map_err(csv::Error::from))
                 .map_err(|e| Failure::Internal(format!("cannot write the CSV header: {e}")))?;
         }
-        let mut next = 0u64;
-        let mut size: Option<u64> = None;
+        let mut order = GridOrder::default();
         for (_, path) in &shards {
             let mut shard = open_shard(path, format == RowFormat::Csv)?;
-            while let Some(row) = shard.next_row()? {
-                let size = *size.get_or_insert(row.grid_size);
-                if row.grid_size != size {
-                    return Err(bad(format!(
-                        "{}: grid_index {}: grid_size {} differs from {size}",
-                        path.display(),
-                        row.grid_index,
-                        row.grid_size
-                    )));
-                }
-                if row.grid_index >= size {
-                    return Err(bad(format!(
-                        "{}: grid_index {} is outside the grid 0..{size}",
-                        path.display(),
-                        row.grid_index
-                    )));
-                }
-                if row.grid_index < next {
-                    return Err(bad(format!(
-                        "{}: grid_index {} appears twice: the inputs overlap",
-                        path.display(),
-                        row.grid_index
-                    )));
-                }
-                if row.grid_index > next {
-                    return Err(bad(format!(
-                        "grid_index {next} of 0..{size} is missing: a shard is absent (gap)"
-                    )));
-                }
+            while let Some(position) = shard.next_row()? {
+                order.take(path, position)?;
                 shard.copy_row(writer)?;
-                next += 1;
             }
         }
-        match size {
-            None => Err(bad("no rows to merge")),
-            Some(size) if next < size => Err(bad(format!(
-                "grid_index {next} of 0..{size} is missing: a shard is absent (gap)"
-            ))),
-            Some(_) => Ok(()),
-        }
+        order.finish()
     })
 }

@@ -14,6 +14,7 @@ use parquet::file::properties::WriterProperties;
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::file::writer::SerializedFileWriter;
 
+use super::merge::{GridOrder, Position};
 use super::parquet_rows::{ROW_GROUP, write_failure};
 use crate::failure::Failure;
 use crate::files;
@@ -105,6 +106,33 @@ impl Shard {
         Ok((column(0)?, column(1)?))
     }
 
+    /// Copy row group `group` into `merged` (the output `out`) as it is stored: its compressed
+    /// column chunks, not decoded.
+    fn copy_row_group<W: std::io::Write + Send>(
+        &self,
+        merged: &mut SerializedFileWriter<W>,
+        group: usize,
+        out: &Path,
+    ) -> Result<(), Failure> {
+        let fail = |e| write_failure(out, e);
+        let metadata = self.metadata().row_group(group);
+        let mut copy = merged.next_row_group().map_err(fail)?;
+        for column in metadata.columns() {
+            let chunk = ColumnCloseResult {
+                bytes_written: u64::try_from(column.compressed_size()).unwrap_or(0),
+                rows_written: u64::try_from(metadata.num_rows()).unwrap_or(0),
+                metadata: column.clone(),
+                bloom_filter: None,
+                column_index: None,
+                offset_index: None,
+            };
+            copy.append_column(&self.file, chunk)
+                .map_err(|e| bad(format!("{}: row group {group}: {e}", self.path.display())))?;
+        }
+        copy.close().map_err(fail)?;
+        Ok(())
+    }
+
     /// The first grid index, or `None` for a shard without rows.
     fn first_index(&self) -> Result<Option<u64>, Failure> {
         let groups = self.metadata().num_row_groups();
@@ -119,112 +147,67 @@ impl Shard {
 
 /// Join the `.parquet` shards `inputs` into `out` (none of `input_paths`), in grid order.
 pub fn merge(inputs: &[PathBuf], out: &Path, input_paths: &[&Path]) -> Result<(), Failure> {
-    let mut shards = Vec::new();
-    for path in inputs {
-        let shard = Shard::open(path)?;
-        if let Some(first) = shards.first().map(|(_, s): &(u64, Shard)| s) {
-            let schema = |s: &Shard| {
-                s.metadata()
-                    .file_metadata()
-                    .schema_descr()
-                    .root_schema()
-                    .clone()
-            };
-            if schema(first) != schema(&shard) {
-                return Err(bad(format!(
-                    "{}: its columns differ from those of {}",
-                    path.display(),
-                    inputs[0].display()
-                )));
-            }
-        }
-        match shard.first_index()? {
-            Some(first) => shards.push((first, shard)),
-            // A shard without rows still fixes the schema when it comes first.
-            None if shards.is_empty() => shards.push((u64::MAX, shard)),
-            None => {}
-        }
-    }
-    shards.sort_by_key(|(first, _)| *first);
+    let shards = ordered_shards(inputs)?;
     let Some((_, first)) = shards.first() else {
         return Err(bad("no rows to merge"));
     };
-    let schema = first
-        .metadata()
-        .file_metadata()
-        .schema_descr()
-        .root_schema_ptr();
+    let metadata = first.metadata().file_metadata();
+    let schema = metadata.schema_descr().root_schema_ptr();
     let properties = WriterProperties::builder()
-        .set_key_value_metadata(
-            first
-                .metadata()
-                .file_metadata()
-                .key_value_metadata()
-                .cloned(),
-        )
+        .set_key_value_metadata(metadata.key_value_metadata().cloned())
         .build();
     files::write_output(out, input_paths, |writer| {
         let fail = |e| write_failure(out, e);
         let mut merged =
             SerializedFileWriter::new(writer, schema, Arc::new(properties)).map_err(fail)?;
-        let mut next = 0u64;
-        let mut size: Option<u64> = None;
+        let mut order = GridOrder::default();
         for (_, shard) in &shards {
-            let path = shard.path.display();
             for group in 0..shard.metadata().num_row_groups() {
                 let (indices, sizes) = shard.positions(group)?;
                 for (&index, &grid_size) in indices.iter().zip(&sizes) {
-                    let (index, grid_size) = (index as u64, grid_size as u64);
-                    let size = *size.get_or_insert(grid_size);
-                    if grid_size != size {
-                        return Err(bad(format!(
-                            "{path}: grid_index {index}: grid_size {grid_size} differs from {size}"
-                        )));
-                    }
-                    if index >= size {
-                        return Err(bad(format!(
-                            "{path}: grid_index {index} is outside the grid 0..{size}"
-                        )));
-                    }
-                    if index < next {
-                        return Err(bad(format!(
-                            "{path}: grid_index {index} appears twice: the inputs overlap"
-                        )));
-                    }
-                    if index > next {
-                        return Err(bad(format!(
-                            "grid_index {next} of 0..{size} is missing: a shard is absent (gap)"
-                        )));
-                    }
-                    next += 1;
-                }
-                let metadata = shard.metadata().row_group(group);
-                let mut copy = merged.next_row_group().map_err(fail)?;
-                for column in metadata.columns() {
-                    let chunk = ColumnCloseResult {
-                        bytes_written: u64::try_from(column.compressed_size()).unwrap_or(0),
-                        rows_written: u64::try_from(metadata.num_rows()).unwrap_or(0),
-                        metadata: column.clone(),
-                        bloom_filter: None,
-                        column_index: None,
-                        offset_index: None,
+                    let position = Position {
+                        grid_index: index as u64,
+                        grid_size: grid_size as u64,
                     };
-                    copy.append_column(&shard.file, chunk)
-                        .map_err(|e| bad(format!("{path}: row group {group}: {e}")))?;
+                    order.take(&shard.path, position)?;
                 }
-                copy.close().map_err(fail)?;
+                shard.copy_row_group(&mut merged, group, out)?;
             }
         }
-        match size {
-            None => return Err(bad("no rows to merge")),
-            Some(size) if next < size => {
-                return Err(bad(format!(
-                    "grid_index {next} of 0..{size} is missing: a shard is absent (gap)"
-                )));
-            }
-            Some(_) => {}
-        }
+        order.finish()?;
         merged.close().map_err(fail)?;
         Ok(())
     })
+}
+
+/// The shards at `inputs`, all of one schema, ordered by their first grid index (a shard
+/// without rows kept only when it comes first: it still fixes the schema).
+fn ordered_shards(inputs: &[PathBuf]) -> Result<Vec<(u64, Shard)>, Failure> {
+    let schema = |s: &Shard| {
+        s.metadata()
+            .file_metadata()
+            .schema_descr()
+            .root_schema()
+            .clone()
+    };
+    let mut shards: Vec<(u64, Shard)> = Vec::new();
+    for path in inputs {
+        let shard = Shard::open(path)?;
+        if let Some((_, first)) = shards.first()
+            && schema(first) != schema(&shard)
+        {
+            return Err(bad(format!(
+                "{}: its columns differ from those of {}",
+                path.display(),
+                inputs[0].display()
+            )));
+        }
+        match shard.first_index()? {
+            Some(first) => shards.push((first, shard)),
+            None if shards.is_empty() => shards.push((u64::MAX, shard)),
+            None => {}
+        }
+    }
+    shards.sort_by_key(|(first, _)| *first);
+    Ok(shards)
 }
