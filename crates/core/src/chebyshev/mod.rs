@@ -52,7 +52,6 @@ impl PiecewiseIntegral {
         hi: f64,
         tolerance: f64,
     ) -> Result<Self, SolveError> {
-        let table = &*CHEBYSHEV_TABLE;
         let min_width = 64.0 * f64::EPSILON * (hi - lo).abs().max(hi.abs());
         // Each pending interval carries its parent's relative tail, to detect a noise floor.
         let mut pending = vec![(lo, hi, f64::INFINITY)];
@@ -72,20 +71,10 @@ impl PiecewiseIntegral {
                 });
             }
             let half = 0.5 * (b - a);
-            let mut values = [0.0; NODES];
-            for (j, value) in values.iter_mut().enumerate() {
-                *value = integrand(a + half * (table[1][j] + 1.0));
-            }
+            let (coefficients, finite) = Self::interpolate(&mut integrand, a, b);
             evaluations += NODES;
-            let mut coefficients = [0.0; NODES];
-            for (k, c) in coefficients.iter_mut().enumerate() {
-                let sum: f64 = table[k].iter().zip(&values).map(|(t, v)| t * v).sum();
-                *c = 2.0 * sum / NODES as f64;
-            }
-            coefficients[0] *= 0.5;
             let scale = coefficients.iter().fold(0.0_f64, |m, c| m.max(c.abs()));
             let tail = coefficients[NODES - 1].abs() + coefficients[NODES - 2].abs();
-            let finite = values.iter().all(|v| v.is_finite());
             let relative_tail = tail / scale;
             // A piece's error, half its width times its tail, against its share (by width) of a
             // tenth of the tolerance on the whole integral.
@@ -116,6 +105,36 @@ impl PiecewiseIntegral {
             error_sum += half * tail;
             pieces.push(Piece::new(a, b, coefficients));
         }
+        Self::from_pieces(pieces, evaluations, error_sum, tolerance)
+    }
+
+    /// The Chebyshev coefficients of the interpolant of `integrand` at the [`NODES`] interior
+    /// points of `[a, b]`, and whether every value was finite.
+    fn interpolate(integrand: &mut impl FnMut(f64) -> f64, a: f64, b: f64) -> ([f64; NODES], bool) {
+        let table = &*CHEBYSHEV_TABLE;
+        let half = 0.5 * (b - a);
+        let values: [f64; NODES] =
+            std::array::from_fn(|j| integrand(a + half * (table[1][j] + 1.0)));
+        let mut coefficients: [f64; NODES] = std::array::from_fn(|k| {
+            2.0 * table[k]
+                .iter()
+                .zip(&values)
+                .map(|(t, v)| t * v)
+                .sum::<f64>()
+                / NODES as f64
+        });
+        coefficients[0] *= 0.5;
+        (coefficients, values.iter().all(|v| v.is_finite()))
+    }
+
+    /// The representation from its accepted `pieces`, left to right, unless their summed error
+    /// estimate `error_sum` exceeds ten times the `tolerance` on the total.
+    fn from_pieces(
+        pieces: Vec<Piece>,
+        evaluations: usize,
+        error_sum: f64,
+        tolerance: f64,
+    ) -> Result<Self, SolveError> {
         let mut cumulative = Vec::with_capacity(pieces.len());
         let mut total = 0.0;
         for piece in &pieces {
