@@ -173,6 +173,75 @@ pub fn single_step<S: ImplicitSystem>(
     Some(y + stage(&z, 2))
 }
 
+/// The stages of a step of size `h` from `y`, extrapolated from the previous step's collocation
+/// polynomial: the Newton iteration's first guess.
+fn extrapolated_stages(
+    previous: &DenseStep<Vector2<f64>>,
+    y: Vector2<f64>,
+    h: f64,
+) -> SVector<f64, 6> {
+    SVector::<f64, 6>::from_fn(|r, _| {
+        let (i, k) = (r / 2, r % 2);
+        (previous.value(1.0 + NODES[i] * h / previous.h()) - y)[k]
+    })
+}
+
+/// The embedded error estimate of a step (Hairer & Wanner, IV.8): the stages' defect
+/// filtered by (I - h gamma_0 J)^-1, in units of the error scale.
+struct ErrorEstimate<'a> {
+    jacobian: &'a Matrix2<f64>,
+    h: f64,
+    scale: Vector2<f64>,
+}
+
+impl ErrorEstimate<'_> {
+    /// The scaled error norm of the step from `y` (rate `f0`) with stages `z`, and the rate
+    /// evaluations it took; after a rejection a norm above 1 is refined once with the rate at
+    /// the estimate (ibid.). `None` when the filter is singular.
+    fn norm<S: ImplicitSystem>(
+        &self,
+        system: &mut S,
+        y: Vector2<f64>,
+        f0: Vector2<f64>,
+        z: &SVector<f64, 6>,
+        rejected: bool,
+    ) -> Option<(f64, usize)> {
+        let e = [
+            GAMMA_0 * (-13.0 - 7.0 * SQRT_6) / 3.0,
+            GAMMA_0 * (-13.0 + 7.0 * SQRT_6) / 3.0,
+            -GAMMA_0 / 3.0,
+        ];
+        let h = self.h;
+        let filter = (Matrix2::identity() - self.jacobian * (h * GAMMA_0)).try_inverse()?;
+        let combination = stage(z, 0) * e[0] + stage(z, 1) * e[1] + stage(z, 2) * e[2];
+        let ratio = |err: Vector2<f64>| {
+            (err[0] / self.scale[0])
+                .abs()
+                .max((err[1] / self.scale[1]).abs())
+        };
+        let error = filter * (f0 * (GAMMA_0 * h) + combination);
+        let norm = ratio(error);
+        if norm > 1.0 && rejected {
+            let refined = system.rate(y + error);
+            return Some((ratio(filter * (refined * (GAMMA_0 * h) + combination)), 1));
+        }
+        Some((norm, 0))
+    }
+}
+
+/// The next step's size over this one's for error norm `norm` after `iterations` Newton
+/// iterations: the fourth root rule with a safety factor that shrinks as Newton labours
+/// (Hairer & Wanner, IV.8), within [0.2, 8].
+fn step_factor(norm: f64, iterations: usize) -> f64 {
+    let safety =
+        0.9 * (2 * NEWTON_ITERATIONS + 1) as f64 / (2 * NEWTON_ITERATIONS + iterations) as f64;
+    if norm.is_finite() {
+        (safety * norm.max(1e-10).powf(-0.25)).clamp(0.2, 8.0)
+    } else {
+        0.2
+    }
+}
+
 /// Integrate `system` from y(0) = `y0` with Radau IIA(5) until `event`.
 pub fn radau5<S: ImplicitSystem>(
     system: &mut S,
@@ -180,11 +249,6 @@ pub fn radau5<S: ImplicitSystem>(
     controls: &Controls,
     event: &Event<Vector2<f64>>,
 ) -> Result<Integration<Vector2<f64>>, SolveError> {
-    let e = [
-        GAMMA_0 * (-13.0 - 7.0 * SQRT_6) / 3.0,
-        GAMMA_0 * (-13.0 + 7.0 * SQRT_6) / 3.0,
-        -GAMMA_0 / 3.0,
-    ];
     let mut steps = Vec::new();
     let (mut t, mut y) = (0.0_f64, y0);
     let mut h = controls.initial_step.min((controls.max_step)(y));
@@ -208,20 +272,10 @@ pub fn radau5<S: ImplicitSystem>(
             rejected = true;
             continue;
         };
-        let guess = previous.as_ref().map(|step| {
-            SVector::<f64, 6>::from_fn(|r, _| {
-                let (i, k) = (r / 2, r % 2);
-                (step.value(1.0 + NODES[i] * h / step.h()) - y)[k]
-            })
-        });
-        let Some((z, iterations, calls)) = newton(
-            system,
-            y,
-            h,
-            &lu,
-            guess.unwrap_or_else(SVector::zeros),
-            scale,
-        ) else {
+        let guess = previous
+            .as_ref()
+            .map_or_else(SVector::zeros, |step| extrapolated_stages(step, y, h));
+        let Some((z, iterations, calls)) = newton(system, y, h, &lu, guess, scale) else {
             evaluations += 3 * NEWTON_ITERATIONS;
             h *= 0.5;
             rejected = true;
@@ -229,34 +283,19 @@ pub fn radau5<S: ImplicitSystem>(
         };
         evaluations += calls;
         let y1 = y + stage(&z, 2);
-        let filter = (Matrix2::identity() - jacobian * (h * GAMMA_0)).try_inverse();
-        let Some(filter) = filter else {
+        let error_scale = scale.zip_map(&(controls.scale)(y1), f64::max);
+        let estimate = ErrorEstimate {
+            jacobian: &jacobian,
+            h,
+            scale: error_scale,
+        };
+        let Some((norm, calls)) = estimate.norm(system, y, f0, &z, rejected) else {
             h *= 0.5;
             rejected = true;
             continue;
         };
-        let combination = stage(&z, 0) * e[0] + stage(&z, 1) * e[1] + stage(&z, 2) * e[2];
-        let mut error = filter * (f0 * (GAMMA_0 * h) + combination);
-        let error_scale = scale.zip_map(&(controls.scale)(y1), f64::max);
-        let ratio = |err: Vector2<f64>| {
-            (err[0] / error_scale[0])
-                .abs()
-                .max((err[1] / error_scale[1]).abs())
-        };
-        let mut norm = ratio(error);
-        if norm > 1.0 && rejected {
-            let refined = system.rate(y + error);
-            evaluations += 1;
-            error = filter * (refined * (GAMMA_0 * h) + combination);
-            norm = ratio(error);
-        }
-        let safety =
-            0.9 * (2 * NEWTON_ITERATIONS + 1) as f64 / (2 * NEWTON_ITERATIONS + iterations) as f64;
-        let factor = if norm.is_finite() {
-            (safety * norm.max(1e-10).powf(-0.25)).clamp(0.2, 8.0)
-        } else {
-            0.2
-        };
+        evaluations += calls;
+        let factor = step_factor(norm, iterations);
         if norm <= 1.0 {
             let step = collocation(t, h, y, &z);
             if event.crossed(y, y1) {
