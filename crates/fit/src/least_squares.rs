@@ -394,6 +394,46 @@ pub fn jackknife(mut fit: Fit, leave_one_out: &[Vec<f64>], shared: usize) -> Fit
     fit
 }
 
+/// How the residuals' correlation widens the error bars: an AR(1) series of lag-1
+/// autocorrelation rho carries (1 + rho)/(1 - rho) times the variance of independent residuals
+/// into every linear estimate (its long-run variance); below [`INDEPENDENT_LAG1`] the residuals
+/// count as independent (factor 1).
+fn variance_inflation(residuals: &DVector<f64>, series: &[usize]) -> (Uncertainty, f64) {
+    let m = residuals.len() as f64;
+    let rho = lag1_autocorrelation(residuals, series).min(1.0 - 1e-12);
+    if rho > INDEPENDENT_LAG1 {
+        let inflation = (1.0 + rho) / (1.0 - rho);
+        (
+            Uncertainty::Autocorrelated {
+                lag1_autocorrelation: rho,
+                effective_points: m / inflation,
+            },
+            inflation,
+        )
+    } else {
+        (Uncertainty::Independent, 1.0)
+    }
+}
+
+/// The correlation matrix of `covariance` (0 where a variance vanishes).
+fn correlation(covariance: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    let n = covariance.nrows();
+    (0..n)
+        .map(|i| {
+            (0..n)
+                .map(|j| {
+                    let scale = (covariance[(i, i)] * covariance[(j, j)]).sqrt();
+                    if scale > 0.0 {
+                        covariance[(i, j)] / scale
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
 /// Minimise the sum of squares of `residuals` over `parameters`; the residual vector is made of
 /// consecutive series of the lengths `series` (one entry per measured curve, in its order), whose
 /// autocorrelation sets the standard errors.
@@ -448,21 +488,7 @@ pub fn fit(
             "the data do not determine every parameter (J^T J is singular)".into(),
         )
     })?;
-    // An AR(1) series of lag-1 autocorrelation rho carries (1 + rho)/(1 - rho) times the
-    // variance of independent residuals into every linear estimate (its long-run variance).
-    let rho = lag1_autocorrelation(&r, series).min(1.0 - 1e-12);
-    let (uncertainty, inflation) = if rho > INDEPENDENT_LAG1 {
-        let inflation = (1.0 + rho) / (1.0 - rho);
-        (
-            Uncertainty::Autocorrelated {
-                lag1_autocorrelation: rho,
-                effective_points: m as f64 / inflation,
-            },
-            inflation,
-        )
-    } else {
-        (Uncertainty::Independent, 1.0)
-    };
+    let (uncertainty, inflation) = variance_inflation(&r, series);
     let covariance = inverse * (s2 * inflation);
     let degrees_of_freedom = (m as f64 / inflation - n as f64).max(1.0);
     let free: Vec<(f64, Transform)> = parameters
@@ -471,20 +497,7 @@ pub fn fit(
         .map(|(i, p)| (free[i], p.transform))
         .collect();
     let variances: Vec<f64> = (0..n).map(|i| covariance[(i, i)]).collect();
-    let correlation = (0..n)
-        .map(|i| {
-            (0..n)
-                .map(|j| {
-                    let scale = (covariance[(i, i)] * covariance[(j, j)]).sqrt();
-                    if scale > 0.0 {
-                        covariance[(i, j)] / scale
-                    } else {
-                        0.0
-                    }
-                })
-                .collect()
-        })
-        .collect();
+    let correlation = correlation(&covariance);
     let values = fitted(&free, &variances, degrees_of_freedom);
     Ok(Fit {
         parameters: parameters
