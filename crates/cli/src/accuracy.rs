@@ -5,6 +5,7 @@
 //! come from this command's own loop of repeated solves; `cargo bench -p siloflow-core` is the
 //! benchmark of record.
 
+use std::path::Path;
 use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
@@ -278,30 +279,7 @@ fn inertial_markdown(rows: &[InertialRow]) -> String {
 pub fn run(options: &AccuracyArgs) -> Result<(), Failure> {
     let references: References = serde_json::from_str(REFERENCES)
         .map_err(|e| Failure::Internal(format!("embedded references: {e}")))?;
-    let known: Vec<&str> = references.cases.iter().map(|c| c.name.as_str()).collect();
-    let named = options
-        .cases
-        .iter()
-        .map(|name| ("--cases", name))
-        .chain(std::iter::once(("--plot-case", &options.plot_case)));
-    for (flag, name) in named {
-        if !known.contains(&name.as_str()) {
-            return Err(Failure::BadInput(format!(
-                "{flag}: unknown case `{name}`: known cases are {}",
-                known.join(", ")
-            )));
-        }
-    }
-    let selected: Vec<&Case> = references
-        .cases
-        .iter()
-        .filter(|c| c.discharge_time > 0.0)
-        .filter(|c| {
-            options.cases.is_empty()
-                || options.cases.contains(&c.name)
-                || c.name == options.plot_case
-        })
-        .collect();
+    let selected = selected_cases(&references, options)?;
     let mut rows = Vec::new();
     for case in &selected {
         for method in METHODS {
@@ -318,33 +296,7 @@ pub fn run(options: &AccuracyArgs) -> Result<(), Failure> {
         }
     }
     if let Some(path) = &options.plot {
-        let series: Vec<Series> = METHODS
-            .iter()
-            .map(|m| Series {
-                label: m.to_string(),
-                points: rows
-                    .iter()
-                    .filter(|r| {
-                        r.case == options.plot_case && r.method == *m && r.failure.is_none()
-                    })
-                    .map(|r| (r.microseconds, r.time_error.max(PLOT_FLOOR)))
-                    .collect(),
-                markers_only: false,
-            })
-            .filter(|s| !s.points.is_empty())
-            .collect();
-        let title = format!(
-            "work-precision, scene {} (errors below 10⁻¹⁷ drawn at 10⁻¹⁷)",
-            options.plot_case
-        );
-        let axes = Axes {
-            title: &title,
-            x_label: "time per solve (µs)",
-            y_label: "relative error of the discharge time",
-            x_scale: Scale::Log,
-            y_scale: Scale::Log,
-        };
-        plot::write(path, &[], &axes, &series)?;
+        work_precision_plot(path, &rows, &options.plot_case)?;
     }
     let inertial = if !options.no_inertial {
         inertial_rows(
@@ -377,4 +329,62 @@ pub fn run(options: &AccuracyArgs) -> Result<(), Failure> {
         ));
     }
     crate::output::text(report.as_bytes())
+}
+
+/// The quasi-static reference cases the options ask for (all when none is named, and the plot's
+/// case), or a bad-input failure naming an unknown one and the known.
+fn selected_cases<'a>(
+    references: &'a References,
+    options: &AccuracyArgs,
+) -> Result<Vec<&'a Case>, Failure> {
+    let known: Vec<&str> = references.cases.iter().map(|c| c.name.as_str()).collect();
+    let named = options
+        .cases
+        .iter()
+        .map(|name| ("--cases", name))
+        .chain(std::iter::once(("--plot-case", &options.plot_case)));
+    for (flag, name) in named {
+        if !known.contains(&name.as_str()) {
+            return Err(Failure::BadInput(format!(
+                "{flag}: unknown case `{name}`: known cases are {}",
+                known.join(", ")
+            )));
+        }
+    }
+    Ok(references
+        .cases
+        .iter()
+        .filter(|c| c.discharge_time > 0.0)
+        .filter(|c| {
+            options.cases.is_empty()
+                || options.cases.contains(&c.name)
+                || c.name == options.plot_case
+        })
+        .collect())
+}
+
+/// The work-precision plot of `case`: each method's time per solve against its error, log-log.
+fn work_precision_plot(path: &Path, rows: &[Row], case: &str) -> Result<(), Failure> {
+    let series: Vec<Series> = METHODS
+        .iter()
+        .map(|m| Series {
+            label: m.to_string(),
+            points: rows
+                .iter()
+                .filter(|r| r.case == case && r.method == *m && r.failure.is_none())
+                .map(|r| (r.microseconds, r.time_error.max(PLOT_FLOOR)))
+                .collect(),
+            markers_only: false,
+        })
+        .filter(|s| !s.points.is_empty())
+        .collect();
+    let title = format!("work-precision, scene {case} (errors below 10⁻¹⁷ drawn at 10⁻¹⁷)");
+    let axes = Axes {
+        title: &title,
+        x_label: "time per solve (µs)",
+        y_label: "relative error of the discharge time",
+        x_scale: Scale::Log,
+        y_scale: Scale::Log,
+    };
+    plot::write(path, &[], &axes, &series)
 }
