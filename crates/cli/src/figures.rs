@@ -52,7 +52,6 @@ fn end_mass(model: &Model) -> f64 {
 
 /// The figure's axes: title, x (label, CSV column), y (label), and the series of one scene.
 fn series(figure: Figure, d: &Drawn, several: bool) -> Result<Vec<Series>, Failure> {
-    let m = &d.model;
     let name = |what: &str| {
         if several {
             format!("{}: {what}", d.label)
@@ -60,92 +59,84 @@ fn series(figure: Figure, d: &Drawn, several: bool) -> Result<Vec<Series>, Failu
             what.to_owned()
         }
     };
-    let line = |label: String, points: Vec<(f64, f64)>| Series {
-        label,
-        points,
-        markers_only: false,
-    };
+    let m = &d.model;
     Ok(match figure {
-        Figure::FlowVsMass => {
-            let scale = if m.beverloo_flow_rate() > 0.0 {
-                m.beverloo_flow_rate()
-            } else {
-                1.0
-            };
-            let points = evenly_spaced(m.initial_mass(), end_mass(m), POINTS)
-                .into_iter()
-                .map(|mass| (mass, m.flow_rate(mass) / scale))
-                .collect();
-            vec![line(d.label.clone(), points)]
-        }
-        Figure::MassVsTime => {
-            let discharge = Discharge::solve_with(m, d.solver)?;
-            let points = evenly_spaced(0.0, discharge.discharge_time(), POINTS)
-                .into_iter()
-                .map(|t| (t, discharge.mass_at(t)))
-                .collect();
-            vec![line(d.label.clone(), points)]
-        }
+        Figure::FlowVsMass => vec![line(d.label.clone(), flow_against_mass(m))],
+        Figure::MassVsTime => vec![line(d.label.clone(), mass_against_time(d)?)],
         Figure::PressuresVsMass => {
             let masses = evenly_spaced(m.initial_mass(), 0.0, POINTS);
             let points: Vec<CurvePoint> =
                 masses.iter().map(|&mass| CurvePoint::at(m, mass)).collect();
+            let pick = |f: fn(&CurvePoint) -> f64| points.iter().map(|p| (p.mass, f(p))).collect();
             vec![
-                line(
-                    name("σ_zz on the base"),
-                    points.iter().map(|p| (p.mass, p.sigma_zz_bottom)).collect(),
-                ),
-                line(
-                    name("⟨σ_rr⟩ on the wall"),
-                    points.iter().map(|p| (p.mass, p.sigma_rr_mean)).collect(),
-                ),
+                line(name("σ_zz on the base"), pick(|p| p.sigma_zz_bottom)),
+                line(name("⟨σ_rr⟩ on the wall"), pick(|p| p.sigma_rr_mean)),
             ]
         }
-        Figure::Budget => {
-            let budgets: Vec<PowerBudget> = evenly_spaced(m.initial_mass(), end_mass(m), POINTS)
-                .into_iter()
-                .map(|mass| PowerBudget::at(m, mass))
-                .collect();
-            let pick =
-                |f: fn(&PowerBudget) -> f64| budgets.iter().map(|b| (b.mass, f(b))).collect();
-            vec![
-                line(name("gravity"), pick(|b| b.gravity_power_per_flow_rate)),
-                line(name("load"), pick(|b| b.load_power_per_flow_rate)),
-                line(name("outflow"), pick(|b| b.outflow_power_per_flow_rate)),
-                line(
-                    name("dissipated"),
-                    pick(|b| b.dissipated_power_per_flow_rate),
-                ),
-                line(
-                    name("dissipated, upper column"),
-                    pick(|b| b.dissipated_upper_per_flow_rate),
-                ),
-                line(
-                    name("dissipated, converging zone"),
-                    pick(|b| b.dissipated_converging_per_flow_rate),
-                ),
-            ]
-        }
+        Figure::Budget => budget(m, name),
         Figure::PressureProfile => {
             let depths = evenly_spaced(0.0, m.initial_height, POINTS);
+            let pick = |f: &dyn Fn(f64) -> f64| depths.iter().map(|&z| (z, f(z))).collect();
             vec![
-                line(
-                    name("σ_zz"),
-                    depths
-                        .iter()
-                        .map(|&z| (z, m.stresses.sigma_zz(z)))
-                        .collect(),
-                ),
-                line(
-                    name("σ_rr"),
-                    depths
-                        .iter()
-                        .map(|&z| (z, m.stresses.sigma_rr(z)))
-                        .collect(),
-                ),
+                line(name("σ_zz"), pick(&|z| m.stresses.sigma_zz(z))),
+                line(name("σ_rr"), pick(&|z| m.stresses.sigma_rr(z))),
             ]
         }
     })
+}
+
+/// A curve drawn as a line.
+fn line(label: String, points: Vec<(f64, f64)>) -> Series {
+    Series {
+        label,
+        points,
+        markers_only: false,
+    }
+}
+
+/// Q(M) over Beverloo's rate (Q itself where that is 0), M0 down to the end mass (Fig. 6a).
+fn flow_against_mass(m: &siloflow::core::Model) -> Vec<(f64, f64)> {
+    let beverloo = m.beverloo_flow_rate();
+    let scale = if beverloo > 0.0 { beverloo } else { 1.0 };
+    evenly_spaced(m.initial_mass(), end_mass(m), POINTS)
+        .into_iter()
+        .map(|mass| (mass, m.flow_rate(mass) / scale))
+        .collect()
+}
+
+/// M(t) from the opening to the end of the discharge, with the scene's solver (Fig. 6b).
+fn mass_against_time(d: &Drawn) -> Result<Vec<(f64, f64)>, Failure> {
+    let discharge = Discharge::solve_with(&d.model, d.solver)?;
+    Ok(evenly_spaced(0.0, discharge.discharge_time(), POINTS)
+        .into_iter()
+        .map(|t| (t, discharge.mass_at(t)))
+        .collect())
+}
+
+/// The energy budget's terms per unit flow rate against M (Figs. 4, 8), labelled by `name`.
+fn budget(m: &siloflow::core::Model, name: impl Fn(&str) -> String) -> Vec<Series> {
+    let budgets: Vec<PowerBudget> = evenly_spaced(m.initial_mass(), end_mass(m), POINTS)
+        .into_iter()
+        .map(|mass| PowerBudget::at(m, mass))
+        .collect();
+    let pick = |f: fn(&PowerBudget) -> f64| budgets.iter().map(|b| (b.mass, f(b))).collect();
+    vec![
+        line(name("gravity"), pick(|b| b.gravity_power_per_flow_rate)),
+        line(name("load"), pick(|b| b.load_power_per_flow_rate)),
+        line(name("outflow"), pick(|b| b.outflow_power_per_flow_rate)),
+        line(
+            name("dissipated"),
+            pick(|b| b.dissipated_power_per_flow_rate),
+        ),
+        line(
+            name("dissipated, upper column"),
+            pick(|b| b.dissipated_upper_per_flow_rate),
+        ),
+        line(
+            name("dissipated, converging zone"),
+            pick(|b| b.dissipated_converging_per_flow_rate),
+        ),
+    ]
 }
 
 /// Title, x label, y label, and the data columns: x, then the y columns it may hold.
