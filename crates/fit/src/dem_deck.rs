@@ -14,7 +14,7 @@ use std::f64::consts::PI;
 use std::fmt::Write as _;
 
 use siloflow_check::{self as check, FieldError};
-use siloflow_core::Scene;
+use siloflow_core::{Model, Scene};
 
 /// The DEM-only parameters of a deck.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -86,34 +86,11 @@ pub const HOLE_SEGMENTS: usize = 96;
 pub fn dem_deck(scene: &Scene, options: &DemOptions) -> Result<DemDeck, FieldError> {
     check_options(options)?;
     let model = scene.resolve()?;
-    if scene.load.is_some() {
-        return Err(FieldError::not_allowed(
-            "load",
-            "given",
-            "no load: the deck does not set up an overweight or an applied pressure",
-        ));
-    }
-    let rho_p = model.particle_density.ok_or_else(|| {
-        FieldError::missing(
-            "material.particle_density",
-            "given (kg/m^3): the DEM grains' material density",
-        )
-    })?;
+    let Grains {
+        density: rho_p,
+        count,
+    } = grains(scene, &model)?;
     let d = model.grain_diameter;
-    let grain_mass = PI * d * d * d / 6.0 * rho_p;
-    let count = (model.initial_mass() / grain_mass).round();
-    if !(MIN_GRAINS..=MAX_GRAINS).contains(&count) {
-        return Err(FieldError::new(
-            "silo.fill_height",
-            model.initial_height,
-            &format!(
-                "a fill of {} to {} grains of this size (the scene holds {} grains)",
-                MIN_GRAINS,
-                MAX_GRAINS,
-                check::number(count)
-            ),
-        ));
-    }
     let hole = hole_of(scene)?;
     let hole_size = match hole {
         Hole::Circle(size) | Hole::Square(size) => size,
@@ -127,17 +104,7 @@ pub fn dem_deck(scene: &Scene, options: &DemOptions) -> Result<DemDeck, FieldErr
     }
     let time_step =
         two_figures_down(options.rayleigh_fraction * rayleigh_time(d / 2.0, rho_p, options));
-    let mu_label = check::number(options.friction);
-    let output = match hole {
-        Hole::Circle(size) => format!(
-            "liggghts_mu{mu_label}_Do{}mm.txt",
-            check::number(size * 1e3)
-        ),
-        Hole::Square(size) => format!(
-            "liggghts_mu{mu_label}_So{}mm.txt",
-            check::number(size * 1e3)
-        ),
-    };
+    let output = output_name(options.friction, hole);
     let geometry = Geometry::new(
         model.silo_diameter,
         d,
@@ -181,6 +148,55 @@ pub fn dem_deck(scene: &Scene, options: &DemOptions) -> Result<DemDeck, FieldErr
         output,
         hole,
     })
+}
+
+/// The grains a deck pours: their material density and how many make the scene's fill.
+struct Grains {
+    density: f64,
+    count: f64,
+}
+
+/// The grains of `scene` (resolved as `model`), or the field that keeps it from a deck: a load,
+/// no particle density, or a fill outside [`MIN_GRAINS`, `MAX_GRAINS`].
+fn grains(scene: &Scene, model: &Model) -> Result<Grains, FieldError> {
+    if scene.load.is_some() {
+        return Err(FieldError::not_allowed(
+            "load",
+            "given",
+            "no load: the deck does not set up an overweight or an applied pressure",
+        ));
+    }
+    let density = model.particle_density.ok_or_else(|| {
+        FieldError::missing(
+            "material.particle_density",
+            "given (kg/m^3): the DEM grains' material density",
+        )
+    })?;
+    let d = model.grain_diameter;
+    let count = (model.initial_mass() / (PI * d * d * d / 6.0 * density)).round();
+    if !(MIN_GRAINS..=MAX_GRAINS).contains(&count) {
+        return Err(FieldError::new(
+            "silo.fill_height",
+            model.initial_height,
+            &format!(
+                "a fill of {} to {} grains of this size (the scene holds {} grains)",
+                MIN_GRAINS,
+                MAX_GRAINS,
+                check::number(count)
+            ),
+        ));
+    }
+    Ok(Grains { density, count })
+}
+
+/// The mass-flow file the discharge deck writes, named as the shipped runs are
+/// (`liggghts_mu0.5_Do6mm.txt`; `So` for a square orifice's side).
+fn output_name(friction: f64, hole: Hole) -> String {
+    let mu = check::number(friction);
+    match hole {
+        Hole::Circle(size) => format!("liggghts_mu{mu}_Do{}mm.txt", check::number(size * 1e3)),
+        Hole::Square(size) => format!("liggghts_mu{mu}_So{}mm.txt", check::number(size * 1e3)),
+    }
 }
 
 fn check_options(options: &DemOptions) -> Result<(), FieldError> {
