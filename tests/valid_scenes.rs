@@ -89,6 +89,19 @@ fn scene(rng: &mut StdRng) -> (String, Method) {
         non_negative(rng, 1e3).min(if rng.random_bool(0.8) { 3.0 } else { 1e3 })
     };
     let ratio = log_uniform(rng, 1e-6, 1.0);
+    let pressure = pressure_table(rng);
+    let dissipation = dissipation_table(rng, !particle.is_empty());
+    let load = load_table(rng);
+    let (balance, inertia) = balance_table(rng);
+    let (method, tolerance) = solver(rng, inertia);
+    let text = format!(
+        "[silo]\ndiameter = {diameter:e}\n{fill}\n\n[material]\ngrain_diameter = {grain:e}\nbulk_density = {bulk:e}\n{particle}\ngravity = {gravity:e}\n\n[orifice]\ntype = \"{shape}\"\n{size_key} = {size:e}\nk = {k:e}\ndensity_ratio = {ratio:e}\n\n[pressure]\n{pressure}\n[dissipation]\n{dissipation}{load}{balance}\n[solver]\nmethod = \"{method}\"\ntolerance = {tolerance:e}\n"
+    );
+    (text, method)
+}
+
+/// A `[pressure]` table: Walters, Walker or Janssen, in a passive or active state.
+fn pressure_table(rng: &mut StdRng) -> String {
     let tan_delta = if rng.random_bool(0.7) {
         log_uniform(rng, 0.01, 10.0)
     } else {
@@ -100,7 +113,7 @@ fn scene(rng: &mut StdRng) -> (String, Method) {
     } else {
         ""
     };
-    let pressure = match rng.random_range(0..3) {
+    match rng.random_range(0..3) {
         0 => format!(
             "type = \"walters\"\ntan_delta = {tan_delta:e}\nwall_friction = {wall:e}\n{state}"
         ),
@@ -117,18 +130,22 @@ fn scene(rng: &mut StdRng) -> (String, Method) {
                 "type = \"janssen\"\ntan_delta = {tan_delta:e}\nwall_friction = {wall:e}\nlateral_ratio = {lateral}\n"
             )
         }
-    };
+    }
+}
+
+/// A `[dissipation]` table of any law (mu(I) only where the scene gives a particle density).
+fn dissipation_table(rng: &mut StdRng, particle_density_given: bool) -> String {
     let alpha = if rng.random_bool(0.7) {
         rng.random::<f64>() * 5.0
     } else {
         non_negative(rng, 1e6)
     };
-    let dissipation = match rng.random_range(0..8) {
+    match rng.random_range(0..8) {
         0..=3 => format!(
             "type = \"quasi_static\"\nmu = {:e}\nalpha = {alpha:e}\n",
             friction(rng)
         ),
-        4 if !particle.is_empty() => {
+        4 if particle_density_given => {
             let mu_s = friction(rng);
             let mu_2 = mu_s + non_negative(rng, 1e3 - mu_s);
             format!(
@@ -136,7 +153,7 @@ fn scene(rng: &mut StdRng) -> (String, Method) {
                 log_uniform(rng, 1e-6, 1e6)
             )
         }
-        5 if !particle.is_empty() => {
+        5 if particle_density_given => {
             format!("type = \"mu_i\"\npreset = \"glass_beads\"\nalpha = {alpha:e}\n")
         }
         6 => {
@@ -150,8 +167,12 @@ fn scene(rng: &mut StdRng) -> (String, Method) {
             )
         }
         _ => "type = \"none\"\n".to_owned(),
-    };
-    let load = match rng.random_range(0..4) {
+    }
+}
+
+/// A `[load]` table, or none (half the time).
+fn load_table(rng: &mut StdRng) -> String {
+    match rng.random_range(0..4) {
         0 => format!(
             "\n[load]\ntype = \"overweight\"\nmass = {:e}\n",
             non_negative(rng, 1e15)
@@ -161,7 +182,11 @@ fn scene(rng: &mut StdRng) -> (String, Method) {
             non_negative(rng, 1e12)
         ),
         _ => String::new(),
-    };
+    }
+}
+
+/// A `[balance]` table with inertia (30 % of scenes) or none, and whether inertia is on.
+fn balance_table(rng: &mut StdRng) -> (String, bool) {
     let inertia = rng.random_bool(0.3);
     let balance = if inertia {
         let energy = if rng.random_bool(0.3) {
@@ -173,6 +198,11 @@ fn scene(rng: &mut StdRng) -> (String, Method) {
     } else {
         String::new()
     };
+    (balance, inertia)
+}
+
+/// A method (70 % auto, else one that applies to the balance) and a tolerance in the range.
+fn solver(rng: &mut StdRng, inertia: bool) -> (Method, f64) {
     let method = if rng.random_bool(0.7) {
         Method::Auto
     } else if inertia {
@@ -197,10 +227,7 @@ fn scene(rng: &mut StdRng) -> (String, Method) {
     } else {
         log_uniform(rng, lo, hi)
     };
-    let text = format!(
-        "[silo]\ndiameter = {diameter:e}\n{fill}\n\n[material]\ngrain_diameter = {grain:e}\nbulk_density = {bulk:e}\n{particle}\ngravity = {gravity:e}\n\n[orifice]\ntype = \"{shape}\"\n{size_key} = {size:e}\nk = {k:e}\ndensity_ratio = {ratio:e}\n\n[pressure]\n{pressure}\n[dissipation]\n{dissipation}{load}{balance}\n[solver]\nmethod = \"{method}\"\ntolerance = {tolerance:e}\n"
-    );
-    (text, method)
+    (method, tolerance)
 }
 
 /// Finite outputs, M(t) non-negative and never rising, Q(t) finite and non-negative.
