@@ -52,7 +52,9 @@ impl DissipationLaw for TanhLaw {
             mu: check::non_negative_at_most("mu_s", self.mu_s, 1e3, "dimensionless")?,
             alpha: check::non_negative_at_most("alpha", self.alpha, 1e6, "dimensionless")?,
             rheology: Some(Arc::new(TanhRate {
-                span: check::non_negative_at_most("span", self.span, 1e3, "dimensionless")?,
+                // Not range-checked here: the contract check of the resolution refuses a
+                // negative span (a decreasing excess).
+                span: self.span,
                 i_c: check::positive_at_most("i_c", self.i_c, 1e6, "dimensionless")?,
             })),
         })
@@ -64,13 +66,16 @@ const SPAN: f64 = 0.1;
 const I_C: f64 = 1e-3;
 const ALPHA: f64 = 1.2;
 
-/// The mu(I) example scene with its `[dissipation]` table replaced by `table`.
-fn scene_with(table: &str) -> Scene {
+/// The mu(I) example scene's text with its `[dissipation]` table replaced by `table`.
+fn text_with(table: &str) -> String {
     let text = include_str!("../examples/scenes/mu_i.toml");
     let head = &text[..text.find("[dissipation]").unwrap()];
-    Scene::load(&format!("{head}[dissipation]\n{table}"))
-        .unwrap()
-        .0
+    format!("{head}[dissipation]\n{table}")
+}
+
+/// That scene, loaded.
+fn scene_with(table: &str) -> Scene {
+    Scene::load(&text_with(table)).unwrap().0
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -131,4 +136,62 @@ fn an_external_rate_law_solves_as_its_fixed_point() {
         time(&constant(MU_S)) < t && t < time(&constant(MU_S + SPAN)),
         "T = {t}"
     );
+}
+
+/// A rate law that breaks the contract (decreasing in I, non-zero at rest, not finite) is
+/// refused when the scene resolves, naming the law's field and where it failed, instead of
+/// leaving the solver's monotone bracket to fail.
+#[test]
+fn a_rate_law_that_breaks_its_contract_is_refused() {
+    #[derive(Debug)]
+    struct Broken(fn(f64) -> f64);
+    impl RateLaw for Broken {
+        fn excess(&self, i: f64) -> f64 {
+            (self.0)(i)
+        }
+        fn excess_slope(&self, _: f64) -> f64 {
+            0.0
+        }
+        fn saturated_excess(&self) -> f64 {
+            1.0
+        }
+    }
+    let friction = |law: fn(f64) -> f64| Friction {
+        mu: MU_S,
+        alpha: ALPHA,
+        rheology: Some(Arc::new(Broken(law))),
+    };
+    for (law, found) in [
+        ((|i: f64| 0.1 - 0.1 / (1.0 + i)) as fn(f64) -> f64, None),
+        (|i: f64| -0.1 * i / (1.0 + i), Some("at I = 1e-12")),
+        (|i: f64| 0.1 + 0.0 * i, Some("at I = 0")),
+        (
+            |i: f64| if i > 1.0 { f64::NAN } else { i / (1.0 + i) },
+            Some("at I = 3.16"),
+        ),
+        (|i: f64| 2.0 * i / (1.0 + i), Some("the limit 1")),
+    ] {
+        match (friction(law).checked(), found) {
+            (Ok(_), None) => {}
+            (Err(e), Some(text)) => {
+                let message = e.to_string();
+                assert!(
+                    message.contains("type") && message.contains(text),
+                    "{message}"
+                );
+            }
+            (result, expected) => panic!("{result:?} where {expected:?} was expected"),
+        }
+    }
+    // Through a scene: the tanh law resolves, the same law with a negative span does not.
+    let table = |span: f64| {
+        format!(
+            "type = \"tanh_rate\"\nmu_s = {MU_S}\nspan = {span}\ni_c = {I_C}\nalpha = {ALPHA}\n"
+        )
+    };
+    assert!(Scene::load(&text_with(&table(SPAN))).is_ok());
+    let error = Scene::load(&text_with(&table(-SPAN)))
+        .unwrap_err()
+        .to_string();
+    assert!(error.contains("dissipation.type"), "{error}");
 }

@@ -2,6 +2,7 @@
 //! (docs/model.md §1-§4). The data flow one way: a [`Scene`] knows nothing of its resolution.
 
 use siloflow_check::{self as check, FieldError};
+use siloflow_dissipation::Friction;
 use siloflow_pressure::SliceSolution;
 
 use crate::discharge::Plan;
@@ -33,6 +34,7 @@ impl Scene {
         let friction = scene
             .dissipation
             .friction()
+            .and_then(Friction::checked)
             .map_err(|e| e.within("dissipation"))?;
         scene.solver.checked().map_err(|e| e.within("solver"))?;
         let silo_area = geometry::circle_area(silo_diameter);

@@ -41,6 +41,49 @@ impl Friction {
         }
     }
 
+    /// This friction, or a `type` error if its rate law breaks the contract of [`RateLaw`]:
+    /// checked at I = 0 and from 1e-12 to 1e6 by half decades (the solver's monotone bracket
+    /// relies on it; a law defined outside siloflow is checked like the shipped ones).
+    pub fn checked(self) -> Result<Self, FieldError> {
+        let Some(law) = &self.rheology else {
+            return Ok(self);
+        };
+        let bad = |what: String| {
+            FieldError::not_allowed(
+                "type",
+                what,
+                "a rate law whose excess mu_eff(I) - mu is finite, 0 at I = 0, non-negative and \
+                 non-decreasing, below a finite limit, with a finite non-negative slope",
+            )
+        };
+        let limit = law.saturated_excess();
+        if !(limit.is_finite() && limit >= 0.0) {
+            return Err(bad(format!("a limit {limit} as I -> infinity")));
+        }
+        let at_rest = law.excess(0.0);
+        if at_rest != 0.0 {
+            return Err(bad(format!("an excess {at_rest} at I = 0")));
+        }
+        let slack = 4.0 * f64::EPSILON * limit;
+        let mut previous = 0.0;
+        for k in -24..=12 {
+            let i = 10f64.powf(f64::from(k) / 2.0);
+            let (excess, slope) = (law.excess(i), law.excess_slope(i));
+            let fine = excess.is_finite()
+                && excess >= previous - slack
+                && excess <= limit + slack
+                && slope.is_finite()
+                && slope >= 0.0;
+            if !fine {
+                return Err(bad(format!(
+                    "an excess {excess} and a slope {slope} at I = {i:e} (the limit {limit})"
+                )));
+            }
+            previous = excess;
+        }
+        Ok(self)
+    }
+
     /// mu_eff at inertial number `inertial_number` >= 0: mu + [`Self::excess`].
     pub fn effective(&self, inertial_number: f64) -> f64 {
         self.mu + self.excess(inertial_number)
