@@ -2,8 +2,8 @@
 
 For each run: calibrate mu_eff on all the other runs with `siloflow fit discharge` (a friction
 table where they hold several particle frictions, the left-out run's friction set in it), then
-predict the left-out run with `siloflow validate` and print the relative errors as a markdown
-table. A run whose friction lies outside the others' is predicted from the nearest friction's
+predict the left-out run with `siloflow validate` and print the relative errors and the residual
+heap as a markdown table, with the worst errors below it. A run whose friction lies outside the others' is predicted from the nearest friction's
 mu_eff and marked so. Uses the release binary (`cargo build --release` first).
 
 Run: python3 tools/validation/leave_one_run_out.py
@@ -57,15 +57,21 @@ def main():
                 scene.write_text(text)
             table = siloflow("validate", scene, "--dem", left_out, "--format", "csv")
             measures = {r["measure"]: r for r in csv.DictReader(io.StringIO(table))}
-            error = lambda m: f"{100 * float(measures[m]['relative_error']):+.1f} %"
+            error = lambda m: 100 * float(measures[m]["relative_error"])
+            residual = measures["residual_mass"]
             rows.append((left_out.stem + note, ", ".join(r.stem for r in others),
                          error("plateau_flow_rate"), error("time_to_50_percent"),
                          error("time_to_95_percent"),
-                         f"{float(measures['rms_mass_error']['model']):.3f}"))
-    print("| left-out run | calibrated on | plateau Q | t50 | t95 | RMS of M(t) / M0 |")
-    print("|---|---|---|---|---|---|")
-    for row in rows:
-        print("| " + " | ".join(row) + " |")
+                         float(measures["rms_mass_error"]["model"]),
+                         float(residual["model"]), float(residual["data"])))
+    print("| left-out run | calibrated on | plateau Q | t50 | t95 | RMS of M(t) / M0 | residual heap, model / data (kg) |")
+    print("|---|---|---|---|---|---|---|")
+    for run, others, plateau, t50, t95, rms, heap_model, heap_data in rows:
+        print(f"| {run} | {others} | {plateau:+.1f} % | {t50:+.1f} % | {t95:+.1f} % | {rms:.3f} "
+              f"| {heap_model:.2e} / {heap_data:.2e} |")
+    worst = lambda i: max(abs(row[i]) for row in rows)
+    print(f"\nWorst over the {len(rows)} left-out runs: plateau Q {worst(2):.1f} %, t50 {worst(3):.1f} %, "
+          f"t95 {worst(4):.1f} %, RMS of M(t) {max(row[5] for row in rows):.3f} M0.")
 
 
 if __name__ == "__main__":
