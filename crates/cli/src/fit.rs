@@ -279,14 +279,15 @@ pub fn discharge(common: &Common, free: &[String], window: (f64, f64)) -> Result
                     .into(),
             ));
         };
-        if free != ["mu"] {
+        if !free.contains(&"mu") {
             return Err(Failure::BadInput(format!(
                 "--free {}: runs of several particle frictions fit mu_eff per friction (a friction \
-                 table): use --free mu, or give runs of one friction",
+                 table): --free must hold mu, with any of alpha, k shared by every run",
                 free.join(",")
             )));
         }
-        return crate::friction_table::fit(common, &scene, &curves, &frictions, window);
+        let shared: Vec<&str> = free.iter().copied().filter(|n| *n != "mu").collect();
+        return crate::friction_table::fit(common, &scene, &curves, &frictions, window, &shared);
     }
     let fit = fit_discharge(&curves, &free, window).map_err(failure)?;
     if let Some(path) = &common.plot {

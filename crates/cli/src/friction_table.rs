@@ -13,15 +13,17 @@ use crate::fit_report::{Common, failure, fit_json, fit_text, fitted_series};
 use crate::plot::{self, Axes, Scale};
 use crate::{files, output};
 
-/// Fit mu_eff per particle friction (`frictions[i]` of `curves[i]`) and report the table.
+/// Fit mu_eff per particle friction (`frictions[i]` of `curves[i]`), with the parameters named
+/// in `shared` (alpha, k) one value for every run, and report the table.
 pub fn fit(
     common: &Common,
     scene: &Scene,
     curves: &[Curve],
     frictions: &[f64],
     window: (f64, f64),
+    shared: &[&str],
 ) -> Result<(), Failure> {
-    let groups = fit_friction_groups(curves, frictions, window).map_err(failure)?;
+    let groups = fit_friction_groups(curves, frictions, window, shared).map_err(failure)?;
     if let Some(path) = &common.write_scene {
         let text = table_scene(common, scene, &groups, window)?;
         files::write_atomically(path, &common.inputs(), text.as_bytes())?;
@@ -29,33 +31,48 @@ pub fn fit(
     if let Some(path) = &common.plot {
         plot_groups(common, path, curves, &groups)?;
     }
+    let table: Vec<(f64, f64, f64)> = groups
+        .table()
+        .iter()
+        .filter_map(|[mu_p, _]| groups.predict(*mu_p).map(|(mu, s)| (*mu_p, mu, s)))
+        .collect();
     match common.format {
         SummaryFormat::Json => output::json(&serde_json::json!({
             "groups": groups.groups.iter().map(|g| serde_json::json!({
                 "particle_friction": g.particle_friction,
                 "runs": g.runs,
-                "fit": fit_json(&g.fit),
+                "mu_eff": {"value": g.mu.value, "stderr": g.mu.stderr, "interval95": g.mu.interval95},
+                "fit": fit_json(&groups.fits[g.fit]),
             })).collect::<Vec<_>>(),
-            "friction_table": groups.groups.iter().map(|g| {
-                let (mu, stderr) = groups.predict(g.particle_friction).unwrap_or((f64::NAN, f64::NAN));
-                serde_json::json!({"particle_friction": g.particle_friction, "mu_eff": mu, "stderr": stderr})
-            }).collect::<Vec<_>>(),
+            "shared": groups.shared.iter().map(|(name, p)| (name.clone(), serde_json::json!({
+                "value": p.value, "stderr": p.stderr, "interval95": p.interval95,
+            }))).collect::<serde_json::Map<_, _>>(),
+            "friction_table": table.iter().map(|(mu_p, mu, stderr)| serde_json::json!({
+                "particle_friction": mu_p, "mu_eff": mu, "stderr": stderr,
+            })).collect::<Vec<_>>(),
         })),
         SummaryFormat::Text => {
             let mut text = String::new();
-            for g in &groups.groups {
+            if groups.shared.is_empty() {
+                for g in &groups.groups {
+                    text.push_str(&format!(
+                        "particle friction {} ({}):\n{}\n",
+                        g.particle_friction,
+                        g.runs.join(", "),
+                        fit_text(&groups.fits[g.fit], "(of the initial mass)")
+                    ));
+                }
+            } else {
+                let names: Vec<&str> = groups.shared.iter().map(|(n, _)| n.as_str()).collect();
                 text.push_str(&format!(
-                    "particle friction {} ({}):\n{}\n",
-                    g.particle_friction,
-                    g.runs.join(", "),
-                    fit_text(&g.fit, "(of the initial mass)")
+                    "mu_eff per particle friction (mu[mu_p]) and {} shared by every run:\n{}\n",
+                    names.join(", "),
+                    fit_text(&groups.fits[0], "(of the initial mass)")
                 ));
             }
             text.push_str("friction table (particle friction, mu_eff, stderr):\n");
-            for [mu_p, _] in groups.table() {
-                if let Some((mu, stderr)) = groups.predict(mu_p) {
-                    text.push_str(&format!("  {mu_p:<8} {mu:.6} {stderr:.2e}\n"));
-                }
+            for (mu_p, mu, stderr) in &table {
+                text.push_str(&format!("  {mu_p:<8} {mu:.6} {stderr:.2e}\n"));
             }
             output::text(text.as_bytes())
         }
@@ -63,8 +80,8 @@ pub fn fit(
 }
 
 /// `scene` with a `friction_table` dissipation of the fitted nodes (its particle friction the
-/// table's first, to be set to the grains'), the fit as comments; read back before it is
-/// returned.
+/// table's first, to be set to the grains'), the shared parameters set, the fit as comments;
+/// read back before it is returned.
 fn table_scene(
     common: &Common,
     scene: &Scene,
@@ -72,14 +89,29 @@ fn table_scene(
     window: (f64, f64),
 ) -> Result<String, Failure> {
     let table = groups.table();
-    let alpha = scene
-        .field_value("dissipation.alpha")
-        .ok()
-        .flatten()
-        .ok_or_else(|| {
-            Failure::BadInput("a friction table needs the scene's dissipation.alpha".into())
-        })?;
+    let shared = |name: &str| {
+        groups
+            .shared
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, p)| p.value)
+    };
+    let alpha = match shared("alpha") {
+        Some(alpha) => alpha,
+        None => scene
+            .field_value("dissipation.alpha")
+            .ok()
+            .flatten()
+            .ok_or_else(|| {
+                Failure::BadInput("a friction table needs the scene's dissipation.alpha".into())
+            })?,
+    };
     let mut fitted = scene.clone();
+    if let Some(k) = shared("k") {
+        fitted
+            .set_field("orifice.k", k)
+            .map_err(|e| Failure::Internal(format!("cannot set the fitted k: {e}")))?;
+    }
     fitted.dissipation = Box::new(FrictionTable {
         table: table.clone(),
         particle_friction: table[0][0],
@@ -99,29 +131,34 @@ fn table_scene(
         window.1
     );
     for g in &groups.groups {
-        if let Some(p) = g.fit.parameter("mu") {
-            text.push_str(&format!(
-                "#   particle friction {}: mu_eff = {:.6} +- {:.2e} (95 %: {:.4} to {:.4}; {}; runs: {})\n",
-                g.particle_friction,
-                p.value,
-                p.stderr,
-                p.interval95[0],
-                p.interval95[1],
-                g.fit.uncertainty.describe(),
-                g.runs.join(", ")
-            ));
-        }
+        let p = g.mu;
+        text.push_str(&format!(
+            "#   particle friction {}: mu_eff = {:.6} +- {:.2e} (95 %: {:.4} to {:.4}; {}; runs: {})\n",
+            g.particle_friction,
+            p.value,
+            p.stderr,
+            p.interval95[0],
+            p.interval95[1],
+            groups.fits[g.fit].uncertainty.describe(),
+            g.runs.join(", ")
+        ));
+    }
+    for (name, p) in &groups.shared {
+        text.push_str(&format!(
+            "#   {name} = {:.6} +- {:.2e} (95 %: {:.4} to {:.4}), shared by every run\n",
+            p.value, p.stderr, p.interval95[0], p.interval95[1]
+        ));
     }
     text.push_str(&format!(
         "# Set dissipation.particle_friction to the grains' friction, in [{lo}, {hi}]: mu_eff is\n\
-         # interpolated linearly, its standard error sqrt((1 - w)^2 s_0^2 + w^2 s_1^2) from the two\n\
-         # nodes around it.\n\n"
+         # interpolated linearly, its standard error from the two nodes around it (and their\n\
+         # correlation, where one fit gave both).\n\n"
     ));
     text.push_str(&body);
     Ok(text)
 }
 
-/// M(t) of every run against its group's fit.
+/// M(t) of every run against its group's mu_eff and the shared parameters.
 fn plot_groups(
     common: &Common,
     path: &std::path::Path,
@@ -133,19 +170,32 @@ fn plot_groups(
         let Some(group) = groups.groups.iter().find(|g| g.runs.contains(&curve.name)) else {
             continue;
         };
-        let mu = group.fit.parameter("mu").map_or(0.0, |p| p.value);
-        let offset = group
-            .fit
-            .parameter(&format!("offset[{}]", curve.name))
-            .map_or(0.0, |p| p.value);
+        let mu = group.mu.value;
+        let mut fields = vec!["dissipation.mu"];
+        let mut values = vec![mu];
+        for (name, p) in &groups.shared {
+            let field = siloflow::fit::discharge::FREE_PARAMETERS
+                .iter()
+                .find(|(n, _)| n == name)
+                .map(|(_, f)| *f);
+            if let Some(field) = field {
+                fields.push(field);
+                values.push(p.value);
+            }
+        }
         let model = curve
             .scene
-            .with_fields(&["dissipation.mu"], &[mu])
+            .with_fields(&fields, &values)
             .map_err(|e| Failure::BadInput(e.to_string()))?
             .resolve()
             .map_err(|e| Failure::BadInput(e.to_string()))?;
         let label = format!("model, {} (μ_eff {mu:.3})", curve.name);
-        series.extend(fitted_series(curve, &model, offset, label)?);
+        series.extend(fitted_series(
+            curve,
+            &model,
+            groups.offset(&curve.name),
+            label,
+        )?);
     }
     let axes = Axes {
         title: "mass against time: runs of several particle frictions",

@@ -559,10 +559,34 @@ fn runs_of_several_frictions_give_a_friction_table_scene() {
     let q = run["converging_friction_number"].as_f64().unwrap();
     let expected = 2.0 * 0.5 * (mu_low + mu_high) * 2.5 * (1.0 - (0.006 - 1.72e-3) / 0.016);
     assert!((q / expected - 1.0).abs() < 1e-9, "{q} against {expected}");
-    // The table carries mu_eff only.
+    // mu_eff per friction with one k for every run: the written scene carries the k fitted.
+    let written_k = dir.join("with_k.toml");
     let mut free_k = args.to_vec();
-    free_k.extend(["--free", "mu,k"]);
-    let out = siloflow().args(&free_k).output().unwrap();
+    free_k.extend([
+        "--free",
+        "mu,k",
+        "--format",
+        "json",
+        "--write-scene",
+        written_k.to_str().unwrap(),
+    ]);
+    let v = run_json(&free_k);
+    let k = v["shared"]["k"]["value"].as_f64().unwrap();
+    assert!(k > 0.0 && (k - 1.72).abs() > 1e-3, "k = {k}");
+    let scene_k: toml::Table = std::fs::read_to_string(&written_k)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert_eq!(scene_k["orifice"]["k"].as_float(), Some(k));
+    assert_eq!(
+        scene_k["dissipation"]["type"].as_str(),
+        Some("friction_table")
+    );
+    assert!(v["groups"][1]["mu_eff"]["value"].as_f64().unwrap() > 0.0);
+    // Without mu there is no table to fit.
+    let mut only_k = args.to_vec();
+    only_k.extend(["--free", "k"]);
+    let out = siloflow().args(&only_k).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("friction table"));
     std::fs::remove_dir_all(&dir).unwrap();

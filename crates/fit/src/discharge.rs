@@ -19,7 +19,7 @@ pub struct Curve {
 }
 
 /// A curve's initial mass (kg) and its (t, M) points inside the fitting window.
-type Window = (f64, Vec<(f64, f64)>);
+pub(crate) type Window = (f64, Vec<(f64, f64)>);
 
 /// A fitted parameter: its name and dotted scene field.
 pub const FREE_PARAMETERS: [(&str, &str); 3] = [
@@ -34,8 +34,42 @@ pub const FREE_PARAMETERS: [(&str, &str); 3] = [
 /// for the residuals' autocorrelation; with several, the shared parameters' errors are the
 /// jackknife over whole curves (each refitted without one run).
 pub fn fit_discharge(curves: &[Curve], free: &[&str], window: (f64, f64)) -> Result<Fit, FitError> {
-    let fields: Vec<&str> = free
+    let fields = fields_of(free)?;
+    let windows = windows(curves, window)?;
+    let start_values = start_values(curves, &fields)?;
+    let shared = fit_shared(curves, &fields, free, &windows, &start_values)?;
+    if curves.len() < 2 {
+        return Ok(shared);
+    }
+    // Leave each run out in turn, starting from the fitted values.
+    let fitted: Vec<f64> = free
         .iter()
+        .filter_map(|name| shared.parameter(name))
+        .map(|p| p.value)
+        .collect();
+    let mut leave_one_out = Vec::with_capacity(curves.len());
+    for left_out in 0..curves.len() {
+        let (rest, rest_windows): (Vec<Curve>, Vec<Window>) = curves
+            .iter()
+            .zip(&windows)
+            .enumerate()
+            .filter(|(i, _)| *i != left_out)
+            .map(|(_, (c, w))| (c.clone(), w.clone()))
+            .unzip();
+        let without = fit_shared(&rest, &fields, free, &rest_windows, &fitted)?;
+        leave_one_out.push(
+            free.iter()
+                .filter_map(|name| without.parameter(name))
+                .map(|p| p.value)
+                .collect(),
+        );
+    }
+    Ok(jackknife(shared, &leave_one_out, fields.len()))
+}
+
+/// The scene fields of the named parameters (of `mu`, `alpha`, `k`).
+pub(crate) fn fields_of(free: &[&str]) -> Result<Vec<&'static str>, FitError> {
+    free.iter()
         .map(|name| {
             FREE_PARAMETERS
                 .iter()
@@ -46,7 +80,25 @@ pub fn fit_discharge(curves: &[Curve], free: &[&str], window: (f64, f64)) -> Res
                     allowed: "some of mu, alpha, k",
                 })
         })
-        .collect::<Result<_, _>>()?;
+        .collect()
+}
+
+/// The values `fields` hold in the first curve's scene: where a fit starts.
+pub(crate) fn start_values(curves: &[Curve], fields: &[&str]) -> Result<Vec<f64>, FitError> {
+    fields
+        .iter()
+        .map(|f| {
+            curves[0]
+                .scene
+                .field_value(f)
+                .map_err(|e| FitError::Model(e.to_string()))?
+                .ok_or_else(|| FitError::Model(format!("the scene does not give `{f}`")))
+        })
+        .collect()
+}
+
+/// Each curve's initial mass and its points between `window.0` and `window.1` of it.
+pub(crate) fn windows(curves: &[Curve], window: (f64, f64)) -> Result<Vec<Window>, FitError> {
     let (hi, lo) = window;
     if !(0.0 < lo && lo < hi && hi <= 1.0) {
         return Err(FitError::BadData(format!(
@@ -82,44 +134,7 @@ pub fn fit_discharge(curves: &[Curve], free: &[&str], window: (f64, f64)) -> Res
         }
         windows.push((m0, points));
     }
-    let start_values: Vec<f64> = fields
-        .iter()
-        .map(|f| {
-            curves[0]
-                .scene
-                .field_value(f)
-                .map_err(|e| FitError::Model(e.to_string()))?
-                .ok_or_else(|| FitError::Model(format!("the scene does not give `{f}`")))
-        })
-        .collect::<Result<_, _>>()?;
-    let shared = fit_shared(curves, &fields, free, &windows, &start_values)?;
-    if curves.len() < 2 {
-        return Ok(shared);
-    }
-    // Leave each run out in turn, starting from the fitted values.
-    let fitted: Vec<f64> = free
-        .iter()
-        .filter_map(|name| shared.parameter(name))
-        .map(|p| p.value)
-        .collect();
-    let mut leave_one_out = Vec::with_capacity(curves.len());
-    for left_out in 0..curves.len() {
-        let (rest, rest_windows): (Vec<Curve>, Vec<Window>) = curves
-            .iter()
-            .zip(&windows)
-            .enumerate()
-            .filter(|(i, _)| *i != left_out)
-            .map(|(_, (c, w))| (c.clone(), w.clone()))
-            .unzip();
-        let without = fit_shared(&rest, &fields, free, &rest_windows, &fitted)?;
-        leave_one_out.push(
-            free.iter()
-                .filter_map(|name| without.parameter(name))
-                .map(|p| p.value)
-                .collect(),
-        );
-    }
-    Ok(jackknife(shared, &leave_one_out, fields.len()))
+    Ok(windows)
 }
 
 /// The least-squares fit of the `fields` (named `free`) shared by `curves`, one time offset
@@ -131,22 +146,50 @@ fn fit_shared(
     windows: &[Window],
     start_values: &[f64],
 ) -> Result<Fit, FitError> {
-    let solve = |curve: &Curve, values: &[f64]| -> Result<Discharge, ModelError> {
-        let model = curve.scene.with_fields(fields, values)?.resolve()?;
+    let every: Vec<(&str, usize)> = fields.iter().copied().zip(0..).collect();
+    let assignment = Assignment {
+        names: free.iter().map(|n| (*n).to_owned()).collect(),
+        starts: start_values.to_vec(),
+        fields: vec![every; curves.len()],
+    };
+    fit_assigned(curves, &assignment, windows)
+}
+
+/// What a fit varies: named parameters with their starting values, and for each curve the scene
+/// fields it sets from them (field, index of the parameter).
+pub(crate) struct Assignment<'a> {
+    pub names: Vec<String>,
+    pub starts: Vec<f64>,
+    pub fields: Vec<Vec<(&'a str, usize)>>,
+}
+
+/// The least-squares fit of `assignment`'s parameters (positive) and one time offset per curve
+/// to the `windows` of points of `curves`.
+pub(crate) fn fit_assigned(
+    curves: &[Curve],
+    assignment: &Assignment,
+    windows: &[Window],
+) -> Result<Fit, FitError> {
+    let solve = |c: usize, values: &[f64]| -> Result<Discharge, ModelError> {
+        let (fields, indices): (Vec<&str>, Vec<usize>) =
+            assignment.fields[c].iter().copied().unzip();
+        let own: Vec<f64> = indices.iter().map(|&i| values[i]).collect();
+        let model = curves[c].scene.with_fields(&fields, &own)?.resolve()?;
         Ok(Discharge::solve(&model, DEFAULT_TOLERANCE)?)
     };
-    let mut parameters: Vec<Parameter> = free
+    let mut parameters: Vec<Parameter> = assignment
+        .names
         .iter()
-        .zip(start_values)
+        .zip(&assignment.starts)
         .map(|(name, start)| Parameter {
-            name: (*name).to_owned(),
+            name: name.clone(),
             start: start.max(1e-3),
             transform: Transform::Positive,
         })
         .collect();
-    for (curve, (_, points)) in curves.iter().zip(windows) {
+    for (c, (curve, (_, points))) in curves.iter().zip(windows).enumerate() {
         // Start the offset where the data and the starting model cross the window's top.
-        let discharge = solve(curve, start_values).map_err(|e| FitError::Model(e.to_string()))?;
+        let discharge = solve(c, &assignment.starts).map_err(|e| FitError::Model(e.to_string()))?;
         let offset = points[0].0 - discharge.time_to_reach(points[0].1);
         parameters.push(Parameter {
             name: format!("offset[{}]", curve.name),
@@ -154,11 +197,11 @@ fn fit_shared(
             transform: Transform::Free,
         });
     }
-    let n_shared = fields.len();
+    let n_shared = assignment.names.len();
     let residuals = |p: &[f64]| -> Result<Vec<f64>, ModelError> {
         let mut r = Vec::new();
-        for (c, (curve, (m0, points))) in curves.iter().zip(windows).enumerate() {
-            let discharge = solve(curve, &p[..n_shared])?;
+        for (c, (m0, points)) in windows.iter().enumerate() {
+            let discharge = solve(c, &p[..n_shared])?;
             let offset = p[n_shared + c];
             r.extend(
                 points

@@ -1,9 +1,13 @@
 //! mu_eff against the particle friction (the paper's Fig. 7b): discharge curves grouped by the
-//! grain-grain friction of their runs, mu_eff fitted per group by [`fit_discharge`], and the
-//! resulting table with an uncertainty at any friction inside it (docs/model.md §12).
+//! grain-grain friction of their runs, mu_eff fitted per group, and the resulting table with an
+//! uncertainty at any friction inside it (docs/model.md §12). Alone, each group's mu_eff is fitted
+//! to its own runs by [`fit_discharge`]; with parameters shared by every run (k, alpha), one joint
+//! fit finds the groups' mu_eff and the shared values together.
 
-use crate::discharge::{Curve, fit_discharge};
-use crate::{Fit, FitError};
+use crate::discharge::{
+    Assignment, Curve, fields_of, fit_assigned, fit_discharge, start_values, windows,
+};
+use crate::{Fit, FitError, FittedParameter};
 
 /// One group: the particle friction its runs share, and mu_eff fitted to them.
 #[derive(Debug, Clone, PartialEq)]
@@ -12,15 +16,26 @@ pub struct FrictionGroup {
     pub particle_friction: f64,
     /// The names of its runs.
     pub runs: Vec<String>,
-    /// The fit of `mu` (and each run's time offset).
-    pub fit: Fit,
+    /// mu_eff of the group.
+    pub mu: FittedParameter,
+    /// The index in [`FrictionGroups::fits`] of the fit that gave it.
+    pub fit: usize,
 }
 
-/// The groups, in increasing particle friction.
+/// The groups, in increasing particle friction, and the fits that made them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrictionGroups {
     /// At least two groups.
     pub groups: Vec<FrictionGroup>,
+    /// One fit per group, or one joint fit when parameters are shared.
+    pub fits: Vec<Fit>,
+    /// The parameters shared by every run, by name (`k`, `alpha`), with their fitted values.
+    pub shared: Vec<(String, FittedParameter)>,
+}
+
+/// The name of a group's mu_eff in a joint fit.
+fn group_parameter(particle_friction: f64) -> String {
+    format!("mu[{particle_friction}]")
 }
 
 impl FrictionGroups {
@@ -28,47 +43,71 @@ impl FrictionGroups {
     pub fn table(&self) -> Vec<[f64; 2]> {
         self.groups
             .iter()
-            .map(|g| [g.particle_friction, mu_of(&g.fit).0])
+            .map(|g| [g.particle_friction, g.mu.value])
             .collect()
     }
 
     /// mu_eff at `particle_friction` by linear interpolation between the nodes, as the
-    /// `friction_table` law does, and its standard error from the nodes' (fitted on separate
-    /// runs, hence independent): (1 - w)^2 s_0^2 + w^2 s_1^2; `None` outside the table.
+    /// `friction_table` law does, and its standard error from the nodes':
+    /// (1 - w)^2 s_0^2 + w^2 s_1^2 + 2 w (1 - w) rho s_0 s_1, with rho their correlation in a
+    /// joint fit (0 for nodes fitted on separate runs); `None` outside the table.
     pub fn predict(&self, particle_friction: f64) -> Option<(f64, f64)> {
-        let nodes: Vec<(f64, (f64, f64))> = self
-            .groups
-            .iter()
-            .map(|g| (g.particle_friction, mu_of(&g.fit)))
-            .collect();
-        let (first, last) = (nodes.first()?.0, nodes.last()?.0);
-        if !(particle_friction >= first && particle_friction <= last) {
+        let (first, last) = (self.groups.first()?, self.groups.last()?);
+        if !(particle_friction >= first.particle_friction
+            && particle_friction <= last.particle_friction)
+        {
             return None;
         }
-        let i = nodes
-            .partition_point(|(mu_p, _)| *mu_p < particle_friction)
-            .clamp(1, nodes.len() - 1);
-        let ((x0, (y0, s0)), (x1, (y1, s1))) = (nodes[i - 1], nodes[i]);
-        let w = (particle_friction - x0) / (x1 - x0);
-        let value = y0 + (y1 - y0) * w;
-        let spread = ((1.0 - w).powi(2) * s0 * s0 + w * w * s1 * s1).sqrt();
-        Some((value, spread))
+        let i = self
+            .groups
+            .partition_point(|g| g.particle_friction < particle_friction)
+            .clamp(1, self.groups.len() - 1);
+        let (g0, g1) = (&self.groups[i - 1], &self.groups[i]);
+        let w = (particle_friction - g0.particle_friction)
+            / (g1.particle_friction - g0.particle_friction);
+        let value = g0.mu.value + (g1.mu.value - g0.mu.value) * w;
+        let (s0, s1) = (g0.mu.stderr, g1.mu.stderr);
+        let rho = self.correlation(g0, g1);
+        let variance =
+            (1.0 - w).powi(2) * s0 * s0 + w * w * s1 * s1 + 2.0 * w * (1.0 - w) * rho * s0 * s1;
+        Some((value, variance.max(0.0).sqrt()))
+    }
+
+    /// The correlation of two groups' mu_eff: from their joint fit, 0 from separate fits.
+    fn correlation(&self, a: &FrictionGroup, b: &FrictionGroup) -> f64 {
+        if a.fit != b.fit {
+            return 0.0;
+        }
+        let fit = &self.fits[a.fit];
+        let index = |g: &FrictionGroup| {
+            let name = group_parameter(g.particle_friction);
+            fit.parameters.iter().position(|(n, _)| *n == name)
+        };
+        match (index(a), index(b)) {
+            (Some(i), Some(j)) => fit.correlation[i][j],
+            _ => 0.0,
+        }
+    }
+
+    /// The fitted time offset of the run named `run` (s), 0 if it is not one of the groups'.
+    pub fn offset(&self, run: &str) -> f64 {
+        let name = format!("offset[{run}]");
+        self.fits
+            .iter()
+            .find_map(|f| f.parameter(&name))
+            .map_or(0.0, |p| p.value)
     }
 }
 
-/// mu and its standard error from a fit that has it.
-fn mu_of(fit: &Fit) -> (f64, f64) {
-    fit.parameter("mu")
-        .map_or((f64::NAN, f64::NAN), |p| (p.value, p.stderr))
-}
-
 /// Fit mu_eff to each group of `curves` that share a particle friction (`frictions[i]` for
-/// `curves[i]`), over the `window` of each curve's initial mass. At least two distinct
-/// frictions.
+/// `curves[i]`), over the `window` of each curve's initial mass; the parameters named in
+/// `shared` (of `alpha`, `k`) take one value for every run, fitted jointly with the groups'
+/// mu_eff. At least two distinct frictions.
 pub fn fit_friction_groups(
     curves: &[Curve],
     frictions: &[f64],
     window: (f64, f64),
+    shared: &[&str],
 ) -> Result<FrictionGroups, FitError> {
     let mut distinct: Vec<f64> = frictions.to_vec();
     distinct.sort_by(f64::total_cmp);
@@ -78,24 +117,93 @@ pub fn fit_friction_groups(
             "a friction table needs runs of at least two particle frictions".into(),
         ));
     }
+    let members = |mu_p: f64| -> Vec<Curve> {
+        curves
+            .iter()
+            .zip(frictions)
+            .filter(|(_, f)| **f == mu_p)
+            .map(|(c, _)| c.clone())
+            .collect()
+    };
+    let runs = |mu_p: f64| members(mu_p).iter().map(|c| c.name.clone()).collect();
+    if shared.is_empty() {
+        let fits = distinct
+            .iter()
+            .map(|&mu_p| fit_discharge(&members(mu_p), &["mu"], window))
+            .collect::<Result<Vec<Fit>, FitError>>()?;
+        let groups = distinct
+            .iter()
+            .zip(&fits)
+            .enumerate()
+            .map(|(i, (&mu_p, fit))| {
+                let mu = fit
+                    .parameter("mu")
+                    .ok_or_else(|| FitError::Model("no mu fitted".into()))?;
+                Ok(FrictionGroup {
+                    particle_friction: mu_p,
+                    runs: runs(mu_p),
+                    mu,
+                    fit: i,
+                })
+            })
+            .collect::<Result<_, FitError>>()?;
+        return Ok(FrictionGroups {
+            groups,
+            fits,
+            shared: Vec::new(),
+        });
+    }
+    if shared.contains(&"mu") {
+        return Err(FitError::UnknownParameter {
+            name: "mu".into(),
+            allowed: "alpha or k (mu_eff is fitted per particle friction)",
+        });
+    }
+    let shared_fields = fields_of(shared)?;
+    let mu_start = start_values(curves, &["dissipation.mu"])?[0];
+    let mut names: Vec<String> = distinct.iter().map(|&f| group_parameter(f)).collect();
+    names.extend(shared.iter().map(|s| (*s).to_owned()));
+    let mut starts = vec![mu_start; distinct.len()];
+    starts.extend(start_values(curves, &shared_fields)?);
+    let fields = frictions
+        .iter()
+        .map(|f| {
+            let group = distinct.iter().position(|d| d == f).unwrap_or(0);
+            let mut own = vec![("dissipation.mu", group)];
+            own.extend(shared_fields.iter().copied().zip(distinct.len()..));
+            own
+        })
+        .collect();
+    let assignment = Assignment {
+        names,
+        starts,
+        fields,
+    };
+    let fit = fit_assigned(curves, &assignment, &windows(curves, window)?)?;
+    let parameter = |name: &str| {
+        fit.parameter(name)
+            .ok_or_else(|| FitError::Model(format!("no {name} fitted")))
+    };
     let groups = distinct
         .iter()
         .map(|&mu_p| {
-            let members: Vec<Curve> = curves
-                .iter()
-                .zip(frictions)
-                .filter(|(_, f)| **f == mu_p)
-                .map(|(c, _)| c.clone())
-                .collect();
-            let fit = fit_discharge(&members, &["mu"], window)?;
             Ok(FrictionGroup {
                 particle_friction: mu_p,
-                runs: members.iter().map(|c| c.name.clone()).collect(),
-                fit,
+                runs: runs(mu_p),
+                mu: parameter(&group_parameter(mu_p))?,
+                fit: 0,
             })
         })
-        .collect::<Result<Vec<_>, FitError>>()?;
-    Ok(FrictionGroups { groups })
+        .collect::<Result<_, FitError>>()?;
+    let shared = shared
+        .iter()
+        .map(|s| Ok(((*s).to_owned(), parameter(s)?)))
+        .collect::<Result<_, FitError>>()?;
+    Ok(FrictionGroups {
+        groups,
+        fits: vec![fit],
+        shared,
+    })
 }
 
 #[cfg(test)]
@@ -105,8 +213,14 @@ mod tests {
 
     /// The default scene's M(t) with `mu`, sampled every 0.5 s: data the model fits exactly.
     fn curve(name: &str, mu: f64) -> Curve {
+        curve_with_k(name, mu, 1.72)
+    }
+
+    /// The same with Beverloo's k set to `k` in the data (the curve's scene keeps 1.72).
+    fn curve_with_k(name: &str, mu: f64, k: f64) -> Curve {
         let mut scene = Scene::paper();
         scene.set_field("dissipation.mu", mu).unwrap();
+        scene.set_field("orifice.k", k).unwrap();
         let discharge = Discharge::solve(&scene.resolve().unwrap(), 1e-12).unwrap();
         let times: Vec<f64> = (0..240).map(|i| f64::from(i) * 0.5).collect();
         let masses = times.iter().map(|t| discharge.mass_at(*t)).collect();
@@ -121,7 +235,7 @@ mod tests {
     #[test]
     fn groups_recover_their_mu_and_the_table_interpolates_between_them() {
         let curves = [curve("a", 0.12), curve("b", 0.18), curve("c", 0.18)];
-        let groups = fit_friction_groups(&curves, &[0.2, 0.6, 0.6], (0.95, 0.05)).unwrap();
+        let groups = fit_friction_groups(&curves, &[0.2, 0.6, 0.6], (0.95, 0.05), &[]).unwrap();
         assert_eq!(groups.groups.len(), 2);
         assert_eq!(groups.groups[1].runs, ["b", "c"]);
         let table = groups.table();
@@ -131,7 +245,32 @@ mod tests {
         let (mu, _) = groups.predict(0.3).unwrap();
         assert!((mu - 0.135).abs() < 1e-6, "{mu}");
         assert!(groups.predict(0.1).is_none() && groups.predict(0.7).is_none());
+        // Separate fits: the nodes are independent, and at a node the error is the node's own.
+        let (_, at_node) = groups.predict(0.2).unwrap();
+        assert!((at_node - groups.groups[0].mu.stderr).abs() <= 1e-15 * at_node.max(1e-300));
         // One friction only is no table.
-        assert!(fit_friction_groups(&curves[1..], &[0.6, 0.6], (0.95, 0.05)).is_err());
+        assert!(fit_friction_groups(&curves[1..], &[0.6, 0.6], (0.95, 0.05), &[]).is_err());
+    }
+
+    /// A joint fit: runs of two frictions made with k = 1.5 (their scenes start from 1.72) give
+    /// back each group's mu_eff and the one k they share; mu alone cannot be shared.
+    #[test]
+    fn a_joint_fit_recovers_each_groups_mu_and_the_shared_k() {
+        let curves = [
+            curve_with_k("a", 0.12, 1.5),
+            curve_with_k("b", 0.18, 1.5),
+            curve_with_k("c", 0.18, 1.5),
+        ];
+        let frictions = [0.2, 0.6, 0.6];
+        let groups = fit_friction_groups(&curves, &frictions, (0.95, 0.05), &["k"]).unwrap();
+        assert_eq!(groups.fits.len(), 1);
+        let table = groups.table();
+        assert!((table[0][1] - 0.12).abs() < 1e-6, "{table:?}");
+        assert!((table[1][1] - 0.18).abs() < 1e-6, "{table:?}");
+        let (name, k) = &groups.shared[0];
+        assert_eq!(name, "k");
+        assert!((k.value - 1.5).abs() < 1e-5, "k = {}", k.value);
+        assert!(groups.offset("b").abs() < 1e-6);
+        assert!(fit_friction_groups(&curves, &frictions, (0.95, 0.05), &["mu"]).is_err());
     }
 }
