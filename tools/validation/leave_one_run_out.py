@@ -1,13 +1,15 @@
 """Leave-one-run-out validation of the calibrated model on the LIGGGHTS runs in tests/data/dem.
 
-For each run: calibrate mu_eff on all the other runs with `siloflow fit discharge` (a friction
-table where they hold several particle frictions, the left-out run's friction set in it), then
+For each run: calibrate mu_eff (and, with --free, alpha or k shared by every run) on all the other
+runs with `siloflow fit discharge` (a friction table where they hold several particle frictions,
+the left-out run's friction set in it), then
 predict the left-out run with `siloflow validate` and print the relative errors and the residual
 heap as a markdown table, with the worst errors below it. A run whose friction lies outside the others' is predicted from the nearest friction's
 mu_eff and marked so. Uses the release binary (`cargo build --release` first).
 
-Run: python3 tools/validation/leave_one_run_out.py
+Run: python3 tools/validation/leave_one_run_out.py [--free mu,k]   (what to calibrate; default mu)
 """
+import argparse
 import csv
 import io
 import pathlib
@@ -34,6 +36,9 @@ def siloflow(*args):
 
 
 def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--free", default="mu", help="parameters to calibrate: mu with any of alpha, k")
+    free = parser.parse_args().free
     rows = []
     with tempfile.TemporaryDirectory() as work:
         for left_out in RUNS:
@@ -47,7 +52,7 @@ def main():
                 frictions = [nearest]
                 note = f" (mu_eff of mu = {nearest}: outside the others' frictions)"
             scene = pathlib.Path(work) / f"without_{left_out.stem}.toml"
-            args = ["fit", "discharge", "--scene", SCENE, "--free", "mu", "--write-scene", scene]
+            args = ["fit", "discharge", "--scene", SCENE, "--free", free, "--write-scene", scene]
             for r in others:
                 args += ["--dem", r]
             siloflow(*args)
@@ -57,7 +62,9 @@ def main():
                 scene.write_text(text)
             table = siloflow("validate", scene, "--dem", left_out, "--format", "csv")
             measures = {r["measure"]: r for r in csv.DictReader(io.StringIO(table))}
-            error = lambda m: 100 * float(measures[m]["relative_error"])
+            # An empty error: the model never reaches that measure (it stops above the mass).
+            error = lambda m: (100 * float(measures[m]["relative_error"])
+                               if measures[m]["relative_error"] else None)
             residual = measures["residual_mass"]
             rows.append((left_out.stem + note, ", ".join(r.stem for r in others),
                          error("plateau_flow_rate"), error("time_to_50_percent"),
@@ -66,12 +73,14 @@ def main():
                          float(residual["model"]), float(residual["data"])))
     print("| left-out run | calibrated on | plateau Q | t50 | t95 | RMS of M(t) / M0 | residual heap, model / data (kg) |")
     print("|---|---|---|---|---|---|---|")
+    shown = lambda e: "not reached" if e is None else f"{e:+.1f} %"
     for run, others, plateau, t50, t95, rms, heap_model, heap_data in rows:
-        print(f"| {run} | {others} | {plateau:+.1f} % | {t50:+.1f} % | {t95:+.1f} % | {rms:.3f} "
+        print(f"| {run} | {others} | {shown(plateau)} | {shown(t50)} | {shown(t95)} | {rms:.3f} "
               f"| {heap_model:.2e} / {heap_data:.2e} |")
-    worst = lambda i: max(abs(row[i]) for row in rows)
-    print(f"\nWorst over the {len(rows)} left-out runs: plateau Q {worst(2):.1f} %, t50 {worst(3):.1f} %, "
-          f"t95 {worst(4):.1f} %, RMS of M(t) {max(row[5] for row in rows):.3f} M0.")
+    worst = lambda i: ("not reached" if any(row[i] is None for row in rows)
+                       else f"{max(abs(row[i]) for row in rows):.1f} %")
+    print(f"\nWorst over the {len(rows)} left-out runs (calibrated: {free}): plateau Q {worst(2)}, "
+          f"t50 {worst(3)}, t95 {worst(4)}, RMS of M(t) {max(row[5] for row in rows):.3f} M0.")
 
 
 if __name__ == "__main__":
