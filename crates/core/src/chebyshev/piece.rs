@@ -22,8 +22,8 @@ const ROWS: usize = NODES / 2 + 1;
 /// by Clenshaw's recurrence in u = T_2(x) = 2x^2 - 1: with x = cos(theta),
 /// T_2j(x) = T_j(u) and T_2j+1(x) = x V_j(u), where V_j(cos 2 theta) = cos((2j+1) theta)/cos(theta)
 /// are the third-kind polynomials (V_0 = 1, V_1 = 2u - 1, the same three-term recurrence as T;
-/// Mason & Handscomb, §1.3). Each sum is then two recurrences of half the length, six in all,
-/// independent of each other: half the latency of the recurrence in x.
+/// Mason & Handscomb, *Chebyshev Polynomials*, ch. 1). Each sum is then two recurrences of half
+/// the length, six in all, independent of each other: half the latency of the recurrence in x.
 #[derive(Debug, Clone, PartialEq)]
 struct Series {
     /// Row j: the coefficients 2j and 2j + 1 of each of the three series, zero past their end.
@@ -65,7 +65,8 @@ impl Series {
 }
 
 /// The Chebyshev coefficients of the derivative of `sum_k a_k T_k` (one fewer):
-/// b_{k-1} = b_{k+1} + 2 k a_k from the top, b_0 halved (Mason & Handscomb, §2.4.5).
+/// b_{k-1} = b_{k+1} + 2 k a_k from the top, b_0 halved (Mason & Handscomb, *Chebyshev
+/// Polynomials*, ch. 2).
 fn derivative(a: &[f64; NODES]) -> [f64; NODES] {
     let mut b = [0.0; NODES + 1];
     for k in (1..NODES).rev() {
