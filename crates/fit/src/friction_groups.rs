@@ -117,93 +117,126 @@ pub fn fit_friction_groups(
             "a friction table needs runs of at least two particle frictions".into(),
         ));
     }
-    let members = |mu_p: f64| -> Vec<Curve> {
-        curves
+    let grouping = Grouping {
+        curves,
+        frictions,
+        distinct,
+    };
+    if shared.is_empty() {
+        grouping.separate_fits(window)
+    } else {
+        grouping.joint_fit(window, shared)
+    }
+}
+
+/// Curves with their particle frictions, and the distinct frictions in increasing order.
+struct Grouping<'a> {
+    curves: &'a [Curve],
+    frictions: &'a [f64],
+    distinct: Vec<f64>,
+}
+
+impl Grouping<'_> {
+    /// The curves of friction `mu_p`.
+    fn members(&self, mu_p: f64) -> Vec<Curve> {
+        self.curves
             .iter()
-            .zip(frictions)
+            .zip(self.frictions)
             .filter(|(_, f)| **f == mu_p)
             .map(|(c, _)| c.clone())
             .collect()
-    };
-    let runs = |mu_p: f64| members(mu_p).iter().map(|c| c.name.clone()).collect();
-    if shared.is_empty() {
-        let fits = distinct
+    }
+
+    fn runs(&self, mu_p: f64) -> Vec<String> {
+        self.members(mu_p).iter().map(|c| c.name.clone()).collect()
+    }
+
+    /// mu_eff fitted to each group's own runs by [`fit_discharge`].
+    fn separate_fits(&self, window: (f64, f64)) -> Result<FrictionGroups, FitError> {
+        let fits = self
+            .distinct
             .iter()
-            .map(|&mu_p| fit_discharge(&members(mu_p), &["mu"], window))
+            .map(|&mu_p| fit_discharge(&self.members(mu_p), &["mu"], window))
             .collect::<Result<Vec<Fit>, FitError>>()?;
-        let groups = distinct
+        let groups = self
+            .distinct
             .iter()
             .zip(&fits)
             .enumerate()
             .map(|(i, (&mu_p, fit))| {
-                let mu = fit
-                    .parameter("mu")
-                    .ok_or_else(|| FitError::Model("no mu fitted".into()))?;
                 Ok(FrictionGroup {
                     particle_friction: mu_p,
-                    runs: runs(mu_p),
-                    mu,
+                    runs: self.runs(mu_p),
+                    mu: fitted(fit, "mu")?,
                     fit: i,
                 })
             })
             .collect::<Result<_, FitError>>()?;
-        return Ok(FrictionGroups {
+        Ok(FrictionGroups {
             groups,
             fits,
             shared: Vec::new(),
-        });
-    }
-    if shared.contains(&"mu") {
-        return Err(FitError::UnknownParameter {
-            name: "mu".into(),
-            allowed: "alpha or k (mu_eff is fitted per particle friction)",
-        });
-    }
-    let shared_fields = fields_of(shared)?;
-    let mu_start = start_values(curves, &["dissipation.mu"])?[0];
-    let mut names: Vec<String> = distinct.iter().map(|&f| group_parameter(f)).collect();
-    names.extend(shared.iter().map(|s| (*s).to_owned()));
-    let mut starts = vec![mu_start; distinct.len()];
-    starts.extend(start_values(curves, &shared_fields)?);
-    let fields = frictions
-        .iter()
-        .map(|f| {
-            let group = distinct.iter().position(|d| d == f).unwrap_or(0);
-            let mut own = vec![("dissipation.mu", group)];
-            own.extend(shared_fields.iter().copied().zip(distinct.len()..));
-            own
         })
-        .collect();
-    let assignment = Assignment {
-        names,
-        starts,
-        fields,
-    };
-    let fit = fit_assigned(curves, &assignment, &windows(curves, window)?)?;
-    let parameter = |name: &str| {
-        fit.parameter(name)
-            .ok_or_else(|| FitError::Model(format!("no {name} fitted")))
-    };
-    let groups = distinct
-        .iter()
-        .map(|&mu_p| {
-            Ok(FrictionGroup {
-                particle_friction: mu_p,
-                runs: runs(mu_p),
-                mu: parameter(&group_parameter(mu_p))?,
-                fit: 0,
+    }
+
+    /// One fit of every group's mu_eff (`mu[mu_p]`) and the `shared` parameters to every run.
+    fn joint_fit(&self, window: (f64, f64), shared: &[&str]) -> Result<FrictionGroups, FitError> {
+        if shared.contains(&"mu") {
+            return Err(FitError::UnknownParameter {
+                name: "mu".into(),
+                allowed: "alpha or k (mu_eff is fitted per particle friction)",
+            });
+        }
+        let shared_fields = fields_of(shared)?;
+        let n_groups = self.distinct.len();
+        let mut names: Vec<String> = self.distinct.iter().map(|&f| group_parameter(f)).collect();
+        names.extend(shared.iter().map(|s| (*s).to_owned()));
+        let mut starts = vec![start_values(self.curves, &["dissipation.mu"])?[0]; n_groups];
+        starts.extend(start_values(self.curves, &shared_fields)?);
+        let fields = self
+            .frictions
+            .iter()
+            .map(|f| {
+                let group = self.distinct.iter().position(|d| d == f).unwrap_or(0);
+                let mut own = vec![("dissipation.mu", group)];
+                own.extend(shared_fields.iter().copied().zip(n_groups..));
+                own
             })
+            .collect();
+        let assignment = Assignment {
+            names,
+            starts,
+            fields,
+        };
+        let fit = fit_assigned(self.curves, &assignment, &windows(self.curves, window)?)?;
+        let groups = self
+            .distinct
+            .iter()
+            .map(|&mu_p| {
+                Ok(FrictionGroup {
+                    particle_friction: mu_p,
+                    runs: self.runs(mu_p),
+                    mu: fitted(&fit, &group_parameter(mu_p))?,
+                    fit: 0,
+                })
+            })
+            .collect::<Result<_, FitError>>()?;
+        let shared = shared
+            .iter()
+            .map(|s| Ok(((*s).to_owned(), fitted(&fit, s)?)))
+            .collect::<Result<_, FitError>>()?;
+        Ok(FrictionGroups {
+            groups,
+            fits: vec![fit],
+            shared,
         })
-        .collect::<Result<_, FitError>>()?;
-    let shared = shared
-        .iter()
-        .map(|s| Ok(((*s).to_owned(), parameter(s)?)))
-        .collect::<Result<_, FitError>>()?;
-    Ok(FrictionGroups {
-        groups,
-        fits: vec![fit],
-        shared,
-    })
+    }
+}
+
+/// The parameter `name` of `fit`.
+fn fitted(fit: &Fit, name: &str) -> Result<FittedParameter, FitError> {
+    fit.parameter(name)
+        .ok_or_else(|| FitError::Model(format!("no {name} fitted")))
 }
 
 #[cfg(test)]
