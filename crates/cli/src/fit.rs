@@ -266,6 +266,16 @@ pub fn discharge(common: &Common, free: &[String], window: (f64, f64)) -> Result
     let (scene, _) = input::load_scene(common.scene.as_deref())?;
     let (curves, frictions) = discharge_curves(common, &scene)?;
     let free: Vec<&str> = free.iter().map(String::as_str).collect();
+    if let Some(twice) = free
+        .iter()
+        .enumerate()
+        .find_map(|(i, name)| free[..i].contains(name).then_some(name))
+    {
+        return Err(Failure::BadInput(format!(
+            "--free {}: {twice} is given twice",
+            free.join(",")
+        )));
+    }
     // LIGGGHTS runs of several particle frictions (`mu<N>` in their names): mu_eff per friction.
     let mut distinct: Vec<f64> = frictions.iter().flatten().copied().collect();
     distinct.sort_by(f64::total_cmp);

@@ -583,6 +583,12 @@ fn runs_of_several_frictions_give_a_friction_table_scene() {
         Some("friction_table")
     );
     assert!(v["groups"][1]["mu_eff"]["value"].as_f64().unwrap() > 0.0);
+    // A parameter named twice is refused, whatever the runs.
+    let mut twice = args.to_vec();
+    twice.extend(["--free", "mu,k,k"]);
+    let out = siloflow().args(&twice).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("k is given twice"));
     // Without mu there is no table to fit.
     let mut only_k = args.to_vec();
     only_k.extend(["--free", "k"]);
