@@ -7,7 +7,8 @@ predict the left-out run with `siloflow validate` and print the relative errors 
 heap as a markdown table, with the worst errors below it. A run whose friction lies outside the others' is predicted from the nearest friction's
 mu_eff and marked so. Uses the release binary (`cargo build --release` first).
 
-Run: python3 tools/validation/leave_one_run_out.py [--free mu,k]   (what to calibrate; default mu)
+Run: python3 tools/validation/leave_one_run_out.py [--free mu,k] [--window 0.95,0.3]
+(what to calibrate, default mu; the fit's window of each run's initial mass, default 0.95,0.05)
 """
 import argparse
 import csv
@@ -38,7 +39,9 @@ def siloflow(*args):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--free", default="mu", help="parameters to calibrate: mu with any of alpha, k")
-    free = parser.parse_args().free
+    parser.add_argument("--window", default="0.95,0.05", help="HIGH,LOW fractions of M0 the fit uses")
+    options = parser.parse_args()
+    free = options.free
     rows = []
     with tempfile.TemporaryDirectory() as work:
         for left_out in RUNS:
@@ -52,7 +55,8 @@ def main():
                 frictions = [nearest]
                 note = f" (mu_eff of mu = {nearest}: outside the others' frictions)"
             scene = pathlib.Path(work) / f"without_{left_out.stem}.toml"
-            args = ["fit", "discharge", "--scene", SCENE, "--free", free, "--write-scene", scene]
+            args = ["fit", "discharge", "--scene", SCENE, "--free", free, "--window", options.window,
+                    "--write-scene", scene]
             for r in others:
                 args += ["--dem", r]
             siloflow(*args)
@@ -79,7 +83,7 @@ def main():
               f"| {heap_model:.2e} / {heap_data:.2e} |")
     worst = lambda i: ("not reached" if any(row[i] is None for row in rows)
                        else f"{max(abs(row[i]) for row in rows):.1f} %")
-    print(f"\nWorst over the {len(rows)} left-out runs (calibrated: {free}): plateau Q {worst(2)}, "
+    print(f"\nWorst over the {len(rows)} left-out runs (calibrated: {free}, window {options.window}): plateau Q {worst(2)}, "
           f"t50 {worst(3)}, t95 {worst(4)}, RMS of M(t) {max(row[5] for row in rows):.3f} M0.")
 
 
