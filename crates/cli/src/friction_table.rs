@@ -189,7 +189,12 @@ fn plot_groups(
             .map_err(|e| Failure::BadInput(e.to_string()))?
             .resolve()
             .map_err(|e| Failure::BadInput(e.to_string()))?;
-        let label = format!("model, {} (μ_eff {mu:.3})", curve.name);
+        let shared: String = groups
+            .shared
+            .iter()
+            .map(|(name, p)| format!(", {name} {:.3}", p.value))
+            .collect();
+        let label = format!("model, {} (μ_eff {mu:.3}{shared})", curve.name);
         series.extend(fitted_series(
             curve,
             &model,
