@@ -366,12 +366,7 @@ fn plot_discharge_fit(
 ) -> Result<(), Failure> {
     let fields: Vec<&str> = free
         .iter()
-        .filter_map(|n| {
-            siloflow::fit::discharge::FREE_PARAMETERS
-                .iter()
-                .find(|(name, _)| name == n)
-                .map(|(_, f)| *f)
-        })
+        .filter_map(|n| siloflow::fit::discharge::field_of(n))
         .collect();
     let values: Vec<f64> = free
         .iter()

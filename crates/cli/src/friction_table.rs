@@ -4,7 +4,7 @@
 
 use siloflow::core::Scene;
 use siloflow::dissipation::FrictionTable;
-use siloflow::fit::discharge::Curve;
+use siloflow::fit::discharge::{Curve, field_of};
 use siloflow::fit::friction_groups::{FrictionGroups, fit_friction_groups};
 
 use crate::args::SummaryFormat;
@@ -106,11 +106,14 @@ fn table_scene(
                 Failure::BadInput("a friction table needs the scene's dissipation.alpha".into())
             })?,
     };
+    // The shared parameters but alpha, which the friction table below carries.
     let mut fitted = scene.clone();
-    if let Some(k) = shared("k") {
+    for (name, p) in groups.shared.iter().filter(|(n, _)| n != "alpha") {
+        let field = field_of(name)
+            .ok_or_else(|| Failure::Internal(format!("no scene field for `{name}`")))?;
         fitted
-            .set_field("orifice.k", k)
-            .map_err(|e| Failure::Internal(format!("cannot set the fitted k: {e}")))?;
+            .set_field(field, p.value)
+            .map_err(|e| Failure::Internal(format!("cannot set the fitted {name}: {e}")))?;
     }
     fitted.dissipation = Box::new(FrictionTable {
         table: table.clone(),
@@ -174,11 +177,7 @@ fn plot_groups(
         let mut fields = vec!["dissipation.mu"];
         let mut values = vec![mu];
         for (name, p) in &groups.shared {
-            let field = siloflow::fit::discharge::FREE_PARAMETERS
-                .iter()
-                .find(|(n, _)| n == name)
-                .map(|(_, f)| *f);
-            if let Some(field) = field {
+            if let Some(field) = field_of(name) {
                 fields.push(field);
                 values.push(p.value);
             }

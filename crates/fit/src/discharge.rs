@@ -67,18 +67,22 @@ pub fn fit_discharge(curves: &[Curve], free: &[&str], window: (f64, f64)) -> Res
     Ok(jackknife(shared, &leave_one_out, fields.len()))
 }
 
+/// The scene field a fitted parameter (`mu`, `alpha` or `k`) sets.
+pub fn field_of(name: &str) -> Option<&'static str> {
+    FREE_PARAMETERS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, f)| *f)
+}
+
 /// The scene fields of the named parameters (of `mu`, `alpha`, `k`).
 pub(crate) fn fields_of(free: &[&str]) -> Result<Vec<&'static str>, FitError> {
     free.iter()
         .map(|name| {
-            FREE_PARAMETERS
-                .iter()
-                .find(|(n, _)| n == name)
-                .map(|(_, f)| *f)
-                .ok_or_else(|| FitError::UnknownParameter {
-                    name: (*name).to_string(),
-                    allowed: "some of mu, alpha, k",
-                })
+            field_of(name).ok_or_else(|| FitError::UnknownParameter {
+                name: (*name).to_string(),
+                allowed: "some of mu, alpha, k",
+            })
         })
         .collect()
 }

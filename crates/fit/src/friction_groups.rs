@@ -148,7 +148,12 @@ impl Grouping<'_> {
     }
 
     fn runs(&self, mu_p: f64) -> Vec<String> {
-        self.members(mu_p).iter().map(|c| c.name.clone()).collect()
+        self.curves
+            .iter()
+            .zip(self.frictions)
+            .filter(|(_, f)| **f == mu_p)
+            .map(|(c, _)| c.name.clone())
+            .collect()
     }
 
     /// mu_eff fitted to each group's own runs by [`fit_discharge`].

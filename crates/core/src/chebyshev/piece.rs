@@ -70,7 +70,7 @@ impl Series {
 fn derivative(a: &[f64; NODES]) -> [f64; NODES] {
     let mut b = [0.0; NODES + 1];
     for k in (1..NODES).rev() {
-        b[k - 1] = b.get(k + 1).copied().unwrap_or(0.0) + 2.0 * k as f64 * a[k];
+        b[k - 1] = b[k + 1] + 2.0 * k as f64 * a[k];
     }
     b[0] *= 0.5;
     std::array::from_fn(|k| b[k])
