@@ -135,7 +135,8 @@ impl Piece {
                 inverse_slope: 1.0 / f,
             }
         });
-        // Halley's error after a step s is (f'^2/(4 f^2) + |f''|/(6 f)) s^3 to leading order;
+        // Halley's error after a step s is at most (f'^2/(4 f^2) + |f''|/(6 f)) s^3 to leading
+        // order (its error constant g''^2/(4 g'^2) - g'''/(6 g') for g = F - target; Traub 1964);
         // the bound takes |f'| <= sum k^2 |a_k| and |f''| <= sum k^2 (k^2 - 1)/3 |a_k|
         // (Markov), f at its smallest guide value for min f, and a factor 2 for the next order.
         let (mut steepest, mut most_curved) = (0.0, 0.0);
