@@ -217,7 +217,7 @@ impl PiecewiseIntegral {
             .partition_point(|&c| c <= target)
             .saturating_sub(1);
         let piece = &self.pieces[i];
-        piece.invert_counted((target - self.cumulative[i]) / piece.half_width())
+        piece.invert_counted(piece.to_local(target - self.cumulative[i]))
     }
 }
 

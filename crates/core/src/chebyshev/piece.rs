@@ -48,7 +48,10 @@ impl Series {
         let two_u = 2.0 * u;
         let (mut b1, mut b2) = ([0.0; 6], [0.0; 6]);
         for row in self.terms[1..].iter().rev() {
-            let b0: [f64; 6] = std::array::from_fn(|lane| two_u * b1[lane] - b2[lane] + row[lane]);
+            // row - b2 first: it does not wait for b1, so each step's latency is one multiply
+            // and one add.
+            let b0: [f64; 6] =
+                std::array::from_fn(|lane| two_u * b1[lane] + (row[lane] - b2[lane]));
             b2 = b1;
             b1 = b0;
         }
@@ -94,13 +97,45 @@ fn antiderivative(a: &[f64; NODES]) -> [f64; NODES + 1] {
     big
 }
 
-/// A point of the inverse's guide: x on [-1, 1], F there (in units of the half-width) and
-/// dx/dF = 1/f.
+/// One segment of the inverse's guide: the cubic Hermite interpolant of x(F) through the values
+/// and slopes dx/dF = 1/f at its ends, as a cubic in the segment's unit coordinate
+/// u = (F - start)/width (precomputed, so that a guess costs no division).
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct GuidePoint {
-    x: f64,
-    value: f64,
-    inverse_slope: f64,
+struct GuideSegment {
+    /// F at the segment's left end, in units of the half-width.
+    start: f64,
+    /// 1/width, 0 for a segment of no width (the guess is then its left end).
+    inverse_width: f64,
+    /// x(u) = c0 + c1 u + c2 u^2 + c3 u^3.
+    cubic: [f64; 4],
+}
+
+impl GuideSegment {
+    /// The segment from (x0, F0) to (x1, F1) with the integrand f0, f1 at its ends.
+    fn new((x0, value0, f0): (f64, f64, f64), (x1, value1, f1): (f64, f64, f64)) -> Self {
+        let width = value1 - value0;
+        if !(width > 0.0) {
+            return Self {
+                start: value0,
+                inverse_width: 0.0,
+                cubic: [x0, 0.0, 0.0, 0.0],
+            };
+        }
+        // Hermite on [0, 1] with the slopes dx/du = width/f in monomial form:
+        // x0 + s0 u + (3 dx - 2 s0 - s1) u^2 + (s0 + s1 - 2 dx) u^3.
+        let (s0, s1, dx) = (width / f0, width / f1, x1 - x0);
+        Self {
+            start: value0,
+            inverse_width: 1.0 / width,
+            cubic: [x0, s0, 3.0 * dx - 2.0 * s0 - s1, s0 + s1 - 2.0 * dx],
+        }
+    }
+
+    fn guess(&self, local: f64) -> f64 {
+        let u = ((local - self.start) * self.inverse_width).clamp(0.0, 1.0);
+        let [c0, c1, c2, c3] = self.cubic;
+        (c0 + u * (c1 + u * (c2 + u * c3))).clamp(-1.0, 1.0)
+    }
 }
 
 /// One accepted piece on `[lo, hi]`.
@@ -113,8 +148,10 @@ pub(super) struct Piece {
     series: Series,
     /// Integral over the piece.
     pub(super) integral: f64,
+    /// 2/(hi - lo).
+    inverse_half_width: f64,
     /// The inverse's guide, x increasing from -1 to 1.
-    guide: [GuidePoint; GUIDE_SEGMENTS + 1],
+    guide: [GuideSegment; GUIDE_SEGMENTS],
     /// After a Halley step s the error in x is at most `cubic` |s|^3 (see [`Piece::new`]).
     cubic: f64,
 }
@@ -126,15 +163,12 @@ impl Piece {
         let series = Series::new([&antiderivative, &integrand, &derivative(&integrand)]);
         let half = 0.5 * (hi - lo);
         let integral = half * antiderivative.iter().sum::<f64>();
-        let guide = std::array::from_fn(|j| {
+        let points: [(f64, f64, f64); GUIDE_SEGMENTS + 1] = std::array::from_fn(|j| {
             let x = -1.0 + 2.0 * j as f64 / GUIDE_SEGMENTS as f64;
             let [value, f, _] = series.at(x);
-            GuidePoint {
-                x,
-                value,
-                inverse_slope: 1.0 / f,
-            }
+            (x, value, f)
         });
+        let guide = std::array::from_fn(|j| GuideSegment::new(points[j], points[j + 1]));
         // Halley's error after a step s is at most (f'^2/(4 f^2) + |f''|/(6 f)) s^3 to leading
         // order (its error constant g''^2/(4 g'^2) - g'''/(6 g') for g = F - target; Traub 1964);
         // the bound takes |f'| <= sum k^2 |a_k| and |f''| <= sum k^2 (k^2 - 1)/3 |a_k|
@@ -145,10 +179,7 @@ impl Piece {
             steepest += k2 * a.abs();
             most_curved += k2 * (k2 - 1.0) / 3.0 * a.abs();
         }
-        let smallest = guide
-            .iter()
-            .map(|p| 1.0 / p.inverse_slope)
-            .fold(f64::INFINITY, f64::min);
+        let smallest = points.iter().map(|p| p.2).fold(f64::INFINITY, f64::min);
         let ratio = steepest / smallest;
         let cubic = 2.0 * (0.25 * ratio * ratio + most_curved / (6.0 * smallest));
         Piece {
@@ -156,6 +187,7 @@ impl Piece {
             hi,
             series,
             integral,
+            inverse_half_width: 1.0 / half,
             guide,
             cubic: if cubic.is_finite() { cubic } else { f64::MAX },
         }
@@ -166,7 +198,7 @@ impl Piece {
     }
 
     pub(super) fn to_unit(&self, t: f64) -> f64 {
-        ((t - self.lo) / self.half_width() - 1.0).clamp(-1.0, 1.0)
+        ((t - self.lo) * self.inverse_half_width - 1.0).clamp(-1.0, 1.0)
     }
 
     fn at_unit(&self, x: f64) -> f64 {
@@ -178,24 +210,16 @@ impl Piece {
         self.series.at(x)[0]
     }
 
-    /// The first guess of x(F) for `local` = F in units of the half-width: the cubic Hermite
-    /// interpolant through the guide's values and slopes on the segment that holds it.
+    /// `target` (an integral from lo) in units of the half-width.
+    pub(super) fn to_local(&self, target: f64) -> f64 {
+        target * self.inverse_half_width
+    }
+
+    /// The first guess of x(F) for `local` = F in units of the half-width: the guide's segment
+    /// that holds it.
     fn inverse_guess(&self, local: f64) -> f64 {
-        let last = self.guide.len() - 1;
-        let j = self.guide[1..last].partition_point(|p| p.value <= local);
-        let (p0, p1) = (self.guide[j], self.guide[j + 1]);
-        let width = p1.value - p0.value;
-        if !(width > 0.0) {
-            return p0.x;
-        }
-        let u = ((local - p0.value) / width).clamp(0.0, 1.0);
-        let v = 1.0 - u;
-        // Hermite basis on [0, 1] for the values x0, x1 and the slopes dx/du = (dx/dF) width.
-        let x = p0.x * v * v * (1.0 + 2.0 * u)
-            + p1.x * u * u * (3.0 - 2.0 * u)
-            + p0.inverse_slope * width * u * v * v
-            - p1.inverse_slope * width * u * u * v;
-        x.clamp(-1.0, 1.0)
+        let j = self.guide[1..].partition_point(|segment| segment.start <= local);
+        self.guide[j].guess(local)
     }
 
     /// The point where the running integral is `local` (in units of the half-width), with the
@@ -204,13 +228,15 @@ impl Piece {
         let mut x = self.inverse_guess(local);
         for pass in 1..=HALLEY_STEPS {
             let [value, f, df] = self.series.at(x);
-            let newton = (value - local) / f;
-            // Halley: the Newton step divided by 1 - s f'/(2 f), unless the correction is large.
-            let denominator = 1.0 - 0.5 * newton * df / f;
-            let step = if denominator > 0.5 {
-                newton / denominator
+            // Halley: the Newton step r/f divided by 1 - r f'/(2 f^2), written with one division
+            // as r f/(f^2 - r f'/2), unless the correction is large (then Newton's step).
+            let residual = value - local;
+            let f_squared = f * f;
+            let denominator = f_squared - 0.5 * residual * df;
+            let step = if denominator > 0.5 * f_squared {
+                residual * f / denominator
             } else {
-                newton
+                residual / f
             };
             let next = x - step;
             if !(-1.0..=1.0).contains(&next) {
