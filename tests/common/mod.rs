@@ -51,7 +51,7 @@ impl Params {
 
     pub fn scene(&self) -> Scene {
         let mut scene = Scene::paper();
-        scene.silo.diameter = self.silo_diameter;
+        scene.silo.diameter = Some(self.silo_diameter);
         scene.silo.fill_height = Some(self.fill_height);
         scene.material.grain_diameter = self.grain_diameter;
         scene.material.bulk_density = self.bulk_density;

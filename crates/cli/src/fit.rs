@@ -129,7 +129,8 @@ fn one_table(common: &Common) -> Result<Option<Table>, Failure> {
 
 /// `fit orifice`: columns orifice_size (m), flow_rate (kg/s), or `--dem` files named `...Do<N>mm...`.
 pub fn orifice(common: &Common, model: OrificeModel, free_c: bool) -> Result<(), Failure> {
-    let (scene, _) = input::load_scene(common.scene.as_deref())?;
+    let (scene, resolved) = input::load_scene(common.scene.as_deref())?;
+    let span = resolved.section.narrowest_span();
     let (mut sizes, mut rates) = (Vec::new(), Vec::new());
     if let Some(table) = one_table(common)? {
         sizes = table.require("orifice_size").map_err(failure)?;
@@ -137,7 +138,7 @@ pub fn orifice(common: &Common, model: OrificeModel, free_c: bool) -> Result<(),
         non_negative(&table.source, "orifice_size", &sizes).map_err(failure)?;
     }
     for run in dem_runs(common, &scene)? {
-        sizes.push(run.orifice_size(scene.silo.diameter).map_err(failure)?);
+        sizes.push(run.orifice_size(span).map_err(failure)?);
         // Each run's own bulk density: Q is proportional to rho_b in Beverloo's rule and in
         // Eq. (8) (rho_o = r rho_b, docs/model.md §2; without a load the head beta does not
         // depend on it, §6), so the rate is carried to the

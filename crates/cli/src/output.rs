@@ -122,7 +122,7 @@ pub fn summary_text(name: &str, s: &Summary, times: &[FractionTime]) -> Result<(
         format!("redirection factor B:       {:.6}", s.redirection_factor),
         format!("wall stress ratio K_w:      {:.6}", s.wall_stress_ratio),
         format!(
-            "q = 2 mu alpha (1 - h/D_s): {:.6}",
+            "q = mu alpha A_2/A_s:       {:.6}",
             s.converging_friction_number
         ),
         format!(

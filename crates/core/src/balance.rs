@@ -2,8 +2,9 @@
 //!
 //! Eq. (8), generalised by docs/model.md §6, is `Q = sqrt(2) rho_o A_o sqrt(g beta)` with
 //! `beta = z + P_t/(rho_b g) - F_d/(g rho_b A_s)`. With the slice stresses of §3 and a constant
-//! mu_eff, and writing `x = b z`, `b = 4B/D_s`, `q = 2 mu alpha (1 - h/D_s)`,
-//! `kappa = (4/D_s)(mu K_w - q B)` and `p = P_t/(rho_b g)`, it takes the form
+//! mu_eff, and writing `x = b z`, `b = 4B/D_h`, `q = mu alpha A_2/A_s`,
+//! `kappa = (4/D_h)(mu K_w - q B)` and `p = P_t/(rho_b g)` (in a cylinder D_h = D_s and
+//! `q = 2 mu alpha (1 - h/D_s)`), it takes the form
 //!
 //! ```text
 //! beta(z) = (1 - q) z - kappa z^2 phi2(x) + p [(1 - q) - kappa z phi1(x)]
@@ -21,17 +22,18 @@
 use siloflow_dissipation::Friction;
 use siloflow_pressure::{SliceSolution, phi1, phi2};
 
+use crate::geometry::ConvergingZone;
 use crate::orifice::EffectiveOrifice;
 use crate::rheology::RateDependence;
 
 /// The energy balance of one scene, reduced to plain numbers once.
 #[derive(Debug, Clone)]
 pub struct Balance {
-    /// 1 - q, with q = 2 mu alpha (1 - h/D_s) = mu alpha A_2/A_s (docs/model.md §6).
+    /// 1 - q, with q = mu alpha A_2/A_s (= 2 mu alpha (1 - h/D_s) in a cylinder, docs/model.md §6).
     pub one_minus_q: f64,
-    /// kappa = (4/D_s)(mu K_w - q B) (1/m).
+    /// kappa = (4/D_h)(mu K_w - q B) (1/m).
     pub kappa: f64,
-    /// b = 4 B / D_s (1/m).
+    /// b = 4 B / D_h (1/m).
     pub decay_rate: f64,
     /// s = 1 - mu K_w/B, the slope of beta in a tall column (Eq. 17); 0 when B = 0, where
     /// x = 0 and the tall form is never used.
@@ -53,7 +55,7 @@ pub struct HeadExpansion {
     pub slope: f64,
     /// beta''(z0) (1/m).
     pub curvature: f64,
-    /// b = 4B/D_s (1/m).
+    /// b = 4B/D_h (1/m).
     pub decay_rate: f64,
 }
 
@@ -68,24 +70,22 @@ impl Balance {
     /// The coefficients of beta (docs/model.md §6) for a constant friction; a rate dependence
     /// is added by the caller.
     pub fn new(
-        silo_diameter: f64,
         gravity: f64,
         bulk_density: f64,
         orifice: &EffectiveOrifice,
         stresses: &SliceSolution,
         friction: &Friction,
+        zone: &ConvergingZone,
     ) -> Self {
         let Friction { mu, alpha, .. } = *friction;
         let flow_scale =
             (2.0 * gravity).sqrt() * orifice.density_ratio * bulk_density * orifice.area;
         let b = stresses.coefficients.redirection_factor;
         let k_w = stresses.coefficients.wall_stress_ratio;
-        // 1 - q = (1 - 2 mu alpha) + 2 mu alpha h/D_s: one rounding when q is close to 1.
-        let two_mu_alpha = 2.0 * mu * alpha;
-        let one_minus_q =
-            two_mu_alpha.mul_add(orifice.effective_size / silo_diameter, 1.0 - two_mu_alpha);
+        // 1 - q = (1 - 2 mu alpha) + 2 mu alpha h/D_s in a cylinder: one rounding near q = 1.
+        let one_minus_q = zone.one_minus_q(mu * alpha);
         // mu K_w - q B = (mu K_w - B) + B (1 - q).
-        let kappa = 4.0 / silo_diameter * (mu.mul_add(k_w, -b) + b * one_minus_q);
+        let kappa = 4.0 / stresses.hydraulic_diameter * (mu.mul_add(k_w, -b) + b * one_minus_q);
         // s = 1 - mu K_w/B = (B - mu K_w)/B, the tall-column slope of Eq. (17).
         let tall_column_slope = if b > 0.0 {
             (-mu).mul_add(k_w, b) / b

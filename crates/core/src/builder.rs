@@ -6,6 +6,7 @@ use siloflow_pressure::PressureLaw;
 
 use crate::load::Load;
 use crate::orifice::Orifice;
+use crate::scene::Silo;
 use crate::{Model, Scene, SolverOptions};
 
 /// A [`Scene`] under construction; every field starts at the paper's value ([`Scene::paper`]).
@@ -42,9 +43,26 @@ impl Scene {
 }
 
 impl SceneBuilder {
-    /// D_s, the silo diameter (m).
+    /// D_s, the diameter of a cylindrical silo (m).
     pub fn silo_diameter(mut self, diameter: f64) -> Self {
-        self.scene.silo.diameter = diameter;
+        let fill = self.scene.silo;
+        self.scene.silo = Silo {
+            fill_height: fill.fill_height,
+            initial_mass: fill.initial_mass,
+            ..Silo::cylinder(diameter, 0.0)
+        };
+        self
+    }
+
+    /// A rectangular silo of `width` W by `depth` D (m), its walls all of the pressure law's
+    /// friction.
+    pub fn rectangular_silo(mut self, width: f64, depth: f64) -> Self {
+        let fill = self.scene.silo;
+        self.scene.silo = Silo {
+            fill_height: fill.fill_height,
+            initial_mass: fill.initial_mass,
+            ..Silo::rectangular(width, depth, 0.0)
+        };
         self
     }
 

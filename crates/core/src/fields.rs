@@ -23,7 +23,14 @@ pub struct UnknownField {
     pub known: Vec<String>,
 }
 
-siloflow_check::numeric_fields!(Silo { diameter } optional { fill_height, initial_mass });
+siloflow_check::numeric_fields!(Silo {} optional {
+    diameter,
+    width,
+    depth,
+    plate_friction,
+    fill_height,
+    initial_mass
+});
 siloflow_check::numeric_fields!(Material {
     grain_diameter,
     bulk_density,
@@ -34,13 +41,15 @@ siloflow_check::numeric_fields!(Material {
 /// for a pure number); `None` for a key that names no numeric field.
 pub fn field_unit(field: &str) -> Option<&'static str> {
     Some(match field.rsplit('.').next()? {
-        "diameter" | "side" | "fill_height" | "grain_diameter" => "m",
+        "diameter" | "side" | "width" | "depth" | "length" | "fill_height" | "grain_diameter" => {
+            "m"
+        }
         "initial_mass" | "mass" => "kg",
         "bulk_density" | "particle_density" => "kg/m^3",
         "gravity" => "m/s^2",
         "pressure" => "Pa",
         "k" | "density_ratio" | "mu" | "alpha" | "i0" | "mu_s" | "mu_2" | "particle_friction"
-        | "tan_delta" | "wall_friction" | "lateral_ratio" | "tolerance" => "1",
+        | "tan_delta" | "wall_friction" | "plate_friction" | "lateral_ratio" | "tolerance" => "1",
         _ => return None,
     })
 }

@@ -1,12 +1,13 @@
 //! The head a unit of effective friction removes, D = F_d/(mu_eff rho_b g A_s) (docs/model.md
 //! §4): the one place where the stresses become the dissipated force of Eq. (5).
 //!
-//! With A_1 = pi D_s z, A_2 = 2 pi R_s (R_s - h/2) = 2 A_s (1 - h/D_s), x = b z, p = P_t/(rho_b g)
+//! With A_1 = P z, A_2 = P H_c (docs/model.md §4; in a cylinder A_1 = pi D_s z and
+//! A_2 = 2 pi R_s (R_s - h/2) = 2 A_s (1 - h/D_s)), x = b z, p = P_t/(rho_b g), P/A_s = 4/D_h
 //! and the slice stresses of §3,
 //!
 //! ```text
-//! upper column:    <sigma_rr> A_1 / (rho_b g A_s)        = (4/D_s) K_w z (z phi2(x) + p phi1(x))
-//! converging zone: alpha sigma_zz_bott A_2 / (rho_b g A_s) = 2 alpha (1 - h/D_s) (z phi1(x) + p e^{-x})
+//! upper column:    <sigma_rr> A_1 / (rho_b g A_s)        = (4/D_h) K_w z (z phi2(x) + p phi1(x))
+//! converging zone: alpha sigma_zz_bott A_2 / (rho_b g A_s) = alpha (A_2/A_s) (z phi1(x) + p e^{-x})
 //! ```
 //!
 //! The constant-friction head of [`crate::Balance`] is z + p - mu_eff D with these terms expanded
@@ -15,16 +16,16 @@
 
 use siloflow_pressure::{SliceSolution, phi1, phi2};
 
-use crate::geometry;
+use crate::geometry::ConvergingZone;
 
 /// D(z) of one scene, in plain numbers.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrictionHead {
-    /// (4/D_s) K_w (1/m).
+    /// (4/D_h) K_w (1/m).
     wall_weight: f64,
-    /// 2 alpha (1 - h/D_s).
+    /// alpha A_2/A_s (2 alpha (1 - h/D_s) in a cylinder).
     converging_weight: f64,
-    /// b = 4B/D_s (1/m).
+    /// b = 4B/D_h (1/m).
     decay_rate: f64,
     /// p = P_t/(rho_b g) (m).
     load_head: f64,
@@ -40,15 +41,13 @@ pub struct FrictionHeadParts {
 }
 
 impl FrictionHead {
-    /// D for the stresses `stresses`, the converging-zone factor `alpha` and the effective
-    /// orifice size `effective_size` h (m).
-    pub fn new(stresses: &SliceSolution, alpha: f64, effective_size: f64) -> Self {
-        let silo_diameter = stresses.silo_diameter;
+    /// D for the stresses `stresses`, the converging-zone factor `alpha` and the converging zone
+    /// `zone`.
+    pub fn new(stresses: &SliceSolution, alpha: f64, zone: &ConvergingZone) -> Self {
         Self {
-            wall_weight: 4.0 / silo_diameter * stresses.coefficients.wall_stress_ratio,
-            converging_weight: 2.0
-                * alpha
-                * geometry::converging_share(effective_size, silo_diameter),
+            wall_weight: 4.0 / stresses.hydraulic_diameter
+                * stresses.coefficients.wall_stress_ratio,
+            converging_weight: zone.wall_factor * alpha * zone.share(),
             decay_rate: stresses.decay_rate(),
             load_head: stresses.top_pressure / stresses.unit_weight,
         }
@@ -86,6 +85,7 @@ mod tests {
     use std::f64::consts::PI;
 
     use crate::Scene;
+    use crate::geometry::Section;
 
     /// The scenes of every pressure law, with and without a load, a tall column among them.
     fn scenes() -> Vec<Scene> {
@@ -106,22 +106,33 @@ mod tests {
     }
 
     /// D against Eq. (5) written with the stresses and the areas themselves: mu_eff = 1,
-    /// <sigma_rr> pi D_s z + alpha sigma_zz_bott 2 pi R_s (R_s - h/2), over rho_b g A_s.
+    /// <sigma_rr> A_1 + alpha sigma_zz_bott A_2 over rho_b g A_s, with A_1 = pi D_s z and
+    /// A_2 = 2 pi R_s (R_s - h/2) in a cylinder, A_1 = 2 (W + D) z and A_2 = 2 (W + D) H_c in a
+    /// box, H_c the larger of (W - h)/2 and (D - l)/2 (docs/model.md §4).
     #[test]
     fn the_head_is_the_force_of_eq_5_over_the_column_weight() {
         for scene in scenes() {
             let model = scene.resolve().unwrap();
             let head = model.friction_head();
-            let (d_s, s) = (model.silo_diameter, &model.stresses);
-            let r_s = d_s / 2.0;
-            let h = model.orifice.effective_size;
-            let weight = model.bulk_density * model.gravity * PI * r_s * r_s;
+            let s = &model.stresses;
+            let (h, l) = (model.orifice.effective_size, model.orifice.effective_length);
+            let (area, perimeter, band) = match model.section {
+                Section::Circle { diameter } => {
+                    let r_s = diameter / 2.0;
+                    (PI * r_s * r_s, PI * diameter, r_s - h / 2.0)
+                }
+                Section::Rectangle { width, depth } => (
+                    width * depth,
+                    2.0 * (width + depth),
+                    f64::max((width - h) / 2.0, (depth - l) / 2.0),
+                ),
+            };
+            let weight = model.bulk_density * model.gravity * area;
             for i in 1..=40 {
                 let z = model.initial_height * f64::from(i) / 10.0;
-                let upper = s.sigma_rr_mean(z) * PI * d_s * z / weight;
+                let upper = s.sigma_rr_mean(z) * perimeter * z / weight;
                 let converging =
-                    model.friction.alpha * s.sigma_zz_bottom(z) * 2.0 * PI * r_s * (r_s - h / 2.0)
-                        / weight;
+                    model.friction.alpha * s.sigma_zz_bottom(z) * perimeter * band / weight;
                 let parts = head.parts(z);
                 assert!((parts.upper / upper - 1.0).abs() < 1e-13, "{z}: {parts:?}");
                 assert!((parts.converging / converging - 1.0).abs() < 1e-13, "{z}");

@@ -1,20 +1,148 @@
-//! The silo's geometry, one home for each formula: the areas of docs/model.md §1 and §2, and the
-//! converging zone's share of the base (§4; its areas enter through [`crate::friction_head`]).
+//! The silo's geometry, one home for each formula: the cross-sections of docs/model.md §1, the
+//! orifice areas of §2 and the converging zone of §4 (its areas enter through
+//! [`crate::friction_head`]).
 
 use std::f64::consts::PI;
 
-/// pi D^2/4 (m^2), the area of a circle of diameter `diameter` (m): the silo's cross-section A_s
-/// (docs/model.md §1) and a circular orifice's effective area A_o (§2).
+/// pi D^2/4 (m^2), the area of a circle of diameter `diameter` (m): a cylinder's cross-section
+/// A_s (docs/model.md §1) and a circular orifice's effective area A_o (§2).
 pub fn circle_area(diameter: f64) -> f64 {
     PI * diameter * diameter / 4.0
 }
 
-/// 1 - h/D_s, the share of the base the converging zone's cone stands on, for an effective
-/// orifice size `effective_size` h (m) in a silo of diameter `silo_diameter` D_s (m): it scales
-/// the converging-zone area A_2 and the converging-friction number q = 2 mu alpha (1 - h/D_s)
-/// (docs/model.md §4).
-pub fn converging_share(effective_size: f64, silo_diameter: f64) -> f64 {
-    1.0 - effective_size / silo_diameter
+/// A silo's horizontal cross-section (docs/model.md §1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Section {
+    /// A cylinder of inner diameter D_s (m).
+    Circle {
+        /// D_s (m).
+        diameter: f64,
+    },
+    /// A rectangle of inner width W by depth D (m); the two walls of length W are the plates (the
+    /// faces of a quasi-two-dimensional cell when D is small).
+    Rectangle {
+        /// W (m).
+        width: f64,
+        /// D (m).
+        depth: f64,
+    },
+}
+
+impl Section {
+    /// A_s (m^2): pi D_s^2/4 or W D.
+    pub fn area(&self) -> f64 {
+        match *self {
+            Self::Circle { diameter } => circle_area(diameter),
+            Self::Rectangle { width, depth } => width * depth,
+        }
+    }
+
+    /// P, the wetted perimeter (m): pi D_s or 2 (W + D).
+    pub fn perimeter(&self) -> f64 {
+        match *self {
+            Self::Circle { diameter } => PI * diameter,
+            Self::Rectangle { width, depth } => 2.0 * (width + depth),
+        }
+    }
+
+    /// D_h = 4 A_s/P (m), which takes the place of D_s in the slice balance (§3): D_s itself for a
+    /// cylinder (no rounding), 2 W D/(W + D) for a rectangle.
+    pub fn hydraulic_diameter(&self) -> f64 {
+        match *self {
+            Self::Circle { diameter } => diameter,
+            Self::Rectangle { width, depth } => 2.0 * width * depth / (width + depth),
+        }
+    }
+
+    /// The plates' share of the perimeter, 2W/P = W/(W + D); 0 for a cylinder (§3).
+    pub fn plate_share(&self) -> f64 {
+        match *self {
+            Self::Circle { .. } => 0.0,
+            Self::Rectangle { width, depth } => width / (width + depth),
+        }
+    }
+
+    /// The narrowest horizontal span (m): D_s, or min(W, D). A grain must be smaller.
+    pub fn narrowest_span(&self) -> f64 {
+        match *self {
+            Self::Circle { diameter } => diameter,
+            Self::Rectangle { width, depth } => width.min(depth),
+        }
+    }
+
+    /// The narrowest span as its scene fields name it, for messages.
+    pub fn narrowest_span_name(&self) -> &'static str {
+        match *self {
+            Self::Circle { .. } => "silo.diameter",
+            Self::Rectangle { .. } => "min(silo.width, silo.depth)",
+        }
+    }
+
+    /// The converging zone above an orifice of effective width `across` (along W, or its size in
+    /// a cylinder) and effective length `along` (along D) (§4): the flow converges over the height
+    /// H_c = (L - h)/2 from the span L of the section to the orifice's extent h in the direction
+    /// where that height is the larger.
+    pub fn converging_zone(&self, across: f64, along: f64) -> ConvergingZone {
+        match *self {
+            Self::Circle { diameter } => ConvergingZone {
+                span: diameter,
+                extent: across,
+                wall_factor: 2.0,
+            },
+            Self::Rectangle { width, depth } => {
+                if width - across >= depth - along {
+                    ConvergingZone {
+                        span: width,
+                        extent: across,
+                        wall_factor: (width + depth) / depth,
+                    }
+                } else {
+                    ConvergingZone {
+                        span: depth,
+                        extent: along,
+                        wall_factor: (width + depth) / width,
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The converging zone of docs/model.md §4: a band of the walls of height H_c = (L - h)/2 above
+/// the base, so that A_2 = P H_c and A_2/A_s = c (1 - h/L) with c = P L/(2 A_s) (2 for a
+/// cylinder: A_2 = 2 pi R_s (R_s - h/2)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConvergingZone {
+    /// L, the span the flow converges from (m).
+    pub span: f64,
+    /// h, the orifice's effective extent in that direction (m).
+    pub extent: f64,
+    /// c = P L/(2 A_s).
+    pub wall_factor: f64,
+}
+
+impl ConvergingZone {
+    /// 1 - h/L, the share of the span the converging band stands on.
+    pub fn share(&self) -> f64 {
+        1.0 - self.extent / self.span
+    }
+
+    /// A_2/A_s = c (1 - h/L).
+    pub fn area_ratio(&self) -> f64 {
+        self.wall_factor * self.share()
+    }
+
+    /// 1 - q with q = mu alpha A_2/A_s for the product `mu_alpha` = mu alpha, written
+    /// (1 - mu alpha c) + mu alpha c h/L: one rounding when q is close to 1 (docs/model.md §6).
+    pub fn one_minus_q(&self, mu_alpha: f64) -> f64 {
+        let weight = self.wall_factor * mu_alpha;
+        weight.mul_add(self.extent / self.span, 1.0 - weight)
+    }
+
+    /// H_c = (L - h)/2 (m).
+    pub fn height(&self) -> f64 {
+        0.5 * (self.span - self.extent)
+    }
 }
 
 #[cfg(test)]
@@ -25,6 +153,53 @@ mod tests {
     fn areas_of_the_paper_silo() {
         // D_s = 30 mm: A_s = 7.0685834705770345e-4 m^2 (pi 0.03^2/4); h = 4.28 mm.
         assert!((circle_area(0.03) - 7.068_583_470_577_034_5e-4).abs() < 1e-19);
-        assert!((converging_share(0.00428, 0.03) - (1.0 - 0.00428 / 0.03)).abs() < 1e-16);
+        let zone = Section::Circle { diameter: 0.03 }.converging_zone(0.00428, 0.00428);
+        assert!((zone.share() - (1.0 - 0.00428 / 0.03)).abs() < 1e-16);
+        // A_2 = 2 pi R_s (R_s - h/2) over A_s, written out.
+        let a2 = 2.0 * PI * 0.015 * (0.015 - 0.00214);
+        assert!((zone.area_ratio() - a2 / circle_area(0.03)).abs() < 1e-15);
+        assert!((zone.height() - (0.015 - 0.00214)).abs() < 1e-17);
+    }
+
+    /// A 40 x 10 mm box: A_s = 4e-4 m^2, P = 0.1 m, D_h = 4 A_s/P = 16 mm, plates 80 % of P; a
+    /// 6 mm slot across the full depth converges along the width, H_c = 17 mm, A_2 = P H_c.
+    #[test]
+    fn a_rectangle_and_its_converging_zone() {
+        let section = Section::Rectangle {
+            width: 0.04,
+            depth: 0.01,
+        };
+        assert!((section.area() - 4e-4).abs() < 1e-19);
+        assert!((section.perimeter() - 0.1).abs() < 1e-16);
+        assert!((section.hydraulic_diameter() - 0.016).abs() < 1e-17);
+        assert!((section.plate_share() - 0.8).abs() < 2.3e-16);
+        assert_eq!(section.narrowest_span(), 0.01);
+        let zone = section.converging_zone(0.006, 0.01);
+        assert!((zone.height() - 0.017).abs() < 1e-17);
+        assert!((zone.area_ratio() - 0.1 * 0.017 / 4e-4).abs() < 1e-14);
+        // A 2 mm by 2 mm hole in a 10 x 40 mm box converges along the 40 mm side.
+        let turned = Section::Rectangle {
+            width: 0.01,
+            depth: 0.04,
+        };
+        let zone = turned.converging_zone(0.002, 0.002);
+        assert!((zone.height() - 0.019).abs() < 1e-17);
+        assert!((zone.area_ratio() - 0.1 * 0.019 / 4e-4).abs() < 1e-14);
+        // 1 - q against q computed plainly.
+        let q = 0.5 * zone.area_ratio();
+        assert!((zone.one_minus_q(0.5) - (1.0 - q)).abs() < 1e-15);
+    }
+
+    /// A square of side D has the hydraulic diameter of the cylinder of diameter D.
+    #[test]
+    fn a_square_section_has_the_hydraulic_diameter_of_its_side() {
+        let square = Section::Rectangle {
+            width: 0.03,
+            depth: 0.03,
+        };
+        assert!((square.hydraulic_diameter() - 0.03).abs() < 1e-17);
+        let zone = square.converging_zone(0.004, 0.004);
+        let cylinder = Section::Circle { diameter: 0.03 }.converging_zone(0.004, 0.004);
+        assert!((zone.area_ratio() - cylinder.area_ratio()).abs() < 1e-15);
     }
 }

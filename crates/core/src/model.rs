@@ -6,16 +6,19 @@ use siloflow_pressure::SliceSolution;
 
 use crate::Balance;
 use crate::friction_head::FrictionHead;
+use crate::geometry::{ConvergingZone, Section};
 use crate::inertia::Inertia;
 use crate::orifice::EffectiveOrifice;
 
 /// The numbers the balance and the solvers need, in SI units.
 #[derive(Debug, Clone)]
 pub struct Model {
-    /// D_s (m).
-    pub silo_diameter: f64,
-    /// A_s = pi D_s^2/4 (m^2).
+    /// The silo's cross-section (docs/model.md §1).
+    pub section: Section,
+    /// A_s (m^2): pi D_s^2/4, or W D.
     pub silo_area: f64,
+    /// The converging zone above the orifice (docs/model.md §4).
+    pub converging_zone: ConvergingZone,
     /// d (m).
     pub grain_diameter: f64,
     /// rho_b (kg/m^3).
@@ -43,11 +46,7 @@ pub struct Model {
 impl Model {
     /// D(z), the head a unit of effective friction removes (docs/model.md §4).
     pub fn friction_head(&self) -> FrictionHead {
-        FrictionHead::new(
-            &self.stresses,
-            self.friction.alpha,
-            self.orifice.effective_size,
-        )
+        FrictionHead::new(&self.stresses, self.friction.alpha, &self.converging_zone)
     }
 
     /// The largest mass a question about this model may name (kg): that of the tallest column a
@@ -76,7 +75,8 @@ impl Model {
         self.balance.flow_rate(self.height_of_mass(mass))
     }
 
-    /// q = 2 mu alpha (1 - h/D_s) (docs/model.md §6): the silo empties if q < 1.
+    /// q = mu alpha A_2/A_s (2 mu alpha (1 - h/D_s) in a cylinder, docs/model.md §6): the silo
+    /// empties if q < 1.
     pub fn converging_friction_number(&self) -> f64 {
         1.0 - self.balance.one_minus_q
     }

@@ -3,6 +3,8 @@
 use serde::{Deserialize, Serialize};
 use siloflow_check::{self as check, FieldError};
 
+use crate::geometry::Section;
+
 /// Default Beverloo k, the paper's fit for C = pi sqrt(2)/8 (docs/model.md §2).
 pub const DEFAULT_K: f64 = 1.72;
 /// Default rho_o/rho_b, the paper's choice (Appendix C, docs/model.md §2).
@@ -19,8 +21,12 @@ fn default_density_ratio() -> f64 {
 /// The orifice as the balance sees it: effective size, effective area and density ratio.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EffectiveOrifice {
-    /// h = nominal size - k d (m); h <= 0 means a blocked orifice (docs/model.md §2).
+    /// h = nominal size - k d (m): a circle's diameter, a square's side, a slot's width;
+    /// h <= 0 means a blocked orifice (docs/model.md §2).
     pub effective_size: f64,
+    /// l, the effective extent along the silo's depth (m): h for a circle or a square, a slot's
+    /// length - k d, or the depth itself for a slot across it.
+    pub effective_length: f64,
     /// A_o, the effective area (m^2); 0 when blocked.
     pub area: f64,
     /// r = rho_o/rho_b.
@@ -28,18 +34,19 @@ pub struct EffectiveOrifice {
 }
 
 impl EffectiveOrifice {
-    /// A_o/h^2, derived from the area (pi/4 for a circle, 1 for a square); 0 when blocked.
+    /// A_o/(h l), derived from the area (pi/4 for a circle, 1 for a square or a slot); 0 when
+    /// blocked.
     pub fn area_factor(&self) -> f64 {
         if self.is_blocked() {
             0.0
         } else {
-            self.area / (self.effective_size * self.effective_size)
+            self.area / (self.effective_size * self.effective_length)
         }
     }
 
-    /// Whether the boundary layer closes the orifice (h <= 0, docs/model.md §2).
+    /// Whether the boundary layer closes the orifice (h <= 0 or l <= 0, docs/model.md §2).
     pub fn is_blocked(&self) -> bool {
-        self.effective_size <= 0.0
+        self.effective_size <= 0.0 || self.effective_length <= 0.0
     }
 }
 
@@ -48,12 +55,13 @@ impl EffectiveOrifice {
 pub trait Orifice:
     std::fmt::Debug + Send + Sync + siloflow_check::NumericFields + dyn_clone::DynClone
 {
-    /// The effective orifice for grains of `grain_diameter` (m) in a silo of `silo_diameter` (m),
-    /// or the first parameter out of range (field paths relative to `[orifice]`).
+    /// The effective orifice for grains of `grain_diameter` (m) centred in the base of a silo
+    /// of cross-section `section`, or the first parameter out of range (field paths relative to
+    /// `[orifice]`).
     fn effective(
         &self,
         grain_diameter: f64,
-        silo_diameter: f64,
+        section: &Section,
     ) -> Result<EffectiveOrifice, FieldError>;
 }
 
@@ -113,20 +121,15 @@ impl Orifice for Circle {
     fn effective(
         &self,
         grain_diameter: f64,
-        silo_diameter: f64,
+        section: &Section,
     ) -> Result<EffectiveOrifice, FieldError> {
         check::in_range("diameter", self.diameter, 1e-9, 1e4, "m")?;
-        if self.diameter >= silo_diameter {
-            return Err(FieldError::new(
-                "diameter",
-                self.diameter,
-                &format!("< silo.diameter = {silo_diameter} (m), to fit in the base"),
-            ));
-        }
+        fits_within("diameter", self.diameter, 1.0, section)?;
         let (h, density_ratio) =
             corrected_size(self.diameter, self.k, self.density_ratio, grain_diameter)?;
         Ok(EffectiveOrifice {
             effective_size: h,
+            effective_length: h,
             area: if h > 0.0 {
                 crate::geometry::circle_area(h)
             } else {
@@ -135,6 +138,25 @@ impl Orifice for Circle {
             density_ratio,
         })
     }
+}
+
+/// That an orifice of nominal size `size` (m), field `field`, fits in the base of `section`: a
+/// circle (`diagonal` = 1) or a square (`diagonal` = sqrt 2) inside a cylinder, either inside
+/// the narrower side of a rectangle.
+fn fits_within(field: &str, size: f64, diagonal: f64, section: &Section) -> Result<(), FieldError> {
+    let (limit, name) = match section {
+        Section::Circle { diameter } => (diameter / diagonal, "silo.diameter"),
+        Section::Rectangle { .. } => (section.narrowest_span(), section.narrowest_span_name()),
+    };
+    if size >= limit {
+        let bound = if diagonal > 1.0 && matches!(section, Section::Circle { .. }) {
+            format!("< {name}/sqrt(2) = {limit} (m), to fit in the base")
+        } else {
+            format!("< {name} = {limit} (m), to fit in the base")
+        };
+        return Err(FieldError::new(field, size, &bound));
+    }
+    Ok(())
 }
 
 /// A square orifice of side L: h = L - k d, A_o = h^2 (docs/model.md §2).
@@ -173,24 +195,104 @@ impl Orifice for Square {
     fn effective(
         &self,
         grain_diameter: f64,
-        silo_diameter: f64,
+        section: &Section,
     ) -> Result<EffectiveOrifice, FieldError> {
         check::in_range("side", self.side, 1e-9, 1e4, "m")?;
-        if self.side * std::f64::consts::SQRT_2 >= silo_diameter {
-            return Err(FieldError::new(
-                "side",
-                self.side,
-                &format!(
-                    "< silo.diameter/sqrt(2) = {} (m), to fit in the base",
-                    silo_diameter / std::f64::consts::SQRT_2
-                ),
-            ));
-        }
+        fits_within("side", self.side, std::f64::consts::SQRT_2, section)?;
         let (h, density_ratio) =
             corrected_size(self.side, self.k, self.density_ratio, grain_diameter)?;
         Ok(EffectiveOrifice {
             effective_size: h,
+            effective_length: h,
             area: if h > 0.0 { h * h } else { 0.0 },
+            density_ratio,
+        })
+    }
+}
+
+/// A slot of width w (along the silo's width) and length l (along its depth; the whole depth when
+/// absent) in a rectangular silo: h = w - k d, and l - k d unless the slot spans the depth, where
+/// the plates leave no boundary layer across it; A_o = h l (docs/model.md §2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Slot {
+    /// w, the nominal width (m).
+    pub width: f64,
+    /// l, the nominal length (m), at most the silo's depth; absent: the whole depth.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length: Option<f64>,
+    /// Beverloo's k (>= 0, default 1.72).
+    #[serde(default = "default_k")]
+    pub k: f64,
+    /// rho_o/rho_b in (0, 1] (default 0.5).
+    #[serde(default = "default_density_ratio")]
+    pub density_ratio: f64,
+}
+
+impl Slot {
+    /// A slot of `width` (m) across the whole depth, with the default k and density ratio.
+    pub fn across(width: f64) -> Self {
+        Self {
+            width,
+            length: None,
+            k: DEFAULT_K,
+            density_ratio: DEFAULT_DENSITY_RATIO,
+        }
+    }
+}
+
+siloflow_check::numeric_fields!(Slot { width, k, density_ratio } optional { length });
+
+#[typetag::serde(name = "slot")]
+impl Orifice for Slot {
+    fn effective(
+        &self,
+        grain_diameter: f64,
+        section: &Section,
+    ) -> Result<EffectiveOrifice, FieldError> {
+        let Section::Rectangle { width, depth } = *section else {
+            return Err(FieldError::not_allowed(
+                "type",
+                "\"slot\"".to_owned(),
+                "a circle or a square in a cylinder: a slot needs [silo] type = \"rectangular\"",
+            ));
+        };
+        check::in_range("width", self.width, 1e-9, 1e4, "m")?;
+        if self.width >= width {
+            return Err(FieldError::new(
+                "width",
+                self.width,
+                &format!("< silo.width = {width} (m), to fit in the base"),
+            ));
+        }
+        let (h, density_ratio) =
+            corrected_size(self.width, self.k, self.density_ratio, grain_diameter)?;
+        let length = match self.length {
+            None => depth,
+            Some(length) => {
+                check::in_range("length", length, 1e-9, 1e4, "m")?;
+                if length > depth {
+                    return Err(FieldError::new(
+                        "length",
+                        length,
+                        &format!("<= silo.depth = {depth} (m), to fit in the base"),
+                    ));
+                }
+                if length == depth {
+                    depth
+                } else {
+                    self.k.mul_add(-grain_diameter, length)
+                }
+            }
+        };
+        Ok(EffectiveOrifice {
+            effective_size: h,
+            effective_length: length,
+            area: if h > 0.0 && length > 0.0 {
+                h * length
+            } else {
+                0.0
+            },
             density_ratio,
         })
     }
@@ -201,9 +303,12 @@ mod tests {
     use super::*;
     use std::f64::consts::PI;
 
+    /// The paper's 30 mm silo.
+    const CYLINDER: Section = Section::Circle { diameter: 0.03 };
+
     #[test]
     fn effective_sizes_and_areas() {
-        let c = Circle::new(0.006).effective(0.001, 0.03).unwrap();
+        let c = Circle::new(0.006).effective(0.001, &CYLINDER).unwrap();
         assert!((c.effective_size - 0.00428).abs() < 1e-17);
         assert!((c.area - PI * 0.00428f64.powi(2) / 4.0).abs() < 1e-20);
         // k != 0, areas written out independently: a square of side 10 mm - 1.5 x 2 mm grains.
@@ -212,7 +317,7 @@ mod tests {
             k: 1.5,
             density_ratio: 0.7,
         }
-        .effective(0.002, 0.03)
+        .effective(0.002, &CYLINDER)
         .unwrap();
         assert!((s.effective_size - 0.007).abs() < 1e-17);
         assert!((s.area - 4.9e-5).abs() < 1e-20);
@@ -223,7 +328,7 @@ mod tests {
             k: 1.5,
             density_ratio: 0.7,
         }
-        .effective(0.002, 0.03)
+        .effective(0.002, &CYLINDER)
         .unwrap();
         assert!((c.area - 0.25 * PI * 4.9e-5).abs() < 1e-20);
         assert!((c.area_factor() - 0.25 * PI).abs() < 1e-15);
@@ -231,7 +336,7 @@ mod tests {
 
     #[test]
     fn blocked_orifice_is_an_outcome_not_an_error() {
-        let c = Circle::new(0.0015).effective(0.001, 0.03).unwrap();
+        let c = Circle::new(0.0015).effective(0.001, &CYLINDER).unwrap();
         assert!(c.is_blocked());
         assert!(c.effective_size < 0.0);
         assert_eq!(c.area, 0.0);
@@ -240,24 +345,27 @@ mod tests {
     #[test]
     fn orifice_must_fit_in_the_base() {
         assert_eq!(
-            Circle::new(0.03).effective(0.001, 0.03).unwrap_err().field,
+            Circle::new(0.03)
+                .effective(0.001, &CYLINDER)
+                .unwrap_err()
+                .field,
             "diameter"
         );
         assert_eq!(
             Square::new(0.0213)
-                .effective(0.001, 0.03)
+                .effective(0.001, &CYLINDER)
                 .unwrap_err()
                 .field,
             "side"
         );
-        assert!(Square::new(0.0212).effective(0.001, 0.03).is_ok());
+        assert!(Square::new(0.0212).effective(0.001, &CYLINDER).is_ok());
         assert_eq!(
             Circle {
                 diameter: 0.006,
                 k: 1.0,
                 density_ratio: 0.0
             }
-            .effective(0.001, 0.03)
+            .effective(0.001, &CYLINDER)
             .unwrap_err()
             .field,
             "density_ratio"
@@ -268,7 +376,7 @@ mod tests {
                 k: -1.0,
                 density_ratio: 0.5
             }
-            .effective(0.001, 0.03)
+            .effective(0.001, &CYLINDER)
             .unwrap_err()
             .field,
             "k"

@@ -3,12 +3,13 @@
 
 use siloflow_check::{self as check, FieldError};
 use siloflow_dissipation::Friction;
-use siloflow_pressure::SliceSolution;
+use siloflow_pressure::{SliceCoefficients, SliceSolution};
 
 use crate::discharge::Plan;
+use crate::geometry::Section;
 use crate::inertia::Inertia;
 use crate::rheology::RateDependence;
-use crate::{Balance, Model, Scene, SceneError, SolveError, geometry, locate};
+use crate::{Balance, Model, Scene, SceneError, SolveError, locate};
 
 impl Scene {
     /// Check every field against its physical range and reduce the scene to plain numbers.
@@ -16,7 +17,7 @@ impl Scene {
         let grains = Grains::of(self)?;
         let initial_height = fill(self, &grains)?;
         let Grains {
-            silo_diameter,
+            section,
             grain_diameter,
             bulk_density,
             gravity,
@@ -25,19 +26,16 @@ impl Scene {
         let scene = self;
         let orifice = scene
             .orifice
-            .effective(grain_diameter, silo_diameter)
+            .effective(grain_diameter, &section)
             .map_err(|e| e.within("orifice"))?;
-        let coefficients = scene
-            .pressure
-            .coefficients()
-            .map_err(|e| e.within("pressure"))?;
+        let coefficients = wall_coefficients(scene, &section)?;
         let friction = scene
             .dissipation
             .friction()
             .and_then(Friction::checked)
             .map_err(|e| e.within("dissipation"))?;
         scene.solver.checked().map_err(|e| e.within("solver"))?;
-        let silo_area = geometry::circle_area(silo_diameter);
+        let silo_area = section.area();
         let (top_pressure, overweight_mass) = match &scene.load {
             None => (0.0, 0.0),
             Some(load) => (
@@ -48,17 +46,19 @@ impl Scene {
         };
         let stresses = SliceSolution {
             coefficients,
-            silo_diameter,
+            hydraulic_diameter: section.hydraulic_diameter(),
             unit_weight: bulk_density * gravity,
             top_pressure,
         };
+        let converging_zone =
+            section.converging_zone(orifice.effective_size, orifice.effective_length);
         let mut balance = Balance::new(
-            silo_diameter,
             gravity,
             bulk_density,
             &orifice,
             &stresses,
             &friction,
+            &converging_zone,
         );
         if friction.rheology.is_some() {
             let particle_density = particle_density.ok_or_else(|| {
@@ -70,16 +70,17 @@ impl Scene {
             balance.rate_dependence = Some(RateDependence::new(
                 friction.clone(),
                 stresses,
-                &orifice,
+                &converging_zone,
                 grain_diameter,
                 particle_density,
-                bulk_density,
+                bulk_density * silo_area,
                 balance.flow_scale,
             ));
         }
         Ok(Model {
-            silo_diameter,
+            section,
             silo_area,
+            converging_zone,
             grain_diameter,
             bulk_density,
             particle_density,
@@ -119,9 +120,33 @@ impl Scene {
     }
 }
 
+/// The law's slice coefficients for the walls of `section`: on a rectangle whose plates have
+/// their own friction, the means of the plates' and the other walls' coefficients weighted by
+/// their shares of the perimeter (docs/model.md §3).
+fn wall_coefficients(scene: &Scene, section: &Section) -> Result<SliceCoefficients, FieldError> {
+    let walls = scene
+        .pressure
+        .coefficients()
+        .map_err(|e| e.within("pressure"))?;
+    let Some(plate_friction) = scene.silo.plate_friction else {
+        return Ok(walls);
+    };
+    let plates = scene
+        .pressure
+        .coefficients_on_wall(plate_friction)
+        .map_err(|e| e.within("pressure"))?;
+    let share = section.plate_share();
+    let mean = |plate: f64, wall: f64| share.mul_add(plate - wall, wall);
+    Ok(SliceCoefficients {
+        redirection_factor: mean(plates.redirection_factor, walls.redirection_factor),
+        wall_stress_ratio: mean(plates.wall_stress_ratio, walls.wall_stress_ratio),
+        tan_phi: mean(plates.tan_phi, walls.tan_phi),
+    })
+}
+
 /// The silo's and the grains' numbers, checked.
 struct Grains {
-    silo_diameter: f64,
+    section: Section,
     grain_diameter: f64,
     bulk_density: f64,
     gravity: f64,
@@ -130,7 +155,7 @@ struct Grains {
 
 impl Grains {
     fn of(scene: &Scene) -> Result<Self, FieldError> {
-        let silo_diameter = check::in_range("silo.diameter", scene.silo.diameter, 1e-6, 1e4, "m")?;
+        let section = scene.silo.section()?;
         let material = &scene.material;
         let grain_diameter = check::in_range(
             "material.grain_diameter",
@@ -146,11 +171,15 @@ impl Grains {
             1e5,
             "kg/m^3",
         )?;
-        if grain_diameter >= silo_diameter {
+        let span = section.narrowest_span();
+        if grain_diameter >= span {
             return Err(FieldError::new(
                 "material.grain_diameter",
                 grain_diameter,
-                &format!("< silo.diameter = {silo_diameter} (m): a grain must fit in the silo"),
+                &format!(
+                    "< {} = {span} (m): a grain must fit in the silo",
+                    section.narrowest_span_name()
+                ),
             ));
         }
         let gravity = check::in_range("material.gravity", material.gravity, 1e-6, 1e4, "m/s^2")?;
@@ -169,7 +198,7 @@ impl Grains {
             }
         };
         Ok(Self {
-            silo_diameter,
+            section,
             grain_diameter,
             bulk_density,
             gravity,
@@ -181,7 +210,9 @@ impl Grains {
 /// z(0) (m), at least one grain deep.
 fn fill(scene: &Scene, grains: &Grains) -> Result<f64, FieldError> {
     let (bulk_density, grain_diameter) = (grains.bulk_density, grains.grain_diameter);
-    let initial_height = scene.silo.initial_height(bulk_density)?;
+    let initial_height = scene
+        .silo
+        .initial_height(bulk_density, grains.section.area())?;
     if initial_height < grain_diameter {
         let (field, value) = match scene.silo.initial_mass {
             Some(mass) => ("silo.initial_mass", mass),

@@ -11,14 +11,12 @@
 //! where beta_s is the head at mu_s. g is increasing in Q (mu(I) grows with I), g(0) = -K^2 beta_s
 //! and g(K sqrt(beta_s)) >= 0, so the root is bracketed by [0, K sqrt(beta_s)].
 
-use std::f64::consts::PI;
-
 use siloflow_dissipation::Friction;
 use siloflow_pressure::{SliceSolution, phi1, phi2};
 
 use crate::bracket;
 use crate::friction_head::FrictionHead;
-use crate::orifice::EffectiveOrifice;
+use crate::geometry::ConvergingZone;
 
 /// What the implicit flow rate needs, in plain numbers.
 #[derive(Debug, Clone)]
@@ -42,20 +40,20 @@ impl RateDependence {
     pub fn new(
         friction: Friction,
         stresses: SliceSolution,
-        orifice: &EffectiveOrifice,
+        zone: &ConvergingZone,
         grain_diameter: f64,
         particle_density: f64,
-        bulk_density: f64,
+        column: f64,
         flow_scale: f64,
     ) -> Self {
-        let silo_diameter = stresses.silo_diameter;
+        // R_s, the shear length across the column: D_h/2 (docs/model.md §4).
+        let shear_length = 0.5 * stresses.hydraulic_diameter;
         Self {
-            head: FrictionHead::new(&stresses, friction.alpha, orifice.effective_size),
+            head: FrictionHead::new(&stresses, friction.alpha, zone),
             friction,
             stresses,
             // I = v d sqrt(rho_p)/(R_s sqrt(<sigma_rr>)) with v = Q/(rho_b A_s), §4.
-            inertial_scale: grain_diameter * particle_density.sqrt()
-                / (bulk_density * PI * silo_diameter.powi(3) / 8.0),
+            inertial_scale: grain_diameter * particle_density.sqrt() / (column * shear_length),
             flow_scale,
         }
     }

@@ -6,6 +6,7 @@ use siloflow_dissipation::{DissipationLaw, QuasiStatic};
 use siloflow_pressure::{PressureLaw, Walters};
 
 use crate::explain;
+use crate::geometry::Section;
 use crate::inertia::BalanceOptions;
 use crate::load::Load;
 use crate::orifice::{Circle, Orifice};
@@ -49,18 +50,55 @@ pub struct Scene {
     pub balance: BalanceOptions,
 }
 
-/// A cylindrical, flat-bottomed silo and its initial fill (docs/model.md §1).
+/// A flat-bottomed silo with vertical walls and its initial fill (docs/model.md §1): a cylinder
+/// of `diameter`, or a rectangular box of `width` by `depth`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Silo {
-    /// D_s, the inner diameter (m).
-    pub diameter: f64,
+    /// The cross-section, `type = "cylinder"` (the default) or `"rectangular"`.
+    #[serde(
+        rename = "type",
+        default,
+        skip_serializing_if = "SiloShape::is_cylinder"
+    )]
+    pub shape: SiloShape,
+    /// D_s, the inner diameter of a cylinder (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub diameter: Option<f64>,
+    /// W, the inner width of a rectangular silo (m): the length of its two plates.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub width: Option<f64>,
+    /// D, the inner depth of a rectangular silo (m): the gap between its plates (a few grains in
+    /// a quasi-two-dimensional cell).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub depth: Option<f64>,
+    /// mu_wall of the two plates of a rectangular silo, where it differs from the pressure law's
+    /// `wall_friction` (which then holds for the two walls of length D).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plate_friction: Option<f64>,
     /// z(0), the initial column height (m); exactly one of this and `initial_mass`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fill_height: Option<f64>,
     /// M(0), the initial mass (kg); exactly one of this and `fill_height`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub initial_mass: Option<f64>,
+}
+
+/// The shape of a silo's cross-section (`[silo] type`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SiloShape {
+    /// A circle of diameter D_s.
+    #[default]
+    Cylinder,
+    /// A rectangle of width W by depth D.
+    Rectangular,
+}
+
+impl SiloShape {
+    fn is_cylinder(&self) -> bool {
+        *self == Self::Cylinder
+    }
 }
 
 /// The granular material.
@@ -80,10 +118,82 @@ pub struct Material {
 }
 
 impl Silo {
-    /// The initial column height (m) for bulk density `bulk_density`, after checking that exactly
-    /// one of `fill_height` and `initial_mass` is given and positive.
-    pub fn initial_height(&self, bulk_density: f64) -> Result<f64, FieldError> {
-        let area = crate::geometry::circle_area(self.diameter);
+    /// A cylinder of `diameter` (m) filled to `fill_height` (m).
+    pub fn cylinder(diameter: f64, fill_height: f64) -> Self {
+        Self {
+            shape: SiloShape::Cylinder,
+            diameter: Some(diameter),
+            width: None,
+            depth: None,
+            plate_friction: None,
+            fill_height: Some(fill_height),
+            initial_mass: None,
+        }
+    }
+
+    /// A rectangular box of `width` by `depth` (m) filled to `fill_height` (m), its plates as
+    /// rough as its other walls.
+    pub fn rectangular(width: f64, depth: f64, fill_height: f64) -> Self {
+        Self {
+            shape: SiloShape::Rectangular,
+            diameter: None,
+            width: Some(width),
+            depth: Some(depth),
+            plate_friction: None,
+            fill_height: Some(fill_height),
+            initial_mass: None,
+        }
+    }
+
+    /// The cross-section, after checking that its shape has exactly its own dimensions, each in
+    /// [1e-6, 1e4] m, and a plate friction only if rectangular (docs/model.md §1).
+    pub fn section(&self) -> Result<Section, FieldError> {
+        let span = |field: &str, value: Option<f64>, shape: &str| match value {
+            Some(value) => check::in_range(field, value, 1e-6, 1e4, "m"),
+            None => Err(FieldError::missing(
+                field,
+                &format!("given (m) for a {shape} silo"),
+            )),
+        };
+        let absent = |field: &str, value: Option<f64>, reason: &str| match value {
+            Some(value) => Err(FieldError::not_allowed(
+                field,
+                siloflow_check::number(value),
+                reason,
+            )),
+            None => Ok(()),
+        };
+        match self.shape {
+            SiloShape::Cylinder => {
+                let reason = "absent for a cylinder: a box takes [silo] type = \"rectangular\" with width and depth";
+                absent("silo.width", self.width, reason)?;
+                absent("silo.depth", self.depth, reason)?;
+                absent("silo.plate_friction", self.plate_friction, reason)?;
+                Ok(Section::Circle {
+                    diameter: span("silo.diameter", self.diameter, "cylindrical")?,
+                })
+            }
+            SiloShape::Rectangular => {
+                absent(
+                    "silo.diameter",
+                    self.diameter,
+                    "absent for a rectangular silo, which takes width and depth",
+                )?;
+                if let Some(mu) = self.plate_friction {
+                    check::non_negative_at_most("silo.plate_friction", mu, 1e3, "dimensionless")?;
+                }
+                Ok(Section::Rectangle {
+                    width: span("silo.width", self.width, "rectangular")?,
+                    depth: span("silo.depth", self.depth, "rectangular")?,
+                })
+            }
+        }
+    }
+
+    /// The initial column height (m) for bulk density `bulk_density` in a section of `area`
+    /// (m^2), after checking that exactly one of `fill_height` and `initial_mass` is given and
+    /// positive.
+    pub fn initial_height(&self, bulk_density: f64, area: f64) -> Result<f64, FieldError> {
         match (self.fill_height, self.initial_mass) {
             (Some(height), None) => {
                 let (lo, hi) = FILL_HEIGHT_RANGE;
@@ -119,11 +229,7 @@ impl Scene {
     /// The paper's silo: the embedded default scene.
     pub fn paper() -> Self {
         Self {
-            silo: Silo {
-                diameter: 0.030,
-                fill_height: Some(0.30),
-                initial_mass: None,
-            },
+            silo: Silo::cylinder(0.030, 0.30),
             material: Material {
                 grain_diameter: 0.001,
                 bulk_density: 1475.0,

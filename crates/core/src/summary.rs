@@ -62,7 +62,8 @@ pub struct Summary {
     pub redirection_factor: f64,
     /// K_w = sigma_rr/sigma_zz at the wall.
     pub wall_stress_ratio: f64,
-    /// q = 2 mu alpha (1 - h/D_s): the silo empties if q < 1 (docs/model.md §6).
+    /// q = mu alpha A_2/A_s (2 mu alpha (1 - h/D_s) in a cylinder): the silo empties if q < 1
+    /// (docs/model.md §6).
     pub converging_friction_number: f64,
     /// Q(M0), Eq. (8) (kg/s).
     pub initial_flow_rate: f64,

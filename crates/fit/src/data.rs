@@ -277,7 +277,7 @@ impl DemRun {
             .filter(|l| l.starts_with('#'))
             .unwrap_or_default()
             .to_ascii_lowercase();
-        let silo_area = siloflow_core::geometry::circle_area(scene.silo.diameter);
+        let silo_area = scene.silo.section().map_err(|e| bad(e.to_string()))?.area();
         if title.contains("mass_crossed") || title.contains("massflow") {
             return Self::from_massflow(path, &text, scene);
         }
@@ -358,8 +358,8 @@ impl DemRun {
     }
 
     /// The orifice diameter written in the file name as `Do<number>mm` (m): digits with an
-    /// optional decimal point, no sign, between 0 and the silo's diameter `silo_diameter` (m)
-    /// exclusive.
+    /// optional decimal point, no sign, between 0 and the silo's narrowest span `silo_diameter`
+    /// (m) exclusive.
     pub fn orifice_size(&self, silo_diameter: f64) -> Result<f64, FitError> {
         let name = Path::new(&self.source)
             .file_name()
@@ -429,7 +429,12 @@ impl DemRun {
     /// orifice diameter of its file name.
     pub fn scene(&self, base: &Scene) -> Result<Scene, FitError> {
         let mut scene = base.clone();
-        let diameter = self.orifice_size(scene.silo.diameter)?;
+        let span = scene
+            .silo
+            .section()
+            .map_err(|e| bad(e.to_string()))?
+            .narrowest_span();
+        let diameter = self.orifice_size(span)?;
         scene.silo.initial_mass = Some(self.masses[0]);
         scene.silo.fill_height = None;
         scene.material.bulk_density = self.bulk_density;

@@ -14,6 +14,7 @@ use std::f64::consts::PI;
 use std::fmt::Write as _;
 
 use siloflow_check::{self as check, FieldError};
+use siloflow_core::geometry::Section;
 use siloflow_core::{Model, Scene};
 
 /// The DEM-only parameters of a deck.
@@ -86,6 +87,16 @@ pub const HOLE_SEGMENTS: usize = 96;
 pub fn dem_deck(scene: &Scene, options: &DemOptions) -> Result<DemDeck, FieldError> {
     check_options(options)?;
     let model = scene.resolve()?;
+    let Section::Circle {
+        diameter: silo_diameter,
+    } = model.section
+    else {
+        return Err(FieldError::not_allowed(
+            "silo.type",
+            "\"rectangular\"",
+            "\"cylinder\": the deck builds a cylindrical silo only",
+        ));
+    };
     let Grains {
         density: rho_p,
         count,
@@ -106,7 +117,7 @@ pub fn dem_deck(scene: &Scene, options: &DemOptions) -> Result<DemDeck, FieldErr
         two_figures_down(options.rayleigh_fraction * rayleigh_time(d / 2.0, rho_p, options));
     let output = output_name(options.friction, hole);
     let geometry = Geometry::new(
-        model.silo_diameter,
+        silo_diameter,
         d,
         model.initial_mass() / rho_p,
         model.gravity,
@@ -684,7 +695,7 @@ mod tests {
         assert_eq!(error.field, "material.particle_density");
         let mut scene = dem_scene();
         scene.silo.fill_height = Some(5.0);
-        scene.silo.diameter = 0.1;
+        scene.silo.diameter = Some(0.1);
         let error = dem_deck(&scene, &options).unwrap_err();
         assert_eq!(error.field, "silo.fill_height", "{error}");
         assert!(error.to_string().contains("grains"), "{error}");

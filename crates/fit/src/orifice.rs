@@ -88,7 +88,12 @@ fn check_data(
     sizes: &[f64],
     rates: &[f64],
 ) -> Result<(), FitError> {
-    let (d, silo) = (scene.material.grain_diameter, scene.silo.diameter);
+    let d = scene.material.grain_diameter;
+    let silo = scene
+        .silo
+        .section()
+        .map_err(|e| FitError::BadData(e.to_string()))?
+        .narrowest_span();
     let number = siloflow_check::number;
     for (row, (&size, &rate)) in sizes.iter().zip(rates).enumerate() {
         if !(size > d && size < silo) {

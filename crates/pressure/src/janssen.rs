@@ -98,9 +98,13 @@ impl siloflow_check::NumericFields for Janssen {
 
 #[typetag::serde(name = "janssen")]
 impl PressureLaw for Janssen {
-    fn coefficients(&self) -> Result<SliceCoefficients, FieldError> {
+    fn wall_friction(&self) -> f64 {
+        self.wall_friction
+    }
+
+    fn coefficients_on_wall(&self, wall_friction: f64) -> Result<SliceCoefficients, FieldError> {
         check::positive_at_most("tan_delta", self.tan_delta, 1e6, "dimensionless")?;
-        check::non_negative_at_most("wall_friction", self.wall_friction, 1e3, "dimensionless")?;
+        check::non_negative_at_most("wall_friction", wall_friction, 1e3, "dimensionless")?;
         let friction = InternalFriction::new(self.tan_delta);
         let k = match self.lateral_ratio {
             LateralRatio::Value(k) => {
@@ -109,9 +113,9 @@ impl PressureLaw for Janssen {
             LateralRatio::Rule(LateralRule::Jaky) => friction.one_minus_sin,
         };
         Ok(SliceCoefficients {
-            redirection_factor: k * self.wall_friction,
+            redirection_factor: k * wall_friction,
             wall_stress_ratio: k,
-            tan_phi: friction.wall_yield_tan_phi(self.wall_friction),
+            tan_phi: friction.wall_yield_tan_phi(wall_friction),
         })
     }
 }

@@ -18,9 +18,18 @@ pub struct SliceCoefficients {
 /// A pressure law for a vertical-walled silo, selected in a scene by `[pressure] type = "..."`.
 #[typetag::serde(tag = "type")]
 pub trait PressureLaw: std::fmt::Debug + Send + Sync + NumericFields + dyn_clone::DynClone {
-    /// The slice coefficients of this law, or the first parameter out of its range (field paths
-    /// relative to the `[pressure]` table).
-    fn coefficients(&self) -> Result<SliceCoefficients, FieldError>;
+    /// mu_wall, the grain-wall friction the law is given.
+    fn wall_friction(&self) -> f64;
+
+    /// The slice coefficients of this law on a wall of friction `wall_friction` (its own, or the
+    /// plates of a rectangular silo, docs/model.md §3), or the first parameter out of its range
+    /// (field paths relative to the `[pressure]` table).
+    fn coefficients_on_wall(&self, wall_friction: f64) -> Result<SliceCoefficients, FieldError>;
+
+    /// The slice coefficients of this law on its own wall friction.
+    fn coefficients(&self) -> Result<SliceCoefficients, FieldError> {
+        self.coefficients_on_wall(self.wall_friction())
+    }
 }
 
 dyn_clone::clone_trait_object!(PressureLaw);

@@ -1,6 +1,7 @@
 //! The slice solution shared by every pressure law (docs/model.md §3).
 //!
-//! With a top surcharge `P_t`, `x' = 4 B z'/D_s` and `sigma_rr = K_w sigma_zz`:
+//! With a top surcharge `P_t`, `x' = 4 B z'/D_h` (D_h = 4 A_s/P, the hydraulic diameter: D_s for a
+//! cylinder) and `sigma_rr = K_w sigma_zz`:
 //! `sigma_zz(z') = rho_b g z' phi1(x') + P_t e^{-x'}`.
 
 use crate::SliceCoefficients;
@@ -44,10 +45,11 @@ pub fn phi2(x: f64) -> f64 {
 /// Stresses in a column of bulk material in a vertical-walled silo (docs/model.md §3, Eqs. 10-15).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SliceSolution {
-    /// The law's coefficients B, K_w and tan(phi).
+    /// The law's coefficients B, K_w and tan(phi); for walls of different friction, their
+    /// means weighted by the walls' share of the perimeter (docs/model.md §3).
     pub coefficients: SliceCoefficients,
-    /// D_s, the silo diameter (m).
-    pub silo_diameter: f64,
+    /// D_h = 4 A_s/P, the hydraulic diameter of the cross-section (m): D_s for a cylinder.
+    pub hydraulic_diameter: f64,
     /// rho_b g, the unit weight of the bulk material (N/m^3).
     pub unit_weight: f64,
     /// P_t, the surcharge on the free surface (Pa).
@@ -55,9 +57,10 @@ pub struct SliceSolution {
 }
 
 impl SliceSolution {
-    /// 4 B / D_s (1/m): the rate at which the wall takes up the weight, so that x = decay_rate z.
+    /// 4 B / D_h = B P/A_s (1/m): the rate at which the walls take up the weight, so that
+    /// x = decay_rate z.
     pub fn decay_rate(&self) -> f64 {
-        4.0 * self.coefficients.redirection_factor / self.silo_diameter
+        4.0 * self.coefficients.redirection_factor / self.hydraulic_diameter
     }
 
     /// sigma_zz at `depth` z' below the free surface (Pa): Eq. (10) with the surcharge.
@@ -124,7 +127,7 @@ mod tests {
                 wall_stress_ratio: 0.4,
                 tan_phi: 0.0,
             },
-            silo_diameter: 0.03,
+            hydraulic_diameter: 0.03,
             unit_weight: 1000.0 * 9.81,
             top_pressure: 100.0,
         };
@@ -143,7 +146,7 @@ mod tests {
                 wall_stress_ratio: 1.25,
                 tan_phi: 0.2,
             },
-            silo_diameter: 0.03,
+            hydraulic_diameter: 0.03,
             unit_weight: 1475.0 * 9.81,
             top_pressure: 50.0,
         };

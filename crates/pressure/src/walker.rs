@@ -40,11 +40,15 @@ siloflow_check::numeric_fields!(Walker {
 
 #[typetag::serde(name = "walker")]
 impl PressureLaw for Walker {
-    fn coefficients(&self) -> Result<SliceCoefficients, FieldError> {
+    fn wall_friction(&self) -> f64 {
+        self.wall_friction
+    }
+
+    fn coefficients_on_wall(&self, wall_friction: f64) -> Result<SliceCoefficients, FieldError> {
         check::positive_at_most("tan_delta", self.tan_delta, 1e6, "dimensionless")?;
-        check::non_negative_at_most("wall_friction", self.wall_friction, 1e3, "dimensionless")?;
+        check::non_negative_at_most("wall_friction", wall_friction, 1e3, "dimensionless")?;
         let friction = InternalFriction::new(self.tan_delta);
-        let tan_phi = friction.wall_yield_tan_phi(self.wall_friction);
+        let tan_phi = friction.wall_yield_tan_phi(wall_friction);
         let s = friction.sin_delta;
         let phi = tan_phi.atan();
         // In Jenike's cap branch sin(omega) = sin(phi)/s with tan(phi) = s gives omega + phi = pi/2

@@ -71,11 +71,15 @@ siloflow_check::numeric_fields!(Walters {
 
 #[typetag::serde(name = "walters")]
 impl PressureLaw for Walters {
-    fn coefficients(&self) -> Result<SliceCoefficients, FieldError> {
+    fn wall_friction(&self) -> f64 {
+        self.wall_friction
+    }
+
+    fn coefficients_on_wall(&self, wall_friction: f64) -> Result<SliceCoefficients, FieldError> {
         check::positive_at_most("tan_delta", self.tan_delta, 1e6, "dimensionless")?;
-        check::non_negative_at_most("wall_friction", self.wall_friction, 1e3, "dimensionless")?;
+        check::non_negative_at_most("wall_friction", wall_friction, 1e3, "dimensionless")?;
         let friction = InternalFriction::new(self.tan_delta);
-        let tan_phi = friction.wall_yield_tan_phi(self.wall_friction);
+        let tan_phi = friction.wall_yield_tan_phi(wall_friction);
         Ok(Self::slice_coefficients(&friction, tan_phi, self.state))
     }
 }
