@@ -254,7 +254,7 @@ impl Orifice for Slot {
             return Err(FieldError::not_allowed(
                 "type",
                 "\"slot\"".to_owned(),
-                "a circle or a square in a cylinder: a slot needs [silo] type = \"rectangular\"",
+                "\"circle\" or \"square\" in a cylinder (a slot needs [silo] type = \"rectangular\")",
             ));
         };
         check::in_range("width", self.width, 1e-9, 1e4, "m")?;

@@ -1,0 +1,163 @@
+//! The quasi-two-dimensional example (a thin box with a slot) through every command.
+
+use std::path::{Path, PathBuf};
+
+use assert_cmd::Command;
+use serde_json::Value;
+
+fn siloflow() -> Command {
+    Command::cargo_bin("siloflow").unwrap()
+}
+
+fn example() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenes/quasi_2d_slot.toml")
+}
+
+struct Dir(PathBuf);
+
+impl Dir {
+    fn new(name: &str) -> Self {
+        let path = std::env::temp_dir().join(format!("siloflow-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&path).unwrap();
+        Self(path)
+    }
+    fn file(&self, name: &str) -> String {
+        self.0.join(name).to_str().unwrap().to_owned()
+    }
+}
+
+impl Drop for Dir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = siloflow().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// `run` reports the cell: M0 = rho_b W D z0, the slot's area (w - k d) D, Beverloo's
+/// two-dimensional rate sqrt(2) r rho_b sqrt(g) h^{3/2} D, and an emptying.
+#[test]
+fn run_reports_the_cell() {
+    let scene = example();
+    let v: Value =
+        serde_json::from_str(&ok(&["run", scene.to_str().unwrap(), "--format", "json"])).unwrap();
+    let close = |key: &str, expected: f64| {
+        let got = v[key].as_f64().unwrap();
+        assert!(
+            (got / expected - 1.0).abs() < 1e-14,
+            "{key}: {got} {expected}"
+        );
+    };
+    let h: f64 = 0.008 - 1.72 * 0.001;
+    close("initial_mass", 1475.0 * 0.08 * 0.005 * 0.15);
+    close("orifice_area", h * 0.005);
+    close(
+        "beverloo_flow_rate",
+        2f64.sqrt() * 0.5 * 1475.0 * 9.81f64.sqrt() * h.powf(1.5) * 0.005,
+    );
+    assert_eq!(v["outcome"], "emptied");
+}
+
+/// Every table, every figure and a sweep over the box's width and the slot's length.
+#[test]
+fn every_command_runs_on_the_cell() {
+    let dir = Dir::new("quasi-2d");
+    let scene = example();
+    let scene = scene.to_str().unwrap();
+    for command in [
+        vec!["curve", scene, "--points", "5"],
+        vec!["discharge", scene, "--points", "5"],
+        vec!["budget", scene, "--points", "5"],
+        vec!["pressure", scene, "--mass", "0.05"],
+    ] {
+        let table = ok(&command);
+        assert!(table.lines().count() >= 5, "{command:?}: {table}");
+        assert!(!table.contains("NaN") && !table.contains("inf"), "{table}");
+    }
+    for figure in [
+        "flow-vs-mass",
+        "mass-vs-time",
+        "pressures-vs-mass",
+        "budget",
+        "pressure-profile",
+    ] {
+        let out = dir.file(&format!("{figure}.svg"));
+        ok(&["plot", "--figure", figure, "--out", &out, scene]);
+        assert!(std::fs::read_to_string(&out).unwrap().contains("<svg"));
+    }
+    let sweep = dir.file("sweep.csv");
+    ok(&[
+        "sweep",
+        scene,
+        "--vary",
+        "silo.width=0.04,0.08",
+        "--vary",
+        "orifice.length=0.003,0.005",
+        "--out",
+        &sweep,
+    ]);
+    let text = std::fs::read_to_string(&sweep).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (width, mass) = (column("silo.width"), column("initial_mass"));
+    let rows: Vec<Vec<&str>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 4);
+    for row in rows {
+        let w: f64 = row[width].parse().unwrap();
+        let m: f64 = row[mass].parse().unwrap();
+        assert!((m / (1475.0 * w * 0.005 * 0.15) - 1.0).abs() < 1e-14);
+    }
+}
+
+/// A discharge written by the model at alpha = 0.25 is fitted back from the example's 0.3, and
+/// `validate` finds no error where the model made the data, beyond the linear interpolation
+/// between the data's 1000 rows (about (T/1000)^2 Q'/Q, below 1e-5).
+#[test]
+fn fit_and_validate_round_trip_on_the_cell() {
+    let dir = Dir::new("quasi-2d-fit");
+    let scene = example();
+    let text = std::fs::read_to_string(&scene).unwrap();
+    assert!(text.contains("alpha = 0.3 "));
+    let truth = dir.file("truth.toml");
+    std::fs::write(&truth, text.replace("alpha = 0.3 ", "alpha = 0.25")).unwrap();
+    let table = ok(&["discharge", &truth, "--points", "1000"]);
+    let data: String = table
+        .lines()
+        .map(|l| l.split(',').take(2).collect::<Vec<_>>().join(",") + "\n")
+        .collect();
+    let csv = dir.file("cell.csv");
+    std::fs::write(&csv, data).unwrap();
+    let fitted: Value = serde_json::from_str(&ok(&[
+        "fit",
+        "discharge",
+        "--scene",
+        scene.to_str().unwrap(),
+        &csv,
+        "--free",
+        "alpha",
+        "--format",
+        "json",
+    ]))
+    .unwrap();
+    let alpha = fitted["parameters"]["alpha"]["value"].as_f64().unwrap();
+    assert!((alpha - 0.25).abs() < 1e-9, "{alpha}");
+    let report = ok(&["validate", &truth, "--data", &csv, "--format", "csv"]);
+    for line in report.lines().skip(1) {
+        let error = line.rsplit(',').next().unwrap();
+        if let Ok(error) = error.parse::<f64>() {
+            assert!(error.abs() < 1e-5, "{line}");
+        }
+    }
+}
