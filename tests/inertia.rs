@@ -192,6 +192,30 @@ fn end_flow_rate_scales_as_the_square_root_of_the_applied_pressure() {
     assert!(rel(end_rate(900.0), 3.0 * end_rate(100.0)) < 1e-14);
 }
 
+/// Regression (found by tests/valid_scenes.rs): an overweight 3.5e7 times the grains' mass on an
+/// inviscid column of 876 m under g = 0.0127 m/s^2 falls almost freely (T ~ sqrt(2 z0/g)), Q
+/// three orders below its quasi-static value. The slow manifold's difference beyond one decay
+/// length was taken directly, cancelling in the load's head p = 3e10 m, and the representation
+/// never converged. Against 40-digit mpmath (`tools/reference/heavy_overweight.py`); far from the
+/// slow manifold, Y = Y_s - homogeneous keeps about ten digits (Y/Y_s ~ 1e-6), so the bound is
+/// 5e-10 rather than the requested tolerance.
+#[test]
+fn a_dominant_overweight_falls_freely() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tools/reference/heavy_overweight.py"
+    ))
+    .unwrap();
+    let scene = text.split("\"\"\"").nth(3).unwrap();
+    let (_, model) = Scene::load(scene).unwrap();
+    let d = Discharge::solve(&model, 2.879937736149042e-13).unwrap();
+    assert!(rel(d.discharge_time(), 371.69115387471518) < 5e-10);
+    let half = 1719046.5462114470;
+    let m0 = model.initial_mass();
+    assert!(rel(m0, 2.0 * half) < 1e-15);
+    assert!((d.mass_at(262.82531141600432) - half).abs() / m0 < 5e-10);
+}
+
 /// The inertial references of `siloflow_references::INERTIAL` (30-digit mpmath, the Laplace-type
 /// integral of Q^2, `tools/reference/inertial.py`), independent of the Rust code.
 mod references {

@@ -47,20 +47,19 @@ fn friction(rng: &mut StdRng) -> f64 {
 
 /// One scene as TOML text, and the method it asks for.
 fn scene(rng: &mut StdRng) -> (String, Method) {
-    let diameter = log_uniform(rng, 1e-6, 1e4);
+    let silo = silo_table(rng);
     let height = log_uniform(rng, 1e-9, 1e5);
     let bulk = log_uniform(rng, 1e-3, 1e5);
     let fill = if rng.random_bool(0.8) {
         format!("fill_height = {height:e}")
     } else {
-        let area = std::f64::consts::PI * diameter * diameter / 4.0;
-        format!("initial_mass = {:e}", bulk * area * height)
+        format!("initial_mass = {:e}", bulk * silo.area * height)
     };
     // Grains smaller than the silo and the column (one in twenty drawn anywhere, to be refused).
     let grain = if rng.random_range(0..20) == 0 {
         log_uniform(rng, 1e-9, 10.0)
     } else {
-        (diameter.min(height) * log_uniform(rng, 1e-8, 0.5)).clamp(1e-9, 10.0)
+        (silo.narrowest.min(height) * log_uniform(rng, 1e-8, 0.5)).clamp(1e-9, 10.0)
     };
     let particle = if rng.random_bool(0.7) {
         format!(
@@ -77,12 +76,18 @@ fn scene(rng: &mut StdRng) -> (String, Method) {
     };
     // Orifices sized against the silo (so that most fit) and against the grains (so that some
     // are blocked).
-    let (shape, size_key, limit) = if rng.random_bool(0.7) {
-        ("circle", "diameter", diameter)
-    } else {
-        ("square", "side", diameter / std::f64::consts::SQRT_2)
+    let (shape, size_key, limit) = match silo.slot_width {
+        Some(width) if rng.random_bool(0.7) => ("slot", "width", width),
+        _ if rng.random_bool(0.7) => ("circle", "diameter", silo.disc),
+        _ => ("square", "side", silo.square),
     };
     let size = (limit * log_uniform(rng, 1e-6, 0.999_999)).max(1e-9);
+    let length = match silo.slot_length {
+        Some(depth) if shape == "slot" && rng.random_bool(0.4) => {
+            format!("length = {:e}\n", depth * log_uniform(rng, 1e-6, 1.0))
+        }
+        _ => String::new(),
+    };
     let k = if rng.random_bool(0.5) {
         1.72
     } else {
@@ -95,9 +100,56 @@ fn scene(rng: &mut StdRng) -> (String, Method) {
     let (balance, inertia) = balance_table(rng);
     let (method, tolerance) = solver(rng, inertia);
     let text = format!(
-        "[silo]\ndiameter = {diameter:e}\n{fill}\n\n[material]\ngrain_diameter = {grain:e}\nbulk_density = {bulk:e}\n{particle}\ngravity = {gravity:e}\n\n[orifice]\ntype = \"{shape}\"\n{size_key} = {size:e}\nk = {k:e}\ndensity_ratio = {ratio:e}\n\n[pressure]\n{pressure}\n[dissipation]\n{dissipation}{load}{balance}\n[solver]\nmethod = \"{method}\"\ntolerance = {tolerance:e}\n"
+        "[silo]\n{}{fill}\n\n[material]\ngrain_diameter = {grain:e}\nbulk_density = {bulk:e}\n{particle}\ngravity = {gravity:e}\n\n[orifice]\ntype = \"{shape}\"\n{size_key} = {size:e}\n{length}k = {k:e}\ndensity_ratio = {ratio:e}\n\n[pressure]\n{pressure}\n[dissipation]\n{dissipation}{load}{balance}\n[solver]\nmethod = \"{method}\"\ntolerance = {tolerance:e}\n",
+        silo.table
     );
     (text, method)
+}
+
+/// A `[silo]` table without its fill, and what the rest of the scene must fit in.
+struct SiloTable {
+    table: String,
+    area: f64,
+    narrowest: f64,
+    /// The largest circle and square orifices.
+    disc: f64,
+    square: f64,
+    /// A slot's largest width and length, in a box.
+    slot_width: Option<f64>,
+    slot_length: Option<f64>,
+}
+
+/// A cylinder (seven in ten) or a box, from a cube to a cell 1e-3 of its width deep (or deeper
+/// than wide), its plates sometimes of their own friction.
+fn silo_table(rng: &mut StdRng) -> SiloTable {
+    let span = log_uniform(rng, 1e-6, 1e4);
+    if rng.random_bool(0.7) {
+        return SiloTable {
+            table: format!("diameter = {span:e}\n"),
+            area: std::f64::consts::PI * span * span / 4.0,
+            narrowest: span,
+            disc: span,
+            square: span / std::f64::consts::SQRT_2,
+            slot_width: None,
+            slot_length: None,
+        };
+    }
+    let depth = (span * log_uniform(rng, 1e-3, 2.0)).clamp(1e-6, 1e4);
+    let plates = if rng.random_bool(0.5) {
+        format!("plate_friction = {:e}\n", friction(rng))
+    } else {
+        String::new()
+    };
+    let narrowest = span.min(depth);
+    SiloTable {
+        table: format!("type = \"rectangular\"\nwidth = {span:e}\ndepth = {depth:e}\n{plates}"),
+        area: span * depth,
+        narrowest,
+        disc: narrowest,
+        square: narrowest,
+        slot_width: Some(span),
+        slot_length: Some(depth),
+    }
 }
 
 /// A `[pressure]` table: Walters, Walker or Janssen, in a passive or active state.

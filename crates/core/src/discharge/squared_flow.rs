@@ -245,14 +245,29 @@ impl SquaredFlow {
     /// beta'', u linear, and S term by term; so that it keeps its digits as the step vanishes,
     /// and when a heavy overweight makes u large.
     ///
-    /// Beyond one decay length (b |step| > 1) the expansion's terms cancel in a tall column, and
-    /// the difference, as large as the values themselves there, is taken directly.
+    /// Beyond one decay length (b |step| > 1) the expansion's terms may cancel in a tall column:
+    /// there the difference is taken directly if the expansion's terms, bounded as in
+    /// [`crate::discharge::regularisation`], outgrow those of beta itself (a heavy load makes
+    /// beta's terms the larger, and its direct difference the one that cancels), or if the
+    /// expansion's series does not converge.
     fn manifold_difference(&self, anchor: &Anchor, step: f64) -> Option<f64> {
         let b = self.balance.decay_rate;
         let z0 = anchor.height;
+        let direct = || Some(self.manifold(z0 + step)? - self.manifold(z0)?);
         if b * step.abs() > 1.0 {
-            return Some(self.manifold(z0 + step)? - self.manifold(z0)?);
+            let top = anchor.head;
+            let expansion_size = (top.slope.abs() + top.curvature.abs() / b) * step.abs();
+            if expansion_size > self.balance.head_magnitude(z0 + step) {
+                return direct();
+            }
+            return self.expanded_difference(anchor, step).or_else(direct);
         }
+        self.expanded_difference(anchor, step)
+    }
+
+    /// [`Self::manifold_difference`] from the expansion about the anchor, exact for any step.
+    fn expanded_difference(&self, anchor: &Anchor, step: f64) -> Option<f64> {
+        let b = self.balance.decay_rate;
         let top = anchor.head;
         let (slope0, curvature0) = (top.slope, top.curvature);
         let head_drop = step * top.secant_slope(step);
