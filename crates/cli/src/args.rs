@@ -203,9 +203,10 @@ pub enum Command {
     )]
     Example,
     /// Write a LIGGGHTS deck that simulates the scene (settle, then discharge, with the base
-    /// meshes): the silo, the orifice (circle or square), the fill as a grain count, the grains'
-    /// diameter and density (material.particle_density, kg/m^3, is needed); the DEM-only contact
-    /// parameters as options. The discharge series it writes is what `validate --dem` reads.
+    /// meshes): the silo (a cylinder, or a box walled or periodic in depth), the orifice
+    /// (circle, square or slot), the fill as a grain count, the grains' diameter and density
+    /// (material.particle_density, kg/m^3, is needed); the DEM-only contact parameters as
+    /// options. The discharge series it writes is what `validate --dem` reads.
     #[command(
         after_help = "Example:\n  siloflow dem-deck my_silo.toml --out deck/ --friction 0.5\n  cd deck && mpirun -np 2 liggghts -in settle.in && mpirun -np 2 liggghts -in discharge.in\n  siloflow validate my_silo.toml --dem deck/liggghts_mu0.5_Do6mm.txt"
     )]
@@ -489,4 +490,9 @@ pub struct DemDeckArgs {
     /// MPI ranks the domain is split into (processors N 1 1), in [1, 1024].
     #[arg(long, default_value_t = 2)]
     pub ranks: u32,
+    /// A box periodic across its depth instead of walled by its plates (a quasi-2D slab as DEM
+    /// users set it up; the plates' friction is then not simulated): for a slot across the
+    /// whole depth.
+    #[arg(long)]
+    pub periodic_depth: bool,
 }

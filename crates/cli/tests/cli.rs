@@ -778,12 +778,17 @@ fn dem_deck_writes_a_complete_deck_or_names_what_is_wrong() {
     );
 }
 
-/// The round trip of `dem-deck`: the deck it wrote for `tests/data/dem/dem_deck_small` ran in
-/// LIGGGHTS, and `validate` reads its output: the initial and residual masses are the first and
-/// last rows' grain counts times the grain mass pi d^3 rho_p/6 (d = 1 mm, rho_p = 2500 kg/m^3).
+/// The round trip of `dem-deck`: the decks it wrote for `tests/data/dem/dem_deck_small` (a
+/// cylinder) and `dem_deck_box` (a quasi-2D box with a slot) ran in LIGGGHTS, and `validate`
+/// reads their output: the initial and residual masses are the first and last rows' grain
+/// counts times the grain mass pi d^3 rho_p/6 (d = 1 mm, rho_p = 2500 kg/m^3).
 #[test]
 fn validate_reads_the_run_of_a_written_deck() {
-    let dir = "../../tests/data/dem/dem_deck_small";
+    validate_reads("../../tests/data/dem/dem_deck_small");
+    validate_reads("../../tests/data/dem/dem_deck_box");
+}
+
+fn validate_reads(dir: &str) {
     let run = format!("{dir}/liggghts_mu0.5_Do6mm.txt");
     let output = siloflow()
         .args(["validate", &format!("{dir}/scene.toml"), "--dem", &run])

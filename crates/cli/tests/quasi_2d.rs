@@ -121,6 +121,34 @@ fn every_command_runs_on_the_cell() {
     }
 }
 
+/// `dem-deck` writes a box with the slot in its base, walled or periodic in depth; and refuses
+/// periodic depth for a scene that is not a box with a slot across it, naming the flag.
+#[test]
+fn dem_deck_builds_the_cell() {
+    let dir = Dir::new("quasi-2d-deck");
+    let scene = example();
+    let scene = scene.to_str().unwrap();
+    let walled = dir.file("walled");
+    ok(&["dem-deck", scene, "--out", &walled]);
+    let settle = std::fs::read_to_string(format!("{walled}/settle.in")).unwrap();
+    assert!(settle.contains("yplane -0.0025") && settle.contains("xplane 0.04"));
+    let periodic = dir.file("periodic");
+    ok(&["dem-deck", scene, "--out", &periodic, "--periodic-depth"]);
+    let settle = std::fs::read_to_string(format!("{periodic}/settle.in")).unwrap();
+    assert!(settle.contains("boundary        f p f") && !settle.contains("yplane"));
+    let out = siloflow()
+        .args([
+            "dem-deck",
+            "--out",
+            &dir.file("cylinder"),
+            "--periodic-depth",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--periodic-depth"));
+}
+
 /// A discharge written by the model at alpha = 0.25 is fitted back from the example's 0.3, and
 /// `validate` finds no error where the model made the data, beyond the linear interpolation
 /// between the data's 1000 rows (about (T/1000)^2 Q'/Q, below 1e-5).

@@ -3,6 +3,7 @@
 use std::path::Path;
 
 use siloflow_core::Scene;
+use siloflow_core::geometry::Section;
 
 use crate::FitError;
 
@@ -429,19 +430,27 @@ impl DemRun {
     /// orifice diameter of its file name.
     pub fn scene(&self, base: &Scene) -> Result<Scene, FitError> {
         let mut scene = base.clone();
-        let span = scene
-            .silo
-            .section()
-            .map_err(|e| bad(e.to_string()))?
-            .narrowest_span();
+        let section = scene.silo.section().map_err(|e| bad(e.to_string()))?;
+        // `Do<N>mm` is a circle's diameter, or the width of a slot (as `dem-deck` names a box's
+        // run): it must fit across the narrower side, or along the box's width.
+        let slot = scene.field_value("orifice.width").is_ok();
+        let span = match section {
+            Section::Rectangle { width, .. } if slot => width,
+            _ => section.narrowest_span(),
+        };
         let diameter = self.orifice_size(span)?;
         scene.silo.initial_mass = Some(self.masses[0]);
         scene.silo.fill_height = None;
         scene.material.bulk_density = self.bulk_density;
-        scene.set_field("orifice.diameter", diameter).map_err(|_| {
+        let field = if slot {
+            "orifice.width"
+        } else {
+            "orifice.diameter"
+        };
+        scene.set_field(field, diameter).map_err(|_| {
             bad(format!(
-                "{}: the run's orifice is a circle of {} mm, but the scene's orifice is not a \
-                     circle",
+                "{}: the run's orifice is a circle (or a slot) of {} mm, but the scene's orifice \
+                 is neither",
                 self.source,
                 siloflow_check::number(diameter * 1e3)
             ))

@@ -17,6 +17,12 @@ use siloflow_check::{self as check, FieldError};
 use siloflow_core::geometry::Section;
 use siloflow_core::{Model, Scene};
 
+mod mesh;
+mod walls;
+
+pub use mesh::{HOLE_SEGMENTS, plate_stl};
+use walls::{Geometry, Walls};
+
 /// The DEM-only parameters of a deck.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DemOptions {
@@ -32,6 +38,8 @@ pub struct DemOptions {
     pub rayleigh_fraction: f64,
     /// MPI ranks the domain is split into along x (`processors N 1 1`).
     pub ranks: u32,
+    /// A box periodic across its depth (no plates), for a slot across the whole depth.
+    pub periodic_depth: bool,
 }
 
 impl Default for DemOptions {
@@ -45,6 +53,7 @@ impl Default for DemOptions {
             restitution: 0.95,
             rayleigh_fraction: 0.2,
             ranks: 2,
+            periodic_depth: false,
         }
     }
 }
@@ -62,6 +71,13 @@ pub enum Hole {
     Circle(f64),
     /// A square of this side (m), its sides along x and y.
     Square(f64),
+    /// A slot of this width along x and length along y (m), the whole depth for a slot across it.
+    Slot {
+        /// w (m).
+        width: f64,
+        /// l (m).
+        length: f64,
+    },
 }
 
 /// A written deck: its files (name, text) and what they set up.
@@ -79,32 +95,19 @@ pub struct DemDeck {
     pub hole: Hole,
 }
 
-/// Segments of a circular hole's polygon: a multiple of 8, so that the square plate's corners
-/// are vertices.
-pub const HOLE_SEGMENTS: usize = 96;
-
 /// The deck for `scene` with the DEM parameters `options`.
 pub fn dem_deck(scene: &Scene, options: &DemOptions) -> Result<DemDeck, FieldError> {
     check_options(options)?;
     let model = scene.resolve()?;
-    let Section::Circle {
-        diameter: silo_diameter,
-    } = model.section
-    else {
-        return Err(FieldError::not_allowed(
-            "silo.type",
-            "\"rectangular\"",
-            "\"cylinder\": the deck builds a cylindrical silo only",
-        ));
-    };
     let Grains {
         density: rho_p,
         count,
     } = grains(scene, &model)?;
     let d = model.grain_diameter;
-    let hole = hole_of(scene)?;
+    let hole = hole_of(scene, &model.section)?;
+    let walls = walls_of(&model.section, hole, options.periodic_depth)?;
     let hole_size = match hole {
-        Hole::Circle(size) | Hole::Square(size) => size,
+        Hole::Circle(size) | Hole::Square(size) | Hole::Slot { width: size, .. } => size,
     };
     if hole_size <= d {
         return Err(FieldError::new(
@@ -116,12 +119,7 @@ pub fn dem_deck(scene: &Scene, options: &DemOptions) -> Result<DemDeck, FieldErr
     let time_step =
         two_figures_down(options.rayleigh_fraction * rayleigh_time(d / 2.0, rho_p, options));
     let output = output_name(options.friction, hole);
-    let geometry = Geometry::new(
-        silo_diameter,
-        d,
-        model.initial_mass() / rho_p,
-        model.gravity,
-    );
+    let geometry = Geometry::new(walls, d, model.initial_mass() / rho_p, model.gravity);
     let drain_estimate = model.initial_mass() / model.flow_rate(model.initial_mass()).max(1e-300);
     let files = vec![
         (
@@ -201,11 +199,14 @@ fn grains(scene: &Scene, model: &Model) -> Result<Grains, FieldError> {
 }
 
 /// The mass-flow file the discharge deck writes, named as the shipped runs are
-/// (`liggghts_mu0.5_Do6mm.txt`; `So` for a square orifice's side).
+/// (`liggghts_mu0.5_Do6mm.txt`: a circle's diameter or a slot's width, which `validate` reads;
+/// `So` for a square orifice's side).
 fn output_name(friction: f64, hole: Hole) -> String {
     let mu = check::number(friction);
     match hole {
-        Hole::Circle(size) => format!("liggghts_mu{mu}_Do{}mm.txt", check::number(size * 1e3)),
+        Hole::Circle(size) | Hole::Slot { width: size, .. } => {
+            format!("liggghts_mu{mu}_Do{}mm.txt", check::number(size * 1e3))
+        }
         Hole::Square(size) => format!("liggghts_mu{mu}_So{}mm.txt", check::number(size * 1e3)),
     }
 }
@@ -246,96 +247,100 @@ fn two_figures_down(x: f64) -> f64 {
     ((x / unit).floor() * unit).min(x)
 }
 
-/// The scene's orifice as a hole in the base.
-fn hole_of(scene: &Scene) -> Result<Hole, FieldError> {
+/// The scene's orifice as a hole in the base of `section`: a circle or a square in a cylinder, a
+/// square or a slot in a box.
+fn hole_of(scene: &Scene, section: &Section) -> Result<Hole, FieldError> {
     let value = |field: &str| scene.field_value(field).ok().flatten();
-    match (value("orifice.diameter"), value("orifice.side")) {
-        (Some(diameter), _) => Ok(Hole::Circle(diameter)),
-        (None, Some(side)) => Ok(Hole::Square(side)),
-        (None, None) => Err(FieldError::not_allowed(
+    let boxed = matches!(section, Section::Rectangle { .. });
+    match (
+        value("orifice.diameter"),
+        value("orifice.side"),
+        value("orifice.width"),
+    ) {
+        (Some(diameter), _, _) if !boxed => Ok(Hole::Circle(diameter)),
+        (Some(_), _, _) => Err(FieldError::not_allowed(
+            "orifice.type",
+            "\"circle\"",
+            "\"square\" or \"slot\" in a box: the deck's rectangular base mesh knows these",
+        )),
+        (None, Some(side), _) => Ok(Hole::Square(side)),
+        (None, None, Some(width)) => {
+            let Section::Rectangle { depth, .. } = *section else {
+                unreachable!("a slot resolves in a box only")
+            };
+            Ok(Hole::Slot {
+                width,
+                length: value("orifice.length").unwrap_or(depth),
+            })
+        }
+        (None, None, None) => Err(FieldError::not_allowed(
             "orifice.type",
             "this shape",
-            "\"circle\" or \"square\": the deck's base mesh knows these",
+            "\"circle\", \"square\" or \"slot\": the deck's base mesh knows these",
         )),
     }
 }
 
-/// The boxes and regions of the deck (m).
-struct Geometry {
-    /// The silo's radius.
-    radius: f64,
-    /// The grain's radius.
-    grain_radius: f64,
-    /// Half the side of the square base plates, beyond the wall.
-    plate: f64,
-    /// The pouring region: from `pour_bottom` to `pour_top`, radius `pour_radius`.
-    pour_bottom: f64,
-    pour_top: f64,
-    pour_radius: f64,
-    /// The domain's top and bottom (grains below the bottom have left).
-    top: f64,
-    bottom: f64,
-    /// The time to pour and settle (s).
-    settle_time: f64,
-}
-
-/// The solid fraction grains are poured at.
-const POUR_FRACTION: f64 = 0.25;
-
-impl Geometry {
-    /// For a silo of diameter `silo` holding grains of diameter `d` whose solid volume is
-    /// `solid` (m^3), under `gravity` (m/s^2).
-    fn new(silo: f64, d: f64, solid: f64, gravity: f64) -> Self {
-        let radius = silo / 2.0;
-        let pour_radius = radius - 0.6 * d;
-        let pour_bottom = 2.0 * d;
-        let pour_top = pour_bottom + solid / (POUR_FRACTION * PI * pour_radius * pour_radius);
-        let fall = (2.0 * pour_top / gravity).sqrt();
-        Self {
-            radius,
-            grain_radius: d / 2.0,
-            plate: radius + d,
-            pour_bottom,
-            pour_top,
-            pour_radius,
-            top: pour_top + 5.0 * d,
-            bottom: -20.0 * d,
-            settle_time: (3.0 * fall + 0.3).max(0.5),
+/// The walls of `section`; periodic across the depth only for a slot across the whole depth of
+/// a box.
+fn walls_of(section: &Section, hole: Hole, periodic: bool) -> Result<Walls, FieldError> {
+    match *section {
+        Section::Circle { diameter } if !periodic => Ok(Walls::Cylinder {
+            radius: diameter / 2.0,
+        }),
+        Section::Rectangle { width, depth } => {
+            let across = matches!(hole, Hole::Slot { length, .. } if length == depth);
+            if periodic && !across {
+                return Err(FieldError::not_allowed(
+                    "periodic_depth",
+                    "true",
+                    "false unless the orifice is a slot across the whole depth",
+                ));
+            }
+            Ok(Walls::Box {
+                half_width: width / 2.0,
+                half_depth: depth / 2.0,
+                periodic,
+            })
         }
+        Section::Circle { .. } => Err(FieldError::not_allowed(
+            "periodic_depth",
+            "true",
+            "false for a cylinder: a box of [silo] type = \"rectangular\" is periodic in depth",
+        )),
     }
 }
 
 /// The first lines of both decks: the atom style, boundaries, units and the ranks.
-fn box_settings(options: &DemOptions) -> String {
+fn box_settings(g: &Geometry, options: &DemOptions) -> String {
     format!(
-        "atom_style      granular\natom_modify     map array\nboundary        f f f\n\
+        "atom_style      granular\natom_modify     map array\n{}\
          newton          off\ncommunicate     single vel yes\nunits           si\n\
          processors      {} 1 1\n",
+        g.boundary(),
         options.ranks
     )
 }
 
-/// The lines both decks share after the box: materials, contacts, gravity and the silo's wall
-/// of radius `radius` (m).
-fn contacts(options: &DemOptions, time_step: f64, gravity: f64, radius: f64) -> String {
+/// The lines both decks share after the box: materials, contacts, gravity and the silo's walls.
+fn contacts(g: &Geometry, options: &DemOptions, time_step: f64, gravity: f64) -> String {
     let n = check::number;
-    format!(
+    let mut out = format!(
         "fix m1 all property/global youngsModulus peratomtype {}\n\
          fix m2 all property/global poissonsRatio peratomtype {}\n\
          fix m3 all property/global coefficientRestitution peratomtypepair 1 {}\n\
          fix m4 all property/global coefficientFriction peratomtypepair 1 {}\n\
          pair_style      gran model hertz tangential history\npair_coeff      * *\n\
-         timestep        {}\nfix             gravi all gravity {} vector 0.0 0.0 -1.0\n\
-         fix             cyl all wall/gran model hertz tangential history primitive type 1 \
-         zcylinder {} 0. 0.\n",
+         timestep        {}\nfix             gravi all gravity {} vector 0.0 0.0 -1.0\n",
         n(options.young_modulus),
         n(options.poisson_ratio),
         n(options.restitution),
         n(options.friction),
         n(time_step),
         n(gravity),
-        n(radius)
-    )
+    );
+    out.push_str(&g.wall_fixes());
+    out
 }
 
 fn settle_deck(
@@ -351,21 +356,21 @@ fn settle_deck(
         "# Written by siloflow dem-deck: pour the grains into the silo on a closed base and let\n\
          # them settle. Run: mpirun -np RANKS liggghts -in settle.in\n",
     );
-    out.push_str(&box_settings(options));
-    let half = g.plate;
+    out.push_str(&box_settings(g, options));
+    let (hx, hy) = g.plate;
     let _ = writeln!(
         out,
         "region          domain block {} {} {} {} {} {} units box\ncreate_box      1 domain\n\
          neighbor        {} bin\nneigh_modify    delay 0",
-        n(-half),
-        n(half),
-        n(-half),
-        n(half),
+        n(-hx),
+        n(hx),
+        n(-hy),
+        n(hy),
         n(g.bottom),
         n(g.top),
         n(0.4 * g.grain_radius)
     );
-    out.push_str(&contacts(options, time_step, gravity, g.radius));
+    out.push_str(&contacts(g, options, time_step, gravity));
     let steps = (g.settle_time / time_step).ceil();
     let _ = writeln!(
         out,
@@ -373,16 +378,14 @@ fn settle_deck(
          fix             floor all wall/gran model hertz tangential history mesh n_meshes 1 meshes closed\n\
          fix             pts all particletemplate/sphere 15485863 atom_type 1 density constant {} radius constant {}\n\
          fix             pdd all particledistribution/discrete 32452843 1 pts 1.0\n\
-         region          pour cylinder z 0. 0. {} {} {} units box\n\
+         {}\n\
          fix             ins all insert/pack seed 32452867 distributiontemplate pdd maxattempt 200 insert_every once overlapcheck yes all_in yes vel constant 0. 0. -0.5 particles_in_region {} region pour\n\
          fix             integr all nve/sphere\n\
          thermo_style    custom step atoms ke\nthermo          5000\nthermo_modify   lost ignore norm no\n\
          run             1\nunfix           ins\nrun             {}\nwrite_restart   settled.restart",
         n(density),
         n(g.grain_radius),
-        n(g.pour_radius),
-        n(g.pour_bottom),
-        n(g.pour_top),
+        g.pour_region(),
         count as u64,
         steps as u64
     );
@@ -402,13 +405,13 @@ fn discharge_deck(
         "# Written by siloflow dem-deck: open the orifice of the settled silo and record the\n\
          # discharge. Run after settle.in: mpirun -np RANKS liggghts -in discharge.in\n",
     );
-    out.push_str(&box_settings(options));
+    out.push_str(&box_settings(g, options));
     let _ = writeln!(
         out,
         "read_restart    settled.restart\nneighbor        {} bin\nneigh_modify    delay 0",
         n(0.4 * g.grain_radius)
     );
-    out.push_str(&contacts(options, time_step, gravity, g.radius));
+    out.push_str(&contacts(g, options, time_step, gravity));
     // The open base's fix takes another ID than the closed one's: a restart brings back the
     // mesh of a fix of the same ID, which would close the orifice again.
     // Report every 5 ms; loops of 0.1 s until the silo holds no grain, the count has not changed
@@ -423,7 +426,7 @@ fn discharge_deck(
         "fix             base all mesh/surface/stress file open_base.stl type 1\n\
          fix             floor all wall/gran model hertz tangential history mesh n_meshes 1 meshes base\n\
          fix             integr all nve/sphere\n\
-         region          above cylinder z 0. 0. {} 0.0 {} units box\n\
+         {}\n\
          compute         keat all ke/atom\ncompute         rkeat all erotate/sphere/atom\n\
          variable        peat atom mass*{}*z\n\
          compute         kein all reduce/region above sum c_keat c_rkeat v_peat\n\
@@ -437,70 +440,18 @@ fn discharge_deck(
          if              \"$(v_i%5) == 0 && ${{nin}} == ${{last5}}\" then \"jump SELF done\"\n\
          if              \"$(v_i%5) == 0\" then \"variable last5 delete\" \"variable last5 equal ${{nin}}\"\n\
          next            i\njump            SELF loop\nlabel           done",
-        n(g.radius + 1.2 * g.grain_radius),
-        n(g.top),
+        g.above_region(),
         n(gravity),
     );
-    out
-}
-
-/// An ASCII STL of the square plate of half-side `half` (m) at z = 0, with `hole` cut out of
-/// its centre: triangles between the hole's polygon and the plate's edge, along rays from the
-/// centre (the plate's corners are rays of the polygon).
-pub fn plate_stl(name: &str, half: f64, hole: Option<Hole>) -> String {
-    let mut triangles: Vec<[(f64, f64); 3]> = Vec::new();
-    match hole {
-        None => {
-            triangles.push([(-half, -half), (half, -half), (half, half)]);
-            triangles.push([(-half, -half), (half, half), (-half, half)]);
-        }
-        Some(hole) => {
-            let edge = |angle: f64| {
-                let (s, c) = angle.sin_cos();
-                let scale = half / c.abs().max(s.abs());
-                (scale * c, scale * s)
-            };
-            let inner = |angle: f64| match hole {
-                Hole::Circle(diameter) => {
-                    let (s, c) = angle.sin_cos();
-                    (diameter / 2.0 * c, diameter / 2.0 * s)
-                }
-                Hole::Square(side) => {
-                    let (s, c) = angle.sin_cos();
-                    let scale = side / 2.0 / c.abs().max(s.abs());
-                    (scale * c, scale * s)
-                }
-            };
-            let segments = match hole {
-                Hole::Circle(_) => HOLE_SEGMENTS,
-                // A square hole in a square plate: four quadrilaterals between the corners.
-                Hole::Square(_) => 8,
-            };
-            for i in 0..segments {
-                let a0 = 2.0 * PI * i as f64 / segments as f64;
-                let a1 = 2.0 * PI * (i + 1) as f64 / segments as f64;
-                let (p0, p1, q0, q1) = (inner(a0), inner(a1), edge(a0), edge(a1));
-                triangles.push([p0, q0, q1]);
-                triangles.push([p0, q1, p1]);
-            }
-        }
-    }
-    let mut out = format!("solid {name}\n");
-    for triangle in triangles {
-        out.push_str("facet normal 0 0 1\n outer loop\n");
-        for (x, y) in triangle {
-            let _ = writeln!(out, "  vertex {x:.9e} {y:.9e} 0.0");
-        }
-        out.push_str(" endloop\nendfacet\n");
-    }
-    let _ = writeln!(out, "endsolid {name}");
     out
 }
 
 fn readme(output: &str, grains: u64, time_step: f64, options: &DemOptions, hole: Hole) -> String {
     let n = check::number;
     let validate = match hole {
-        Hole::Circle(_) => format!("  siloflow validate SCENE.toml --dem {output}\n"),
+        Hole::Circle(_) | Hole::Slot { .. } => {
+            format!("  siloflow validate SCENE.toml --dem {output}\n")
+        }
         Hole::Square(_) => {
             "  (siloflow validate reads the orifice from a `Do<N>mm` name, circles only: \
              compare the series by hand or with `siloflow discharge`)\n"
@@ -533,7 +484,7 @@ mod tests {
 
     /// The silo of the project's LIGGGHTS runs (D_s = 16 mm, 1 mm grains of 2500 kg/m^3).
     fn dem_scene() -> Scene {
-        let text = include_str!("../../../examples/scenes/dem_16mm.toml");
+        let text = include_str!("../../../../examples/scenes/dem_16mm.toml");
         Scene::from_toml(text).unwrap()
     }
 
@@ -653,7 +604,7 @@ mod tests {
             ),
             (Hole::Square(0.005), 0.005f64.powi(2), 0.0024),
         ] {
-            let mesh = triangles(&plate_stl("open", half, Some(hole)));
+            let mesh = triangles(&plate_stl("open", (half, half), Some(hole)));
             let total: f64 = mesh.iter().map(area).sum();
             let expected = 4.0 * half * half - hole_area;
             assert!(
@@ -678,10 +629,89 @@ mod tests {
             }
             assert!(mesh.iter().any(|t| covers(t, (0.0085, 1e-4))));
         }
-        let closed = triangles(&plate_stl("closed", half, None));
+        let closed = triangles(&plate_stl("closed", (half, half), None));
         let total: f64 = closed.iter().map(area).sum();
         assert!((total / (4.0 * half * half) - 1.0).abs() < 1e-12);
         assert!(closed.iter().any(|t| covers(t, (1e-4, 2e-4))));
+    }
+
+    /// A quasi-2D box, 30 x 4 mm, with a 6 mm slot across its depth.
+    fn box_scene() -> Scene {
+        let text = "[silo]\ntype = \"rectangular\"\nwidth = 0.03\ndepth = 0.004\nfill_height = 0.04\n\
+            [material]\ngrain_diameter = 0.001\nbulk_density = 1450.0\nparticle_density = 2500.0\n\
+            [orifice]\ntype = \"slot\"\nwidth = 0.006\n\
+            [pressure]\ntype = \"walters\"\ntan_delta = 0.5\nwall_friction = 0.5\n\
+            [dissipation]\ntype = \"quasi_static\"\nmu = 0.2\nalpha = 0.3\n";
+        Scene::from_toml(text).unwrap()
+    }
+
+    /// A box's deck: four walls at x = +-W/2 and y = +-D/2 (none in y when periodic, where the
+    /// domain is exactly the depth), the fill rho_b W D z0/(pi d^3 rho_p/6) = 5316.6 grains, a
+    /// block to pour into and to count in, and the slot's width in the series' name.
+    #[test]
+    fn a_box_has_four_walls_or_is_periodic_in_depth() {
+        let deck = dem_deck(&box_scene(), &DemOptions::default()).unwrap();
+        let expected = 1450.0 * 0.03 * 0.004 * 0.04 / (PI * 1e-9 * 2500.0 / 6.0);
+        assert_eq!(deck.grains, expected.round() as u64);
+        for name in ["settle.in", "discharge.in"] {
+            let text = file(&deck, name);
+            for plane in [
+                "xplane -0.015",
+                "xplane 0.015",
+                "yplane -0.002",
+                "yplane 0.002",
+            ] {
+                assert!(text.contains(plane), "{name}: {plane}");
+            }
+            assert!(text.contains("boundary        f f f\n") && !text.contains("zcylinder"));
+        }
+        assert!(file(&deck, "settle.in").contains("region          pour block"));
+        assert!(file(&deck, "discharge.in").contains("region          above block"));
+        assert_eq!(deck.output, "liggghts_mu0.5_Do6mm.txt");
+        assert_eq!(
+            deck.hole,
+            Hole::Slot {
+                width: 0.006,
+                length: 0.004
+            }
+        );
+        let periodic = DemOptions {
+            periodic_depth: true,
+            ..DemOptions::default()
+        };
+        let deck = dem_deck(&box_scene(), &periodic).unwrap();
+        let settle = file(&deck, "settle.in");
+        assert!(settle.contains("boundary        f p f\n") && !settle.contains("yplane"));
+        assert!(settle.contains("region          domain block -0.016 0.016 -0.002 0.002 "));
+        // The open base spans the periodic depth exactly, less the slot across it.
+        let mesh = triangles(file(&deck, "open_base.stl"));
+        let total: f64 = mesh.iter().map(area).sum();
+        assert!((total / (0.032 * 0.004 - 0.006 * 0.004) - 1.0).abs() < 1e-12);
+    }
+
+    /// A rectangular plate less a slot across it, and less a slot short of its edges: the area
+    /// is the plate's less the hole's, the hole uncovered, the plate beside it covered.
+    #[test]
+    fn a_box_base_is_the_plate_less_the_slot() {
+        let plate = (0.016, 0.003);
+        for (length, hole_area) in [(0.006, 0.006 * 0.006), (0.004, 0.006 * 0.004)] {
+            let hole = Hole::Slot {
+                width: 0.006,
+                length,
+            };
+            let mesh = triangles(&plate_stl("open", plate, Some(hole)));
+            let total: f64 = mesh.iter().map(area).sum();
+            let expected = 4.0 * 0.016 * 0.003 - hole_area;
+            assert!((total / expected - 1.0).abs() < 1e-12, "{length}: {total}");
+            assert!(mesh.iter().all(|t| area(t) > 0.0));
+            for p in [(0.0, 0.0), (0.0029, 0.99 * length / 2.0), (-0.0029, 0.0)] {
+                assert!(!mesh.iter().any(|t| covers(t, p)), "{length}: {p:?}");
+            }
+            assert!(mesh.iter().any(|t| covers(t, (0.0031, 1e-4))));
+        }
+        let closed = triangles(&plate_stl("closed", plate, None));
+        let total: f64 = closed.iter().map(area).sum();
+        assert!((total / (4.0 * 0.016 * 0.003) - 1.0).abs() < 1e-12);
     }
 
     /// What a deck cannot be: without the grains' density, under a load, absurdly many grains,
@@ -699,7 +729,7 @@ mod tests {
         let error = dem_deck(&scene, &options).unwrap_err();
         assert_eq!(error.field, "silo.fill_height", "{error}");
         assert!(error.to_string().contains("grains"), "{error}");
-        let text = include_str!("../../../examples/scenes/overweight.toml");
+        let text = include_str!("../../../../examples/scenes/overweight.toml");
         let mut loaded = Scene::from_toml(text).unwrap();
         loaded.material.particle_density = Some(2500.0);
         assert_eq!(dem_deck(&loaded, &options).unwrap_err().field, "load");
@@ -735,5 +765,28 @@ mod tests {
         ] {
             assert_eq!(dem_deck(&dem_scene(), &bad).unwrap_err().field, field);
         }
+        // A circle in a box has no rectangular mesh; periodic depth needs a slot across a box.
+        let mut circle = box_scene();
+        circle.orifice = Box::new(siloflow_core::Circle::new(0.003));
+        assert_eq!(
+            dem_deck(&circle, &options).unwrap_err().field,
+            "orifice.type"
+        );
+        let periodic = DemOptions {
+            periodic_depth: true,
+            ..options
+        };
+        assert_eq!(
+            dem_deck(&dem_scene(), &periodic).unwrap_err().field,
+            "periodic_depth"
+        );
+        let mut short = box_scene();
+        short
+            .set_field("orifice.length", 0.003)
+            .expect("a slot has a length");
+        assert_eq!(
+            dem_deck(&short, &periodic).unwrap_err().field,
+            "periodic_depth"
+        );
     }
 }

@@ -1,0 +1,172 @@
+//! The silo of a deck: its walls, the domain around them, where grains are poured and counted
+//! (docs/model.md §14).
+
+use std::f64::consts::PI;
+
+use siloflow_check as check;
+
+/// The silo's walls.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Walls {
+    /// A cylinder of this radius (m) about the z axis.
+    Cylinder {
+        /// R_s (m).
+        radius: f64,
+    },
+    /// A box from -W/2 to W/2 in x and -D/2 to D/2 in y (m); periodic in y (no plates) when
+    /// `periodic`.
+    Box {
+        /// W/2 (m).
+        half_width: f64,
+        /// D/2 (m).
+        half_depth: f64,
+        /// Periodic across the depth: a slab of infinite depth, as DEM users set up a quasi-2D
+        /// cell (the plates' friction is then not simulated).
+        periodic: bool,
+    },
+}
+
+/// The solid fraction grains are poured at.
+const POUR_FRACTION: f64 = 0.25;
+
+/// The boxes and regions of the deck (m).
+pub struct Geometry {
+    pub walls: Walls,
+    /// The grain's radius.
+    pub grain_radius: f64,
+    /// Half the sides of the base plates (x, y), beyond the walls (to the periodic boundary in y).
+    pub plate: (f64, f64),
+    /// The pouring region's inset from the walls, its bottom and its top.
+    pour_inset: f64,
+    pub pour_bottom: f64,
+    pub pour_top: f64,
+    /// The domain's top and bottom (grains below the bottom have left).
+    pub top: f64,
+    pub bottom: f64,
+    /// The time to pour and settle (s).
+    pub settle_time: f64,
+}
+
+impl Geometry {
+    /// For `walls` holding grains of diameter `d` whose solid volume is `solid` (m^3), under
+    /// `gravity` (m/s^2).
+    pub fn new(walls: Walls, d: f64, solid: f64, gravity: f64) -> Self {
+        let inset = 0.6 * d;
+        let (pour_area, plate) = match walls {
+            Walls::Cylinder { radius } => {
+                let pour_radius = radius - inset;
+                (PI * pour_radius * pour_radius, (radius + d, radius + d))
+            }
+            Walls::Box {
+                half_width,
+                half_depth,
+                periodic,
+            } => {
+                let pour_depth = if periodic {
+                    half_depth
+                } else {
+                    half_depth - inset
+                };
+                (
+                    4.0 * (half_width - inset) * pour_depth,
+                    (
+                        half_width + d,
+                        if periodic { half_depth } else { half_depth + d },
+                    ),
+                )
+            }
+        };
+        let pour_bottom = 2.0 * d;
+        let pour_top = pour_bottom + solid / (POUR_FRACTION * pour_area);
+        let fall = (2.0 * pour_top / gravity).sqrt();
+        Self {
+            walls,
+            grain_radius: d / 2.0,
+            plate,
+            pour_inset: inset,
+            pour_bottom,
+            pour_top,
+            top: pour_top + 5.0 * d,
+            bottom: -20.0 * d,
+            settle_time: (3.0 * fall + 0.3).max(0.5),
+        }
+    }
+
+    /// The `boundary` line: fixed, or periodic across a box's depth.
+    pub fn boundary(&self) -> &'static str {
+        match self.walls {
+            Walls::Box { periodic: true, .. } => "boundary        f p f\n",
+            _ => "boundary        f f f\n",
+        }
+    }
+
+    /// The granular walls: a z cylinder, or the planes of the box (x only when periodic in y).
+    pub fn wall_fixes(&self) -> String {
+        let n = check::number;
+        let wall = |id: &str, primitive: &str| {
+            format!(
+                "fix             {id} all wall/gran model hertz tangential history primitive type 1 {primitive}\n"
+            )
+        };
+        match self.walls {
+            Walls::Cylinder { radius } => wall("cyl", &format!("zcylinder {} 0. 0.", n(radius))),
+            Walls::Box {
+                half_width,
+                half_depth,
+                periodic,
+            } => {
+                let mut out = wall("xlow", &format!("xplane {}", n(-half_width)));
+                out.push_str(&wall("xhigh", &format!("xplane {}", n(half_width))));
+                if !periodic {
+                    out.push_str(&wall("ylow", &format!("yplane {}", n(-half_depth))));
+                    out.push_str(&wall("yhigh", &format!("yplane {}", n(half_depth))));
+                }
+                out
+            }
+        }
+    }
+
+    /// The region `name` inside the walls, less `inset` (m), from `bottom` to `top` (m).
+    fn inside(&self, name: &str, inset: f64, bottom: f64, top: f64) -> String {
+        let n = check::number;
+        match self.walls {
+            Walls::Cylinder { radius } => format!(
+                "region          {name} cylinder z 0. 0. {} {} {} units box",
+                n(radius - inset),
+                n(bottom),
+                n(top)
+            ),
+            Walls::Box {
+                half_width,
+                half_depth,
+                periodic,
+            } => {
+                let y = if periodic {
+                    half_depth
+                } else {
+                    half_depth - inset
+                };
+                format!(
+                    "region          {name} block {} {} {} {} {} {} units box",
+                    n(inset - half_width),
+                    n(half_width - inset),
+                    n(-y),
+                    n(y),
+                    n(bottom),
+                    n(top)
+                )
+            }
+        }
+    }
+
+    /// Where the grains are poured.
+    pub fn pour_region(&self) -> String {
+        self.inside("pour", self.pour_inset, self.pour_bottom, self.pour_top)
+    }
+
+    /// Where grains count as inside the silo: above the base, out to a grain radius beyond the
+    /// walls.
+    pub fn above_region(&self) -> String {
+        self.inside("above", -1.2 * self.grain_radius, 0.0, self.top)
+    }
+}
