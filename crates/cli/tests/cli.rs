@@ -784,14 +784,17 @@ fn dem_deck_writes_a_complete_deck_or_names_what_is_wrong() {
 /// counts times the grain mass pi d^3 rho_p/6 (d = 1 mm, rho_p = 2500 kg/m^3).
 #[test]
 fn validate_reads_the_run_of_a_written_deck() {
-    validate_reads("../../tests/data/dem/dem_deck_small");
-    validate_reads("../../tests/data/dem/dem_deck_box");
+    let data = "../../tests/data/dem";
+    validate_reads(&format!("{data}/dem_deck_small"), "scene.toml");
+    validate_reads(&format!("{data}/dem_deck_box"), "scene.toml");
+    validate_reads(&format!("{data}/dem_deck_box/periodic"), "../scene.toml");
 }
 
-fn validate_reads(dir: &str) {
+/// `validate` of the run in `dir` with the scene `scene` (relative to `dir`).
+fn validate_reads(dir: &str, scene: &str) {
     let run = format!("{dir}/liggghts_mu0.5_Do6mm.txt");
     let output = siloflow()
-        .args(["validate", &format!("{dir}/scene.toml"), "--dem", &run])
+        .args(["validate", &format!("{dir}/{scene}"), "--dem", &run])
         .args(["--format", "json"])
         .output()
         .unwrap();

@@ -149,6 +149,37 @@ fn dem_deck_builds_the_cell() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("--periodic-depth"));
 }
 
+/// `fit orifice` on slot rates written here by Beverloo's two-dimensional rule,
+/// Q = C rho_b sqrt(g) (w - k d)^{3/2} D with k = 1.5 and C = 0.6: both come back.
+#[test]
+fn fit_orifice_recovers_the_slot_law() {
+    let dir = Dir::new("quasi-2d-orifice");
+    let mut csv = String::from("orifice_size,flow_rate\n");
+    for w in [0.005, 0.008, 0.012, 0.02, 0.03] {
+        let h: f64 = w - 1.5 * 0.001;
+        let q = 0.6 * 1475.0 * 9.81f64.sqrt() * h.powf(1.5) * 0.005;
+        csv.push_str(&format!("{w},{q}\n"));
+    }
+    let rates = dir.file("rates.csv");
+    std::fs::write(&rates, csv).unwrap();
+    let scene = example();
+    let fitted: Value = serde_json::from_str(&ok(&[
+        "fit",
+        "orifice",
+        &rates,
+        "--scene",
+        scene.to_str().unwrap(),
+        "--free",
+        "k,C",
+        "--format",
+        "json",
+    ]))
+    .unwrap();
+    let value = |name: &str| fitted["parameters"][name]["value"].as_f64().unwrap();
+    assert!((value("k") - 1.5).abs() < 1e-9, "{fitted}");
+    assert!((value("C") - 0.6).abs() < 1e-9, "{fitted}");
+}
+
 /// A discharge written by the model at alpha = 0.25 is fitted back from the example's 0.3, and
 /// `validate` finds no error where the model made the data, beyond the linear interpolation
 /// between the data's 1000 rows (about (T/1000)^2 Q'/Q, below 1e-5).

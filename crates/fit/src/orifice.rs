@@ -1,6 +1,7 @@
 //! k (and C) from flow rates against orifice size: Beverloo's Eq. (1), or Eq. (8) at the fill.
 
 use siloflow_core::Scene;
+use siloflow_core::geometry::Section;
 
 use crate::least_squares::{ModelError, Parameter, Transform, fit};
 use crate::{Fit, FitError};
@@ -8,7 +9,8 @@ use crate::{Fit, FitError};
 /// The model fitted to flow rate against orifice size.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum OrificeModel {
-    /// Beverloo's rule Q = C rho_b sqrt(g) (D - k d)^{5/2} (Eq. 1); C is the theory's for the
+    /// Beverloo's rule Q = C rho_b sqrt(g) (D - k d)^{5/2} (Eq. 1), for a slot its
+    /// two-dimensional form C rho_b sqrt(g) (w - k d)^{3/2} l_e; C is the theory's for the
     /// scene's shape and density ratio (docs/model.md §8) unless freed.
     Beverloo,
     /// Eq. (8) at the scene's fill, with the orifice size and k varied.
@@ -26,16 +28,37 @@ pub struct OrificeRates {
     bulk_density: f64,
     gravity: f64,
     grain_diameter: f64,
+    /// A slot's length along the depth: the nominal length and whether it spans the depth
+    /// (then l_e is the depth, without -k d; docs/model.md §2).
+    slot: Option<(f64, bool)>,
+    /// The largest size the orifice may have: the silo's narrowest span, or a box's width for
+    /// a slot (m).
+    largest_size: f64,
 }
 
 impl OrificeRates {
     /// The predictor of `scene` under `model`.
     pub fn new(scene: &Scene, model: OrificeModel) -> Result<Self, FitError> {
         let base = scene.clone();
+        let section = base
+            .silo
+            .section()
+            .map_err(|e| FitError::Model(e.to_string()))?;
+        let is_slot = base.check_field("orifice.width").is_ok();
         let size_field = if base.check_field("orifice.side").is_ok() {
             "orifice.side"
+        } else if is_slot {
+            "orifice.width"
         } else {
             "orifice.diameter"
+        };
+        let (slot, largest_size) = match section {
+            Section::Rectangle { width, depth } if is_slot => {
+                let length = base.field_value("orifice.length").ok().flatten();
+                let spans = length.is_none_or(|l| l == depth);
+                (Some((length.unwrap_or(depth), spans)), width)
+            }
+            _ => (None, section.narrowest_span()),
         };
         let reference = base
             .with_fields(&["orifice.k"], &[0.0])
@@ -49,6 +72,8 @@ impl OrificeRates {
             bulk_density: reference.bulk_density,
             gravity: reference.gravity,
             grain_diameter: reference.grain_diameter,
+            slot,
+            largest_size,
             base,
         })
     }
@@ -57,14 +82,7 @@ impl OrificeRates {
     /// (used by Eq. 1 only): Eq. (1) with h = size - k d, or Eq. (8) at the scene's fill.
     pub fn rate(&self, size: f64, k: f64, c: f64) -> Result<f64, ModelError> {
         match self.model {
-            OrificeModel::Beverloo => {
-                let h = size - k * self.grain_diameter;
-                Ok(if h > 0.0 {
-                    c * self.bulk_density * self.gravity.sqrt() * h.powf(2.5)
-                } else {
-                    0.0
-                })
-            }
+            OrificeModel::Beverloo => Ok(self.beverloo(size, k, c)),
             OrificeModel::Eq8 => {
                 let model = self
                     .base
@@ -72,6 +90,24 @@ impl OrificeRates {
                     .resolve()?;
                 Ok(model.flow_rate(model.initial_mass()))
             }
+        }
+    }
+}
+
+impl OrificeRates {
+    /// Beverloo's rule with `k` and prefactor `c` at nominal `size` (m): h^{5/2}, or h^{3/2} l_e
+    /// for a slot (docs/model.md §8); 0 when the boundary layer closes the orifice.
+    fn beverloo(&self, size: f64, k: f64, c: f64) -> f64 {
+        let h = size - k * self.grain_diameter;
+        let length = match self.slot {
+            None => h,
+            Some((depth, true)) => depth,
+            Some((length, false)) => length - k * self.grain_diameter,
+        };
+        if h > 0.0 && length > 0.0 {
+            c * self.bulk_density * self.gravity.sqrt() * h.powf(1.5) * length
+        } else {
+            0.0
         }
     }
 }
@@ -89,11 +125,7 @@ fn check_data(
     rates: &[f64],
 ) -> Result<(), FitError> {
     let d = scene.material.grain_diameter;
-    let silo = scene
-        .silo
-        .section()
-        .map_err(|e| FitError::BadData(e.to_string()))?
-        .narrowest_span();
+    let silo = predictor.largest_size;
     let number = siloflow_check::number;
     for (row, (&size, &rate)) in sizes.iter().zip(rates).enumerate() {
         if !(size > d && size < silo) {
@@ -106,10 +138,7 @@ fn check_data(
                 number(silo)
             )));
         }
-        let open = predictor.prefactor
-            * predictor.bulk_density
-            * predictor.gravity.sqrt()
-            * size.powf(2.5);
+        let open = predictor.beverloo(size, 0.0, predictor.prefactor);
         let (lo, hi) = (RATE_FACTORS.0 * open, RATE_FACTORS.1 * open);
         if !(rate >= lo && rate <= hi) {
             return Err(FitError::BadData(format!(

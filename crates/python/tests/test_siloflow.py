@@ -70,6 +70,30 @@ def test_inviscid_discharge_is_torricelli():
     assert solution.summary()["outcome"] == "emptied"
 
 
+def test_a_quasi_2d_cell_with_a_slot_from_a_dict_and_swept():
+    # A rectangular box with a slot across its depth, inviscid: Q = K sqrt(z) with
+    # K = sqrt(2 g) r rho_b (w - k d) D and M = rho_b W D z (docs/model.md §1, §2, §6); a sweep
+    # over the box's width holds W in its rows and M0 = rho_b W D z0.
+    tables = {
+        "silo": {"type": "rectangular", "width": 0.08, "depth": 0.005, "fill_height": 0.15},
+        "material": {"grain_diameter": 0.001, "bulk_density": 1475.0},
+        "orifice": {"type": "slot", "width": 0.008},
+        "pressure": {"type": "walters", "tan_delta": 0.204, "wall_friction": 0.5},
+        "dissipation": {"type": "none"},
+    }
+    scene = siloflow.from_dict(tables)
+    g, rho, w, depth = 9.81, 1475.0, 0.08, 0.005
+    k = math.sqrt(2 * g) * 0.5 * rho * (0.008 - 1.72e-3) * depth
+    column = rho * w * depth
+    masses = np.linspace(0.0, column * 0.15, 5)
+    np.testing.assert_allclose(scene.model().flow_rate(masses), k * np.sqrt(masses / column),
+                               rtol=1e-12, atol=0)
+    assert scene.solve().discharge_time == pytest.approx(2 * column * math.sqrt(0.15) / k, rel=1e-10)
+    grid = siloflow.sweep(scene, {"silo.width": [0.04, 0.08]}, as_frame=False)
+    np.testing.assert_allclose(grid["initial_mass"], rho * np.asarray(grid["silo.width"]) * depth * 0.15,
+                               rtol=1e-14, atol=0)
+
+
 def test_scene_errors_carry_the_field_value_and_range():
     scene = siloflow.Scene.default()
     with pytest.raises(siloflow.SceneError) as error:
