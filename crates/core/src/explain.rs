@@ -10,7 +10,8 @@ use crate::{Location, SceneError};
 const TABLES: [(&str, &str); 8] = [
     (
         "silo",
-        "diameter (m) and fill_height (m) or initial_mass (kg)",
+        "diameter (m), or type = \"rectangular\" with width and depth (m), and fill_height (m) \
+         or initial_mass (kg)",
     ),
     (
         "material",
@@ -163,8 +164,22 @@ pub fn explain(text: &str, message: &str, offset: Option<usize>) -> Explained {
 }
 
 fn missing_field(table: Option<&str>, key: &str, offset: Option<usize>) -> Explained {
+    // A missing table is reported at the document's start, inside whichever table comes first.
+    let is_table = TABLES.iter().any(|(name, _)| *name == key);
     match table {
-        None => {
+        Some(table) if !is_table => {
+            let choices = if key == "type" && MODEL_TABLES.contains(&table) {
+                format!(": {}", type_choices(table))
+            } else {
+                String::new()
+            };
+            Explained {
+                message: format!("`{table}.{key}` is missing: add it to `[{table}]`{choices}"),
+                field: Some(format!("{table}.{key}")),
+                offset,
+            }
+        }
+        _ => {
             let contents = table_contents(key);
             Explained {
                 message: format!(
@@ -177,18 +192,6 @@ fn missing_field(table: Option<&str>, key: &str, offset: Option<usize>) -> Expla
                 ),
                 field: Some(key.to_owned()),
                 offset: None,
-            }
-        }
-        Some(table) => {
-            let choices = if key == "type" && MODEL_TABLES.contains(&table) {
-                format!(": {}", type_choices(table))
-            } else {
-                String::new()
-            };
-            Explained {
-                message: format!("`{table}.{key}` is missing: add it to `[{table}]`{choices}"),
-                field: Some(format!("{table}.{key}")),
-                offset,
             }
         }
     }
@@ -390,6 +393,12 @@ fn unknown_field(
                 }
                 ("orifice", "side") if expected.iter().any(|e| e == "diameter") => {
                     " (a circular orifice takes `diameter` in m; a square one takes `side`)"
+                }
+                ("orifice", "diameter" | "side") if expected.iter().any(|e| e == "length") => {
+                    " (a slot takes `width` and optionally `length`, in m)"
+                }
+                ("orifice", "width" | "length") if expected.iter().any(|e| e == "diameter") => {
+                    " (a slot is `type = \"slot\"`, in a box of `[silo] type = \"rectangular\"`)"
                 }
                 _ => "",
             };
