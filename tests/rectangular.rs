@@ -317,3 +317,28 @@ fn a_very_thin_cell_and_a_slot_nearly_as_wide_as_the_box() {
         }
     }
 }
+
+/// The builder makes the same cell as the example's TOML, number for number.
+#[test]
+fn the_builder_makes_the_example_cell() {
+    use siloflow::core::Slot;
+    use siloflow::dissipation::QuasiStatic;
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/scenes/quasi_2d_slot.toml"
+    ))
+    .unwrap();
+    let (_, from_toml) = Scene::load(&text).unwrap();
+    let built = Scene::builder()
+        .rectangular_silo(0.08, 0.005)
+        .plate_friction(0.15)
+        .fill_height(0.15)
+        .orifice(Slot::across(0.008))
+        .dissipation(QuasiStatic {
+            mu: 0.15,
+            alpha: 0.3,
+        })
+        .resolve()
+        .unwrap();
+    assert_eq!(format!("{built:?}"), format!("{from_toml:?}"));
+}

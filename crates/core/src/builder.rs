@@ -66,6 +66,12 @@ impl SceneBuilder {
         self
     }
 
+    /// mu_wall of a rectangular silo's two plates, where it differs from the pressure law's.
+    pub fn plate_friction(mut self, friction: f64) -> Self {
+        self.scene.silo.plate_friction = Some(friction);
+        self
+    }
+
     /// z(0), the fill height (m); replaces an initial mass.
     pub fn fill_height(mut self, height: f64) -> Self {
         self.scene.silo.fill_height = Some(height);

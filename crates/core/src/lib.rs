@@ -53,6 +53,6 @@ pub use inertia::{BalanceOptions, KineticEnergy};
 pub use load::{AppliedPressure, Load, Overweight};
 pub use locate::locate;
 pub use model::Model;
-pub use orifice::{Circle, EffectiveOrifice, Orifice, Square};
-pub use scene::{DEFAULT_SCENE, FILL_HEIGHT_RANGE, Material, Scene, Silo};
+pub use orifice::{Circle, EffectiveOrifice, Orifice, Slot, Square};
+pub use scene::{DEFAULT_SCENE, FILL_HEIGHT_RANGE, Material, Scene, Silo, SiloShape};
 pub use summary::{Cell, CellKind, Summary};
