@@ -163,22 +163,45 @@ class Model:
     def __init__(self, scene):
         m = lambda v: mpf(float(v))
         silo, mat, ori, pre, dis = (scene[k] for k in ("silo", "material", "orifice", "pressure", "dissipation"))
-        self.Ds = m(silo["diameter"])
         self.rb = m(mat["bulk_density"])
         self.g = m(mat.get("gravity", 9.81))
         self.d = m(mat["grain_diameter"])
         self.rp = m(mat["particle_density"]) if "particle_density" in mat else None
-        self.As = pi * self.Ds**2 / 4
-        size = m(ori["diameter"] if ori["type"] == "circle" else ori["side"])
         k, r = m(ori.get("k", 1.72)), m(ori.get("density_ratio", 0.5))
+        size = m(ori["diameter"] if ori["type"] == "circle" else ori["width"] if ori["type"] == "slot" else ori["side"])
         self.h = size - k * self.d
-        self.Ao = (pi * self.h**2 / 4 if ori["type"] == "circle" else self.h**2) if self.h > 0 else mpf(0)
+        box = silo.get("type") == "rectangular"
+        if box:
+            # A box W x D (docs/model.md §1): the four walls' perimeter, the hydraulic diameter,
+            # and a slot's length along D (l - k d, or D itself across the whole depth).
+            W, D = m(silo["width"]), m(silo["depth"])
+            self.As, self.P = W * D, 2 * (W + D)
+            self.Dh = 4 * self.As / self.P
+            if ori["type"] == "slot":
+                self.l = D if "length" not in ori or m(ori["length"]) == D else m(ori["length"]) - k * self.d
+            else:
+                self.l = self.h
+        else:
+            self.Ds = m(silo["diameter"])
+            self.As, self.P, self.Dh = pi * self.Ds**2 / 4, pi * self.Ds, self.Ds
+            self.l = self.h
+        if self.h > 0 and self.l > 0:
+            self.Ao = pi * self.h**2 / 4 if ori["type"] == "circle" else self.h * self.l
+        else:
+            self.Ao = mpf(0)
         self.K = sqrt(2 * self.g) * r * self.rb * self.Ao
         if "fill_height" in silo:
             self.z0 = m(silo["fill_height"])
         else:
             self.z0 = m(silo["initial_mass"]) / (self.rb * self.As)
         self.B, self.Kw = slice_coefficients(pre)
+        if box and "plate_friction" in silo:
+            # The plates (2W of the perimeter) on their own friction: the slice balance sums the
+            # walls' shear, B_p 2W + B_n 2D over P (docs/model.md §3).
+            Bp, Kp = slice_coefficients(dict(pre, wall_friction=silo["plate_friction"]))
+            share = 2 * W / self.P
+            self.B = share * Bp + (1 - share) * self.B
+            self.Kw = share * Kp + (1 - share) * self.Kw
         self.rheology = None
         if dis["type"] == "none":
             self.mu, self.alpha = mpf(0), mpf(0)
@@ -191,16 +214,22 @@ class Model:
         self.Pt = mpf(0)
         if load is not None:
             self.Pt = m(load["mass"]) * self.g / self.As if load["type"] == "overweight" else m(load["pressure"])
-        Rs = self.Ds / 2
-        self.A2 = 2 * pi * Rs * (Rs - self.h / 2)
-        # q = mu alpha A_2/A_s = 2 mu alpha (1 - h/D_s), written without pi so that it is exact
-        # for exact binary inputs.
-        self.q = 2 * self.mu * self.alpha * (1 - self.h / self.Ds)
+        if box:
+            # The converging zone: the band of wall of height H_c, the larger convergence (§4).
+            Hc = max((W - self.h) / 2, (D - self.l) / 2)
+            self.A2 = self.P * Hc
+            self.q = self.mu * self.alpha * self.A2 / self.As
+        else:
+            Rs = self.Ds / 2
+            self.A2 = 2 * pi * Rs * (Rs - self.h / 2)
+            # q = mu alpha A_2/A_s = 2 mu alpha (1 - h/D_s), written without pi so that it is
+            # exact for exact binary inputs.
+            self.q = 2 * self.mu * self.alpha * (1 - self.h / self.Ds)
 
     def stresses(self, z):
         """sigma_zz on the base and <sigma_rr> (Eqs. 14, 15 with the surcharge), textbook forms,
-        evaluated with extra digits where x = 4 B z/D_s is small and they cancel."""
-        Ds, rb, g, B, Kw, Pt = self.Ds, self.rb, self.g, self.B, self.Kw, self.Pt
+        evaluated with extra digits where x = 4 B z/D_h is small and they cancel."""
+        Ds, rb, g, B, Kw, Pt = self.Dh, self.rb, self.g, self.B, self.Kw, self.Pt
         if B == 0:
             return g * rb * z + Pt, Kw * (g * rb * z / 2 + Pt)
         x = 4 * B * z / Ds
@@ -213,9 +242,9 @@ class Model:
         """Eq. (8)'s bracket with the surcharge P_t (docs/model.md §6) at friction mu."""
         with mp.extradps(GUARD):
             if z == 0:
-                return self.Pt / (self.rb * self.g) * (1 - 2 * mu * self.alpha * (1 - self.h / self.Ds))
+                return self.Pt / (self.rb * self.g) * (1 - mu * self.alpha * self.A2 / self.As)
             szz, srr = self.stresses(z)
-            Fd = mu * (srr * pi * self.Ds * z + self.alpha * szz * self.A2)
+            Fd = mu * (srr * self.P * z + self.alpha * szz * self.A2)
             return z + self.Pt / (self.rb * self.g) - Fd / (self.g * self.rb * self.As)
 
     def beta(self, z):
@@ -231,7 +260,7 @@ class Model:
         mu2, i0 = self.rheology
         with mp.extradps(GUARD):
             _, srr = self.stresses(z)
-            scale = self.d * sqrt(self.rp) / (self.rb * self.As * self.Ds / 2 * sqrt(srr))
+            scale = self.d * sqrt(self.rp) / (self.rb * self.As * self.Dh / 2 * sqrt(srr))
 
             def g(Q):
                 i = scale * Q

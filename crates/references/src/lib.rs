@@ -9,3 +9,7 @@ pub const HARD_CASES: &str = include_str!("../data/hard_cases.json");
 /// The inertial cases: the discharge time, start-up time, peak flow rate and M(t) samples of the
 /// inertial balance at 30 digits (`tools/reference/inertial.py`).
 pub const INERTIAL: &str = include_str!("../data/inertial.json");
+
+/// A seeded random set of scenes (both cross-sections, every slice law, loads), with the
+/// discharge time, outcome and M(t) samples at 40 digits (`tools/reference/random_scenes.py`).
+pub const RANDOM_SCENES: &str = include_str!("../data/random_scenes.json");
