@@ -28,6 +28,25 @@ use crate::{Model, Scene, SolverOptions};
 /// assert!(q > 0.0 && grid[0] == model.initial_mass() && grid[10] == 0.0);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
+///
+/// A quasi-two-dimensional cell, 80 mm wide and 5 mm deep, with a slot across its depth
+/// (docs/model.md §1-§4): M0 = rho_b W D z0.
+///
+/// ```
+/// use siloflow_core::{Discharge, Scene, Slot};
+/// use siloflow_dissipation::QuasiStatic;
+///
+/// let model = Scene::builder()
+///     .rectangular_silo(0.08, 0.005)       // W, D (m)
+///     .plate_friction(0.15)                // glass plates
+///     .fill_height(0.15)                   // m
+///     .orifice(Slot::across(0.008))        // w (m)
+///     .dissipation(QuasiStatic { mu: 0.15, alpha: 0.3 })
+///     .resolve()?;
+/// assert!((model.initial_mass() - 1475.0 * 0.08 * 0.005 * 0.15).abs() < 1e-15);
+/// assert!(Discharge::solve(&model, 1e-12)?.discharge_time() > 0.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug)]
 pub struct SceneBuilder {
     scene: Scene,
