@@ -7,8 +7,10 @@ predict the left-out run with `siloflow validate` and print the relative errors 
 heap as a markdown table, with the worst errors below it. A run whose friction lies outside the others' is predicted from the nearest friction's
 mu_eff and marked so. Uses the release binary (`cargo build --release` first).
 
-Run: python3 tools/validation/leave_one_run_out.py [--free mu,k] [--window 0.95,0.3]
-(what to calibrate, default mu; the fit's window of each run's initial mass, default 0.95,0.05)
+Run: python3 tools/validation/leave_one_run_out.py [--free mu,k] [--window 0.95,0.3] [--scene S]
+(what to calibrate, default mu; --settled: only the runs whose heap settled; the fit's window of each run's initial mass, default 0.95,0.05;
+the scene, default examples/scenes/dem_16mm.toml: the stagnant-heap closure is
+examples/scenes/dem_16mm_heap.toml with --free mu,k,tan_repose --window 0.95,0.005)
 """
 import argparse
 import csv
@@ -29,6 +31,13 @@ def friction(run):
     return float(re.search(r"mu([0-9.]+?)_", run.name).group(1))
 
 
+def settled(run):
+    """Whether the run's grain count stood still over its last 0.5 s (its heap settled)."""
+    rows = [line.split() for line in run.read_text().splitlines() if line and line[0] != "#"]
+    t_end, n_end = float(rows[-1][0]), rows[-1][1]
+    return all(row[1] == n_end for row in rows if float(row[0]) >= t_end - 0.5)
+
+
 def siloflow(*args):
     done = subprocess.run([str(SILOFLOW), *map(str, args)], capture_output=True, text=True)
     if done.returncode != 0:
@@ -38,14 +47,19 @@ def siloflow(*args):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--free", default="mu", help="parameters to calibrate: mu with any of alpha, k")
+    parser.add_argument("--free", default="mu",
+                        help="parameters to calibrate: mu with any of alpha, k, tan_repose")
+    parser.add_argument("--scene", default=str(SCENE), help="the scene the calibration starts from")
     parser.add_argument("--window", default="0.95,0.05", help="HIGH,LOW fractions of M0 the fit uses")
+    parser.add_argument("--settled", action="store_true",
+                        help="only the runs whose heap settled (count still over the last 0.5 s)")
     options = parser.parse_args()
+    runs = [r for r in RUNS if settled(r)] if options.settled else RUNS
     free = options.free
     rows = []
     with tempfile.TemporaryDirectory() as work:
-        for left_out in RUNS:
-            others = [r for r in RUNS if r != left_out]
+        for left_out in runs:
+            others = [r for r in runs if r != left_out]
             target = friction(left_out)
             frictions = sorted({friction(r) for r in others})
             note = ""
@@ -55,7 +69,7 @@ def main():
                 frictions = [nearest]
                 note = f" (mu_eff of mu = {nearest}: outside the others' frictions)"
             scene = pathlib.Path(work) / f"without_{left_out.stem}.toml"
-            args = ["fit", "discharge", "--scene", SCENE, "--free", free, "--window", options.window,
+            args = ["fit", "discharge", "--scene", options.scene, "--free", free, "--window", options.window,
                     "--write-scene", scene]
             for r in others:
                 args += ["--dem", r]
@@ -83,8 +97,11 @@ def main():
               f"| {heap_model:.2e} / {heap_data:.2e} |")
     worst = lambda i: ("not reached" if any(row[i] is None for row in rows)
                        else f"{max(abs(row[i]) for row in rows):.1f} %")
-    print(f"\nWorst over the {len(rows)} left-out runs (calibrated: {free}, window {options.window}): plateau Q {worst(2)}, "
-          f"t50 {worst(3)}, t95 {worst(4)}, RMS of M(t) {max(row[5] for row in rows):.3f} M0.")
+    heap_error = [abs(row[6] / row[7] - 1) * 100 for row in rows if row[7] > 0]
+    print(f"\nWorst over the {len(rows)} left-out runs (calibrated: {free}, window {options.window}, "
+          f"scene {pathlib.Path(options.scene).name}): plateau Q {worst(2)}, "
+          f"t50 {worst(3)}, t95 {worst(4)}, RMS of M(t) {max(row[5] for row in rows):.3f} M0, "
+          f"residual heap {max(heap_error):.0f} %.")
 
 
 if __name__ == "__main__":

@@ -249,7 +249,7 @@ pub enum FitCommand {
         #[command(flatten)]
         common: FitArgs,
     },
-    /// mu, alpha and/or k from discharge curves M(t) (Fig. 7b), with a free time offset per data
+    /// mu, alpha, k and/or tan_repose from discharge curves M(t) (Fig. 7b), with a free time offset per data
     /// set: CSV columns time [s], mass [kg] (several files share the parameters); or --dem runs,
     /// whose fill and bulk density replace the scene's.
     #[command(
@@ -258,7 +258,8 @@ pub enum FitCommand {
     Discharge {
         #[command(flatten)]
         common: FitArgs,
-        /// Parameters to fit: some of mu, alpha, k.
+        /// Parameters to fit: some of mu, alpha, k, tan_repose (the tangent of a stagnant heap's
+        /// angle of repose, docs/model.md §15; the scene must give a starting value).
         #[arg(long, value_delimiter = ',', default_value = "mu")]
         free: Vec<String>,
         /// The window, as fractions of each data set's initial mass: HIGH,LOW (e.g. 0.95,0.05).

@@ -47,7 +47,7 @@ pub fn scenes(main: Option<&Path>, compare: &[PathBuf]) -> Result<Vec<Drawn>, Fa
 }
 
 fn end_mass(model: &Model) -> f64 {
-    model.mass_at_height(EndPoint::of(model).height)
+    model.silo_mass(EndPoint::of(model).height)
 }
 
 /// The figure's axes: title, x (label, CSV column), y (label), and the series of one scene.
@@ -64,7 +64,7 @@ fn series(figure: Figure, d: &Drawn, several: bool) -> Result<Vec<Series>, Failu
         Figure::FlowVsMass => vec![line(d.label.clone(), flow_against_mass(m))],
         Figure::MassVsTime => vec![line(d.label.clone(), mass_against_time(d)?)],
         Figure::PressuresVsMass => {
-            let masses = evenly_spaced(m.initial_mass(), 0.0, POINTS);
+            let masses = evenly_spaced(m.initial_silo_mass(), 0.0, POINTS);
             let points: Vec<CurvePoint> =
                 masses.iter().map(|&mass| CurvePoint::at(m, mass)).collect();
             let pick = |f: fn(&CurvePoint) -> f64| points.iter().map(|p| (p.mass, f(p))).collect();
@@ -98,7 +98,7 @@ fn line(label: String, points: Vec<(f64, f64)>) -> Series {
 fn flow_against_mass(m: &siloflow::core::Model) -> Vec<(f64, f64)> {
     let beverloo = m.beverloo_flow_rate();
     let scale = if beverloo > 0.0 { beverloo } else { 1.0 };
-    evenly_spaced(m.initial_mass(), end_mass(m), POINTS)
+    evenly_spaced(m.initial_silo_mass(), end_mass(m), POINTS)
         .into_iter()
         .map(|mass| (mass, m.flow_rate(mass) / scale))
         .collect()
@@ -115,7 +115,7 @@ fn mass_against_time(d: &Drawn) -> Result<Vec<(f64, f64)>, Failure> {
 
 /// The energy budget's terms per unit flow rate against M (Figs. 4, 8), labelled by `name`.
 fn budget(m: &siloflow::core::Model, name: impl Fn(&str) -> String) -> Vec<Series> {
-    let budgets: Vec<PowerBudget> = evenly_spaced(m.initial_mass(), end_mass(m), POINTS)
+    let budgets: Vec<PowerBudget> = evenly_spaced(m.initial_silo_mass(), end_mass(m), POINTS)
         .into_iter()
         .map(|mass| PowerBudget::at(m, mass))
         .collect();

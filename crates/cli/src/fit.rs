@@ -242,7 +242,14 @@ pub fn pressure(common: &Common) -> Result<(), Failure> {
         let masses = siloflow::core::evenly_spaced(top, 0.0, 100);
         let curve = masses
             .iter()
-            .map(|&m| (m, fitted.stresses.sigma_zz_bottom(fitted.height_of_mass(m))))
+            .map(|&m| {
+                (
+                    m,
+                    fitted
+                        .stresses
+                        .sigma_zz_bottom(fitted.height_of_silo_mass(m).max(0.0)),
+                )
+            })
             .collect();
         let points = data.sigma_zz_bottom.as_ref().map_or_else(Vec::new, |s| {
             data.masses.iter().copied().zip(s.iter().copied()).collect()
@@ -335,7 +342,7 @@ fn discharge_curves(
     scene: &Scene,
 ) -> Result<(Vec<Curve>, Vec<Option<f64>>), Failure> {
     let mut curves = Vec::new();
-    let scene_mass = scene.resolve().map_err(model_failure)?.initial_mass();
+    let scene_mass = scene.resolve().map_err(model_failure)?.initial_silo_mass();
     for path in &common.data {
         let table = Table::read(path).map_err(failure)?;
         let (times, masses) = discharge_series(&table, scene_mass).map_err(failure)?;

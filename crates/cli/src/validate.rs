@@ -47,7 +47,7 @@ fn runs(options: &ValidateArgs, scene: &Scene) -> Result<Vec<Run>, Failure> {
     }
     for path in &options.data {
         let table = Table::read(path).map_err(bad)?;
-        let scene_mass = scene.resolve().map_err(bad)?.initial_mass();
+        let scene_mass = scene.resolve().map_err(bad)?.initial_silo_mass();
         let (mut times, masses) = discharge_series(&table, scene_mass).map_err(bad)?;
         let (Some(&t0), Some(&m0)) = (times.first(), masses.first()) else {
             return Err(bad(format!("{}: no rows", table.source)));

@@ -46,21 +46,20 @@ pub struct PowerBudget {
 }
 
 impl PowerBudget {
-    /// The budget with `mass` (kg) in the silo, the flow at its quasi-static rate.
+    /// The budget with `mass` (kg) in the silo (a stagnant heap included, docs/model.md §15),
+    /// the flow at its quasi-static rate.
     pub fn at(model: &Model, mass: f64) -> Self {
-        let q = model.flow_rate(mass);
-        Self::at_state(
-            model,
-            mass,
-            q,
-            model.flow_rate_slope(model.height_of_mass(mass)),
-        )
+        let q = model.silo_flow_rate(mass);
+        let z = model.height_of_silo_mass(mass).max(0.0);
+        Self::at_state(model, mass, q, model.flow_rate_slope(z))
     }
 
-    /// The budget with `mass` (kg) in the silo flowing at `q` (kg/s), for a kinetic power
-    /// along a solution whose Q changes with M at `slope` = dQ/dz (kg/s/m).
+    /// The budget with `mass` (kg) in the silo (a stagnant heap included) flowing at `q`
+    /// (kg/s), for a kinetic power along a solution whose Q changes with M at `slope` = dQ/dz
+    /// (kg/s/m). Only the flowing column, z tall above the heap's false floor, moves.
     pub fn at_state(model: &Model, mass: f64, q: f64, slope: f64) -> Self {
-        let z = model.height_of_mass(mass);
+        let z = model.height_of_silo_mass(mass).max(0.0);
+        let flowing = (mass - model.stagnant_mass).max(0.0);
         let column = model.bulk_density * model.silo_area;
         let v = q / column;
         let mu = model.effective_friction(z, q);
@@ -80,7 +79,7 @@ impl PowerBudget {
         Self {
             mass,
             flow_rate: q,
-            gravity_power: model.gravity * mass * v,
+            gravity_power: model.gravity * flowing * v,
             load_power: load * v,
             outflow_power: outflow_per_q * q,
             dissipated_power: (upper + converging) * v,

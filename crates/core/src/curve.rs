@@ -7,9 +7,10 @@ use crate::Model;
 /// The state of the balance with a given mass in the silo, as `siloflow curve` prints it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct CurvePoint {
-    /// M (kg).
+    /// M (kg), a stagnant heap included (docs/model.md §15).
     pub mass: f64,
-    /// z = M/(rho_b A_s) (m).
+    /// z = M/(rho_b A_s) (m), of the flowing column above a heap's false floor (0 within the
+    /// heap).
     pub height: f64,
     /// Q(M), Eq. (8) (kg/s); 0 where beta <= 0.
     pub flow_rate: f64,
@@ -22,11 +23,11 @@ pub struct CurvePoint {
 impl CurvePoint {
     /// The balance of `model` evaluated as if the silo held `mass` (kg).
     pub fn at(model: &Model, mass: f64) -> Self {
-        let height = model.height_of_mass(mass);
+        let height = model.height_of_silo_mass(mass).max(0.0);
         Self {
             mass,
             height,
-            flow_rate: model.balance.flow_rate(height),
+            flow_rate: model.silo_flow_rate(mass),
             sigma_zz_bottom: model.stresses.sigma_zz_bottom(height),
             sigma_rr_mean: model.stresses.sigma_rr_mean(height),
         }

@@ -38,12 +38,19 @@ pub enum Outcome {
     Blocked,
     /// The mass decays exponentially and never reaches 0 (q = 1 exactly, no load).
     Asymptotic,
+    /// The flowing column has left and the stagnant heap around the orifice stays for good
+    /// (docs/model.md §15): a [`crate::Discharge`]'s outcome, never an end point's.
+    Heaped,
 }
 
 impl Outcome {
-    /// True for the outcomes in which grains stay at rest in the silo for good.
+    /// True for the outcomes in which grains stay at rest in the silo for good (a heap's
+    /// included).
     pub fn is_arrested(self) -> bool {
-        matches!(self, Self::Arrested | Self::NoFlow | Self::Blocked)
+        matches!(
+            self,
+            Self::Arrested | Self::NoFlow | Self::Blocked | Self::Heaped
+        )
     }
 }
 

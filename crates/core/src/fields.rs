@@ -35,7 +35,7 @@ siloflow_check::numeric_fields!(Material {
     grain_diameter,
     bulk_density,
     gravity
-} optional { particle_density });
+} optional { particle_density, tan_repose });
 
 /// The SI unit of the numeric field `field` (dotted), as the scene's reference states it (`1`
 /// for a pure number); `None` for a key that names no numeric field.
@@ -49,7 +49,8 @@ pub fn field_unit(field: &str) -> Option<&'static str> {
         "gravity" => "m/s^2",
         "pressure" => "Pa",
         "k" | "density_ratio" | "mu" | "alpha" | "i0" | "mu_s" | "mu_2" | "particle_friction"
-        | "tan_delta" | "wall_friction" | "plate_friction" | "lateral_ratio" | "tolerance" => "1",
+        | "tan_delta" | "tan_repose" | "wall_friction" | "plate_friction" | "lateral_ratio"
+        | "tolerance" => "1",
         _ => return None,
     })
 }

@@ -28,6 +28,7 @@ pub mod fields;
 pub mod friction_head;
 mod gauss_kronrod;
 pub mod geometry;
+pub mod heap;
 pub mod inertia;
 pub mod load;
 mod locate;

@@ -10,7 +10,9 @@ use crate::geometry::{ConvergingZone, Section};
 use crate::inertia::Inertia;
 use crate::orifice::EffectiveOrifice;
 
-/// The numbers the balance and the solvers need, in SI units.
+/// The numbers the balance and the solvers need, in SI units. Heights and masses are those of
+/// the flowing column; with a stagnant heap (docs/model.md §15) it stands on a false floor, and
+/// the `silo_*` methods count the heap in.
 #[derive(Debug, Clone)]
 pub struct Model {
     /// The silo's cross-section (docs/model.md §1).
@@ -33,8 +35,13 @@ pub struct Model {
     pub stresses: SliceSolution,
     /// The effective friction of the dissipation law (docs/model.md §4).
     pub friction: Friction,
-    /// z(0) (m).
+    /// z(0) of the flowing column (m): the fill height, less the false floor V_h/A_s of a
+    /// stagnant heap (§15).
     pub initial_height: f64,
+    /// z(0) as the scene gives it (m).
+    pub fill_height: f64,
+    /// M_h = rho_b V_h, the stagnant heap (kg): 0 without one (§15).
+    pub stagnant_mass: f64,
     /// m_w, the mass of a free overweight moving with the column (kg); 0 without one.
     pub overweight_mass: f64,
     /// The inertial balance (docs/model.md §7), when `[balance] inertia = true`.
@@ -52,12 +59,38 @@ impl Model {
     /// The largest mass a question about this model may name (kg): that of the tallest column a
     /// scene may hold, [`crate::FILL_HEIGHT_RANGE`]'s upper end.
     pub fn largest_mass(&self) -> f64 {
-        self.mass_at_height(crate::FILL_HEIGHT_RANGE.1)
+        self.silo_mass(crate::FILL_HEIGHT_RANGE.1)
     }
 
-    /// M(0) = rho_b A_s z(0) (kg).
+    /// M(0) = rho_b A_s z(0) of the flowing column (kg).
     pub fn initial_mass(&self) -> f64 {
         self.mass_at_height(self.initial_height)
+    }
+
+    /// The mass in the silo, heap included, when the flowing column is `height` tall (kg, §15).
+    pub fn silo_mass(&self, height: f64) -> f64 {
+        self.stagnant_mass + self.mass_at_height(height)
+    }
+
+    /// M(0), the mass in the silo when the orifice opens, heap included (kg).
+    pub fn initial_silo_mass(&self) -> f64 {
+        self.silo_mass(self.initial_height)
+    }
+
+    /// The flowing column's height when the silo holds `mass`, heap included (m); negative below
+    /// the heap.
+    pub fn height_of_silo_mass(&self, mass: f64) -> f64 {
+        self.height_of_mass(mass - self.stagnant_mass)
+    }
+
+    /// Q with `mass` in the silo, heap included (kg/s): Eq. (8) on the flowing column, 0 at and
+    /// below the heap (§15).
+    pub fn silo_flow_rate(&self, mass: f64) -> f64 {
+        if self.stagnant_mass > 0.0 && mass <= self.stagnant_mass {
+            0.0
+        } else {
+            self.flow_rate(mass - self.stagnant_mass)
+        }
     }
 
     /// M = rho_b A_s z (kg), Eq. (2).

@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 use siloflow_check::{self as check, FieldError};
 
 use crate::geometry::Section;
+use crate::heap::Opening;
 
 /// Default Beverloo k, the paper's fit for C = pi sqrt(2)/8 (docs/model.md §2).
 pub const DEFAULT_K: f64 = 1.72;
@@ -63,6 +64,10 @@ pub trait Orifice:
         grain_diameter: f64,
         section: &Section,
     ) -> Result<EffectiveOrifice, FieldError>;
+
+    /// The nominal hole in the base of `section`, where a stagnant heap's foot lies
+    /// (docs/model.md §15).
+    fn opening(&self, section: &Section) -> Opening;
 }
 
 dyn_clone::clone_trait_object!(Orifice);
@@ -138,6 +143,12 @@ impl Orifice for Circle {
             density_ratio,
         })
     }
+
+    fn opening(&self, _: &Section) -> Opening {
+        Opening::Circle {
+            diameter: self.diameter,
+        }
+    }
 }
 
 /// That an orifice of nominal size `size` (m), field `field`, fits in the base of `section`: a
@@ -207,6 +218,10 @@ impl Orifice for Square {
             area: if h > 0.0 { h * h } else { 0.0 },
             density_ratio,
         })
+    }
+
+    fn opening(&self, _: &Section) -> Opening {
+        Opening::Square { side: self.side }
     }
 }
 
@@ -295,6 +310,18 @@ impl Orifice for Slot {
             },
             density_ratio,
         })
+    }
+
+    fn opening(&self, section: &Section) -> Opening {
+        let spans_depth = match (self.length, section) {
+            (None, _) => true,
+            (Some(length), Section::Rectangle { depth, .. }) => length == *depth,
+            (Some(_), Section::Circle { .. }) => false,
+        };
+        Opening::Slot {
+            width: self.width,
+            spans_depth,
+        }
     }
 }
 

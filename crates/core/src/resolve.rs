@@ -9,13 +9,13 @@ use crate::discharge::Plan;
 use crate::geometry::Section;
 use crate::inertia::Inertia;
 use crate::rheology::RateDependence;
-use crate::{Balance, Model, Scene, SceneError, SolveError, locate};
+use crate::{Balance, Model, Scene, SceneError, SolveError, heap, locate};
 
 impl Scene {
     /// Check every field against its physical range and reduce the scene to plain numbers.
     pub fn resolve(&self) -> Result<Model, FieldError> {
         let grains = Grains::of(self)?;
-        let initial_height = fill(self, &grains)?;
+        let fill_height = fill(self, &grains)?;
         let Grains {
             section,
             grain_diameter,
@@ -52,6 +52,8 @@ impl Scene {
         };
         let converging_zone =
             section.converging_zone(orifice.effective_size, orifice.effective_length);
+        let (initial_height, stagnant_mass) =
+            stagnant_heap(scene, &section, fill_height, bulk_density)?;
         let mut balance = Balance::new(
             gravity,
             bulk_density,
@@ -89,6 +91,8 @@ impl Scene {
             stresses,
             friction,
             initial_height,
+            fill_height,
+            stagnant_mass,
             overweight_mass,
             inertia: scene
                 .balance
@@ -205,6 +209,35 @@ impl Grains {
             particle_density,
         })
     }
+}
+
+/// The flowing column's initial height (m) and the stagnant heap's mass (kg) for the fill
+/// `fill_height` (m) (docs/model.md §15): the whole fill and 0 without `material.tan_repose`.
+fn stagnant_heap(
+    scene: &Scene,
+    section: &Section,
+    fill_height: f64,
+    bulk_density: f64,
+) -> Result<(f64, f64), FieldError> {
+    let Some(slope) = scene.material.tan_repose else {
+        return Ok((fill_height, 0.0));
+    };
+    let field = "material.tan_repose";
+    let slope = check::non_negative_at_most(field, slope, 10.0, "tan(theta_r), dimensionless")?;
+    if slope == 0.0 {
+        return Ok((fill_height, 0.0));
+    }
+    let opening = scene.orifice.opening(section);
+    let split = heap::split(section, opening, slope, fill_height).ok_or_else(|| {
+        FieldError::not_allowed(
+            field,
+            siloflow_check::number(slope),
+            "absent or 0 unless the orifice is a circle in a cylinder or a slot across a box's \
+             depth: the stagnant heap has no closed form for other shapes (docs/model.md §15)",
+        )
+    })?;
+    let area = section.area();
+    Ok((split.flowing / area, bulk_density * split.stagnant))
 }
 
 /// z(0) (m), at least one grain deep.

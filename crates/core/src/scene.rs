@@ -115,6 +115,10 @@ pub struct Material {
     /// g (m/s^2), default 9.81.
     #[serde(default = "default_gravity")]
     pub gravity: f64,
+    /// tan(theta_r), the tangent of the angle of repose: when given, the heap it leaves around
+    /// the orifice never flows (docs/model.md §15); absent or 0, the paper's model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tan_repose: Option<f64>,
 }
 
 impl Silo {
@@ -235,6 +239,7 @@ impl Scene {
                 bulk_density: 1475.0,
                 particle_density: Some(2500.0),
                 gravity: DEFAULT_GRAVITY,
+                tan_repose: None,
             },
             orifice: Box::new(Circle::new(0.006)),
             pressure: Box::new(Walters::new(0.204, 0.5)),

@@ -175,10 +175,10 @@ impl Summary {
     pub fn new(discharge: &Discharge) -> Self {
         let model: &Model = discharge.model();
         let coefficients = model.stresses.coefficients;
-        let outcome = discharge.end().outcome;
+        let outcome = discharge.outcome();
         Self {
-            initial_mass: model.initial_mass(),
-            fill_height: model.initial_height,
+            initial_mass: model.initial_silo_mass(),
+            fill_height: model.fill_height,
             effective_orifice_size: model.orifice.effective_size,
             orifice_area: model.orifice.area,
             tan_phi: coefficients.tan_phi,

@@ -310,7 +310,7 @@ impl DemRun {
         let initial = scene
             .resolve()
             .map_err(|e| bad(format!("{source}: the scene: {e}")))?
-            .initial_mass();
+            .initial_silo_mass();
         let (mut times, mut crossed) = (Vec::new(), Vec::new());
         for item in data_lines(&source, text) {
             let (i, line) = item?;

@@ -1,4 +1,4 @@
-//! mu, alpha and/or k from discharge curves M(t), with a free time offset per data set.
+//! mu, alpha, k and/or tan_repose from discharge curves M(t), with a free time offset per data set.
 
 use siloflow_core::{DEFAULT_TOLERANCE, Discharge, Scene};
 
@@ -22,13 +22,14 @@ pub struct Curve {
 pub(crate) type Window = (f64, Vec<(f64, f64)>);
 
 /// A fitted parameter: its name and dotted scene field.
-pub const FREE_PARAMETERS: [(&str, &str); 3] = [
+pub const FREE_PARAMETERS: [(&str, &str); 4] = [
     ("mu", "dissipation.mu"),
     ("alpha", "dissipation.alpha"),
     ("k", "orifice.k"),
+    ("tan_repose", "material.tan_repose"),
 ];
 
-/// Fit the named `free` parameters (of `mu`, `alpha`, `k`) shared by every curve, and one time
+/// Fit the named `free` parameters (of `mu`, `alpha`, `k`, `tan_repose`) shared by every curve, and one time
 /// offset per curve, to the points between `window.0` and `window.1` of each curve's initial
 /// mass; residuals (M_model(t - t0) - M_data)/M_data(0). With one curve the errors are corrected
 /// for the residuals' autocorrelation; with several, the shared parameters' errors are the
@@ -75,13 +76,13 @@ pub fn field_of(name: &str) -> Option<&'static str> {
         .map(|(_, f)| *f)
 }
 
-/// The scene fields of the named parameters (of `mu`, `alpha`, `k`).
+/// The scene fields of the named parameters (of `mu`, `alpha`, `k`, `tan_repose`).
 pub(crate) fn fields_of(free: &[&str]) -> Result<Vec<&'static str>, FitError> {
     free.iter()
         .map(|name| {
             field_of(name).ok_or_else(|| FitError::UnknownParameter {
                 name: (*name).to_string(),
-                allowed: "some of mu, alpha, k",
+                allowed: "some of mu, alpha, k, tan_repose",
             })
         })
         .collect()

@@ -11,7 +11,7 @@
 //! intervals use Student's t with n_eff - n degrees of freedom. Several runs are resampled
 //! whole by [`jackknife`].
 
-use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt, TerminationReason};
 use nalgebra::{DMatrix, DVector, Dyn, Owned};
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, StudentsT};
@@ -466,7 +466,13 @@ pub fn fit(
         .with_patience(400)
         .minimize(problem);
     if !report.termination.was_successful() {
-        return Err(FitError::NotConverged(format!("{:?}", report.termination)));
+        let reason = match (&report.termination, &problem.error) {
+            (TerminationReason::User(_), Some(error)) => {
+                format!("a step led to parameters where the model fails: {error}")
+            }
+            (termination, _) => format!("{termination:?}"),
+        };
+        return Err(FitError::NotConverged(reason));
     }
     let free = problem.free.clone();
     let r = problem.current.clone().ok_or_else(|| problem.failure())?;

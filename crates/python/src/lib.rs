@@ -218,10 +218,10 @@ struct Model {
 
 #[pymethods]
 impl Model {
-    /// M0 (kg).
+    /// M0 (kg), a stagnant heap included.
     #[getter]
     fn initial_mass(&self) -> f64 {
-        self.inner.initial_mass()
+        self.inner.initial_silo_mass()
     }
 
     /// Q(M) (kg/s) at each mass (kg) of `masses`, as a NumPy array; releases the lock.
@@ -230,13 +230,14 @@ impl Model {
         py: Python<'py>,
         masses: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let rates = self.at_masses(py, &masses, |model, m| model.flow_rate(m))?;
+        let rates = self.at_masses(py, &masses, |model, m| model.silo_flow_rate(m))?;
         Ok(PyArray1::from_vec(py, rates))
     }
 
-    /// The column height (m) holding `mass` (kg).
+    /// The height (m) of the flowing column when the silo holds `mass` (kg), above a stagnant
+    /// heap's false floor.
     fn height_of_mass(&self, mass: f64) -> f64 {
-        self.inner.height_of_mass(mass)
+        self.inner.height_of_silo_mass(mass)
     }
 
     /// The energy budget (the paper's Appendix B) at each mass (kg): a dict of arrays, every
@@ -276,7 +277,7 @@ impl Model {
                 siloflow::check::number(max)
             )));
         }
-        let height = self.inner.height_of_mass(mass);
+        let height = self.inner.height_of_silo_mass(mass).max(0.0);
         let depths = evenly_spaced(0.0, height, points);
         let stresses = self.inner.stresses;
         let dict = PyDict::new(py);
@@ -358,7 +359,7 @@ impl Solution {
     /// `emptied`, `arrested`, `no_flow`, `blocked` or `asymptotic`.
     #[getter]
     fn outcome(&self) -> String {
-        self.inner.end().outcome.to_string()
+        self.inner.outcome().to_string()
     }
 
     /// M (kg) at each time (s) of `times`; releases the lock.
@@ -505,7 +506,7 @@ fn _sweep<'py>(
 }
 
 /// `fit discharge` on measured curves (`times[i]` s, `masses[i]` kg, named `names[i]`) of
-/// `scene`: the `free` parameters (of mu, alpha, k) shared by all, a time offset per curve, over
+/// `scene`: the `free` parameters (of mu, alpha, k, tan_repose) shared by all, a time offset per curve, over
 /// `window` (high, low fractions of each curve's M0); the fit as JSON text (see `fit_discharge`).
 #[pyfunction]
 fn _fit_discharge(

@@ -203,9 +203,24 @@ impl Discharge {
         self.trajectory.as_ref().map_or(0.0, |t| t.duration())
     }
 
-    /// The mass left when the discharge ends (kg).
+    /// How the discharge ends: the end point's outcome, or `heaped` where a flowing column that
+    /// emptied leaves a stagnant heap (docs/model.md §15).
+    pub fn outcome(&self) -> Outcome {
+        if self.end.outcome == Outcome::Emptied && self.model.stagnant_mass > 0.0 {
+            Outcome::Heaped
+        } else {
+            self.end.outcome
+        }
+    }
+
+    /// M(0), the mass in the silo when the orifice opens, a stagnant heap included (kg).
+    pub fn initial_mass(&self) -> f64 {
+        self.model.initial_silo_mass()
+    }
+
+    /// The mass left when the discharge ends, a stagnant heap included (kg).
     pub fn residual_mass(&self) -> f64 {
-        self.model.mass_at_height(self.end.height)
+        self.model.silo_mass(self.end.height)
     }
 
     /// Evaluations of the flow rate made by the solve.
@@ -246,9 +261,9 @@ impl Discharge {
         }
     }
 
-    /// M(t), the mass in the silo at time `time` (kg).
+    /// M(t), the mass in the silo at time `time`, a stagnant heap included (kg).
     pub fn mass_at(&self, time: f64) -> f64 {
-        self.model.mass_at_height(self.height_at(time))
+        self.model.silo_mass(self.height_at(time))
     }
 
     /// Q at time `time` (kg/s): 0 before the opening with inertia, and 0 once the discharge has
@@ -278,7 +293,7 @@ impl Discharge {
     /// The time at which the share `fraction` of M0 has left the silo (s), or `None` if the
     /// discharge ends with more inside than (1 - fraction) M0.
     pub fn time_to_discharge(&self, fraction: f64) -> Option<f64> {
-        let m0 = self.model.initial_mass();
+        let m0 = self.initial_mass();
         let target = (1.0 - fraction) * m0;
         let reached = if fraction >= 1.0 {
             self.residual_mass() == 0.0
@@ -288,13 +303,13 @@ impl Discharge {
         reached.then(|| self.time_to_reach(target))
     }
 
-    /// The time at which the mass has fallen to `mass` (s): 0 at or above M0, the discharge time
-    /// at or below the residual mass.
+    /// The time at which the mass in the silo (a stagnant heap included) has fallen to `mass`
+    /// (s): 0 at or above M0, the discharge time at or below the residual mass.
     pub fn time_to_reach(&self, mass: f64) -> f64 {
         let Some(trajectory) = &self.trajectory else {
             return 0.0;
         };
-        let z = self.model.height_of_mass(mass);
+        let z = self.model.height_of_silo_mass(mass);
         if z >= self.model.initial_height {
             0.0
         } else if z <= self.end.height {

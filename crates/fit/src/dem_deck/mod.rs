@@ -119,7 +119,7 @@ pub fn dem_deck(scene: &Scene, options: &DemOptions) -> Result<DemDeck, FieldErr
     let time_step =
         two_figures_down(options.rayleigh_fraction * rayleigh_time(d / 2.0, rho_p, options));
     let output = output_name(options.friction, hole);
-    let geometry = Geometry::new(walls, d, model.initial_mass() / rho_p, model.gravity);
+    let geometry = Geometry::new(walls, d, model.initial_silo_mass() / rho_p, model.gravity);
     let drain_estimate = model.initial_mass() / model.flow_rate(model.initial_mass()).max(1e-300);
     let files = vec![
         (
@@ -182,11 +182,11 @@ fn grains(scene: &Scene, model: &Model) -> Result<Grains, FieldError> {
         )
     })?;
     let d = model.grain_diameter;
-    let count = (model.initial_mass() / (PI * d * d * d / 6.0 * density)).round();
+    let count = (model.initial_silo_mass() / (PI * d * d * d / 6.0 * density)).round();
     if !(MIN_GRAINS..=MAX_GRAINS).contains(&count) {
         return Err(FieldError::new(
             "silo.fill_height",
-            model.initial_height,
+            model.fill_height,
             &format!(
                 "a fill of {} to {} grains of this size (the scene holds {} grains)",
                 MIN_GRAINS,
