@@ -47,6 +47,26 @@ def test_scenes_round_trip_through_toml_dict_and_file(tmp_path):
     assert "dissipation.mu" in scene.fields()
 
 
+def test_a_stagnant_heap_stays_and_nothing_flows_within_it():
+    # The heap of docs/model.md §15 around a 6 mm hole in a 16 mm cylinder, slope t = 0.3:
+    # V_h = 2 pi t [R^3/3 - a R^2/2 + a^3/6]; below M_h = rho_b V_h the flow rate is 0.
+    tables = {
+        "silo": {"diameter": 0.016, "fill_height": 0.049},
+        "material": {"grain_diameter": 0.001, "bulk_density": 1450.0, "tan_repose": 0.3},
+        "orifice": {"type": "circle", "diameter": 0.006},
+        "pressure": {"type": "walters", "tan_delta": 0.204, "wall_friction": 0.5},
+        "dissipation": {"type": "none"},
+    }
+    scene = siloflow.Scene.from_dict(tables)
+    r, a, t = 0.008, 0.003, 0.3
+    heap = 1450.0 * 2 * math.pi * t * (r**3 / 3 - a * r * r / 2 + a**3 / 6)
+    solution = scene.solve()
+    assert solution.outcome == "heaped"
+    assert solution.residual_mass == pytest.approx(heap, rel=1e-14)
+    rates = scene.model().flow_rate(np.array([0.5 * heap, 0.999 * heap, 2 * heap]))
+    assert rates[0] == 0.0 and rates[1] == 0.0 and rates[2] > 0.0
+
+
 def test_inviscid_discharge_is_torricelli():
     # No dissipation: beta(z) = z, Q = K sqrt(z) with K = sqrt(2 g) r rho_b A_o and
     # A_o = pi (D_o - k d)^2/4; sqrt(z) falls linearly in time: z(t) = (sqrt(z0) - K t/(2 C))^2,
