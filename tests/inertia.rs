@@ -274,3 +274,34 @@ mod references {
         assert!(p < 1e-10, "peak flow rate off by {p:e}");
     }
 }
+
+/// A discharge of 5.9e12 s under a load head of 1e13 m whose last seconds are a rush (Q rises
+/// 100-fold in the last 1e-4 of the mass): Radau's steps near the base reach the resolution of
+/// t, where the rest is left to the tail. Once stopped with a step-size underflow; now it ends
+/// within eps^2 = (r A_o/A_s)^2 = 4e-9 of the quasi-static time (docs/model.md §7), by another
+/// method (the quasi-static quadrature).
+#[test]
+fn a_rush_at_the_end_of_a_long_discharge_is_left_to_the_tail() {
+    let text = include_str!(
+        "../crates/cli/tests/fixtures/good/mu_i_under_a_load_head_of_1e13_m_with_inertia_ending_in_a_rush.toml"
+    );
+    let (scene, model) =
+        Scene::load(&text.replace("method = \"auto\"", "method = \"radau\"")).unwrap();
+    let inertial = Discharge::solve_with(&model, scene.solver).unwrap();
+    let mut quiet = model.clone();
+    quiet.inertia = None;
+    let quasi_static = solve(&quiet, 1e-12);
+    assert_eq!(inertial.end().outcome, Outcome::Emptied);
+    let ratio = model.orifice.density_ratio * model.orifice.area / model.silo_area;
+    assert!(ratio * ratio < 5e-9);
+    assert!(
+        rel(inertial.discharge_time(), quasi_static.discharge_time()) < ratio * ratio,
+        "{} vs {}",
+        inertial.discharge_time(),
+        quasi_static.discharge_time()
+    );
+    let half = 0.5 * quasi_static.discharge_time();
+    let m0 = model.initial_mass();
+    assert!((inertial.mass_at(half) - quasi_static.mass_at(half)).abs() < 1e-8 * m0);
+    assert_eq!(inertial.mass_at(inertial.discharge_time()), 0.0);
+}

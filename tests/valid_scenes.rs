@@ -94,13 +94,25 @@ fn scene(rng: &mut StdRng) -> (String, Method) {
         non_negative(rng, 1e3).min(if rng.random_bool(0.8) { 3.0 } else { 1e3 })
     };
     let ratio = log_uniform(rng, 1e-6, 1.0);
+    // A stagnant heap (docs/model.md §15) around the holes that have one, now and then anywhere
+    // (to be refused), its slope up to the range's end.
+    let heaped = match (shape, silo.slot_width) {
+        ("circle", None) => true,
+        ("slot", Some(_)) => length.is_empty(),
+        _ => false,
+    };
+    let repose = if (heaped && rng.random_bool(0.3)) || rng.random_range(0..40) == 0 {
+        format!("tan_repose = {:e}\n", non_negative(rng, 10.0))
+    } else {
+        String::new()
+    };
     let pressure = pressure_table(rng);
     let dissipation = dissipation_table(rng, !particle.is_empty());
     let load = load_table(rng);
     let (balance, inertia) = balance_table(rng);
     let (method, tolerance) = solver(rng, inertia);
     let text = format!(
-        "[silo]\n{}{fill}\n\n[material]\ngrain_diameter = {grain:e}\nbulk_density = {bulk:e}\n{particle}\ngravity = {gravity:e}\n\n[orifice]\ntype = \"{shape}\"\n{size_key} = {size:e}\n{length}k = {k:e}\ndensity_ratio = {ratio:e}\n\n[pressure]\n{pressure}\n[dissipation]\n{dissipation}{load}{balance}\n[solver]\nmethod = \"{method}\"\ntolerance = {tolerance:e}\n",
+        "[silo]\n{}{fill}\n\n[material]\ngrain_diameter = {grain:e}\nbulk_density = {bulk:e}\n{particle}\ngravity = {gravity:e}\n{repose}\n[orifice]\ntype = \"{shape}\"\n{size_key} = {size:e}\n{length}k = {k:e}\ndensity_ratio = {ratio:e}\n\n[pressure]\n{pressure}\n[dissipation]\n{dissipation}{load}{balance}\n[solver]\nmethod = \"{method}\"\ntolerance = {tolerance:e}\n",
         silo.table
     );
     (text, method)
@@ -372,7 +384,7 @@ fn run(seed: u64, count: usize) -> BTreeMap<String, usize> {
                 }
                 tally(format!(
                     "solved: {} by {}",
-                    discharge.end().outcome,
+                    discharge.outcome(),
                     discharge.method()
                 ));
             }

@@ -72,6 +72,14 @@ impl Tail {
     }
 }
 
+/// Q at the base reached from (M, Q) on the slow manifold, where Q/Q_qs(M) is constant to
+/// O(M/M0) (docs/model.md §7): Q Q_qs(0)/Q_qs(M); `None` where the quasi-static balance does not
+/// flow at M (a heavy overweight drives the flow off the manifold).
+fn slow_manifold_end_rate(model: &Model, mass: f64, q: f64) -> Option<f64> {
+    let quasi_static = model.flow_rate(mass);
+    (quasi_static > 0.0).then(|| q * model.flow_rate(0.0) / quasi_static)
+}
+
 /// Where an integration stops when Q has not returned to 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Stop {
@@ -169,7 +177,7 @@ impl InertialIntegration {
             stop_mass,
             q_scale,
         };
-        let integration = Self::integrate(&mut system, &refiner, method, tolerance)?;
+        let integration = Self::integrate(&mut system, &refiner, method, tolerance, stop)?;
         let event_time = integration.end_time();
         let (outcome, residual, tail) = Self::ending(&refiner, &mut system, &integration, stop);
         let duration = event_time + tail.map_or(0.0, |t| t.duration);
@@ -218,6 +226,7 @@ impl InertialIntegration {
         refiner: &Refiner,
         method: Method,
         tolerance: f64,
+        stop: Stop,
     ) -> Result<Integration<Vector2<f64>>, SolveError> {
         let model = &refiner.model;
         let (stop_mass, q_scale) = (refiner.stop_mass, refiner.q_scale);
@@ -254,11 +263,24 @@ impl InertialIntegration {
                     f64::INFINITY
                 }
             };
+            // Near the base the steps shrink with the time left, M/Q; once they reach the
+            // resolution of t (a discharge of 1e12 s whose last seconds are a rush under a load),
+            // the rest is left to the tail if its time is known to the tolerance of T: on the
+            // slow manifold it lies between M/Q and M/Q(0), and the tail's is within half of that.
+            let resolved_end = move |t: f64, y: Vector2<f64>| {
+                let (mass, q) = (y[0], y[1]);
+                stop == Stop::Emptied
+                    && q > 0.0
+                    && slow_manifold_end_rate(model, mass, q).is_some_and(|end| {
+                        0.5 * mass * (1.0 / q - 1.0 / end).abs() <= tolerance * t
+                    })
+            };
             let controls = Controls {
                 scale: &scale,
                 max_step: &max_step,
                 initial_step: h0,
                 max_steps: MAX_INERTIAL_STEPS,
+                resolved_end: &resolved_end,
             };
             return radau::radau5(system, y0, &controls, &event);
         }
@@ -308,14 +330,11 @@ impl InertialIntegration {
                 // Q(0) = Q_s Q_qs(0)/Q_qs(M_s): 0 without a load. Off it (a heavy overweight
                 // drives the flow where the quasi-static balance would arrest), Y is affine in M
                 // with dY/dM = -2 dQ/dt from the balance itself.
-                let quasi_static = model.flow_rate(mass);
-                let final_flow_rate = if quasi_static > 0.0 {
-                    q * model.flow_rate(0.0) / quasi_static
-                } else {
+                let final_flow_rate = slow_manifold_end_rate(model, mass, q).unwrap_or_else(|| {
                     (q * q + 2.0 * system.velocity(last)[1] * mass)
                         .max(0.0)
                         .sqrt()
-                };
+                });
                 let tail = Tail {
                     start: event_time,
                     mass,

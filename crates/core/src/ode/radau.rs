@@ -63,6 +63,9 @@ pub struct Controls<'a> {
     pub initial_step: f64,
     /// The step budget.
     pub max_steps: usize,
+    /// Whether the integration may end at time t and state y when the step size has fallen to
+    /// the resolution of t (what remains is then shorter than the caller's tolerance of it).
+    pub resolved_end: &'a dyn Fn(f64, Vector2<f64>) -> bool,
 }
 
 fn weighted(z: &SVector<f64, 6>, scale: Vector2<f64>) -> f64 {
@@ -258,6 +261,9 @@ pub fn radau5<S: ImplicitSystem>(
     let mut previous: Option<DenseStep<Vector2<f64>>> = None;
     while steps.len() < controls.max_steps {
         if !(h > 16.0 * f64::EPSILON * t.abs().max(controls.initial_step)) {
+            if !steps.is_empty() && (controls.resolved_end)(t, y) {
+                return Ok(Integration::ended(steps, t, evaluations));
+            }
             return Err(SolveError::StepSizeUnderflow {
                 method: Method::Radau,
                 step: h,
@@ -349,6 +355,7 @@ mod tests {
             max_step,
             initial_step: 1e-3,
             max_steps: 100_000,
+            resolved_end: &|_, _| false,
         }
     }
 

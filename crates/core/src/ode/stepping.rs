@@ -126,6 +126,15 @@ impl<T: State> Integration<T> {
         }
     }
 
+    /// Close the integration at the end of its last step, `end_time`, with no event crossed.
+    pub(super) fn ended(steps: Vec<DenseStep<T>>, end_time: f64, evaluations: usize) -> Self {
+        Self {
+            steps,
+            end_time,
+            evaluations,
+        }
+    }
+
     /// Close the integration on `step`, across which `event` crosses zero.
     pub(super) fn finish(
         mut steps: Vec<DenseStep<T>>,
