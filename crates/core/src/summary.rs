@@ -82,9 +82,9 @@ pub struct Summary {
     pub discharge_time: f64,
     /// Mass left at the end (kg).
     pub residual_mass: f64,
-    /// True when grains stay at rest for good (arrested, no_flow, blocked).
+    /// True when grains stay at rest for good (arrested, no_flow, blocked, heaped).
     pub arrested: bool,
-    /// `emptied`, `arrested`, `no_flow`, `blocked` or `asymptotic`.
+    /// `emptied`, `arrested`, `no_flow`, `blocked`, `asymptotic` or `heaped`.
     pub outcome: Outcome,
     /// The largest flow rate reached (kg/s), with `[balance] inertia = true`.
     #[serde(skip_serializing_if = "Option::is_none")]

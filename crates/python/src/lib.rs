@@ -356,7 +356,7 @@ impl Solution {
         self.inner.residual_mass()
     }
 
-    /// `emptied`, `arrested`, `no_flow`, `blocked` or `asymptotic`.
+    /// `emptied`, `arrested`, `no_flow`, `blocked`, `asymptotic` or `heaped`.
     #[getter]
     fn outcome(&self) -> String {
         self.inner.outcome().to_string()
