@@ -1,5 +1,9 @@
 //! `siloflow`: silo discharge predictions from TOML scenes (SI units throughout).
 
+// The argument structs' doc comments are the `--help` texts: `[kg]` is a unit, not a link, and
+// `Do<N>mm` a file name, not a tag.
+#![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
+
 mod accuracy;
 mod args;
 mod commands;
