@@ -175,7 +175,7 @@ fn budget(scene: &SceneArg, selection: MassSelection, format: TableFormat) -> Re
 fn pressure(scene: &SceneArg, mass: f64, points: u64, format: TableFormat) -> Result<(), Failure> {
     let (_, model) = input::load_scene(scene.scene.as_deref())?;
     input::bounded_list("mass", &[mass], model.largest_mass(), "kg")?;
-    let height = model.height_of_silo_mass(mass).max(0.0);
+    let height = model.column_height(mass);
     let depths = evenly_spaced(0.0, height, input::point_count(points)?);
     output::table(
         depths.into_iter().map(|depth| StressRow {

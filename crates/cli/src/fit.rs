@@ -242,14 +242,7 @@ pub fn pressure(common: &Common) -> Result<(), Failure> {
         let masses = siloflow::core::evenly_spaced(top, 0.0, 100);
         let curve = masses
             .iter()
-            .map(|&m| {
-                (
-                    m,
-                    fitted
-                        .stresses
-                        .sigma_zz_bottom(fitted.height_of_silo_mass(m).max(0.0)),
-                )
-            })
+            .map(|&m| (m, fitted.stresses.sigma_zz_bottom(fitted.column_height(m))))
             .collect();
         let points = data.sigma_zz_bottom.as_ref().map_or_else(Vec::new, |s| {
             data.masses.iter().copied().zip(s.iter().copied()).collect()

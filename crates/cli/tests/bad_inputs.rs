@@ -5,11 +5,10 @@
 use std::path::{Path, PathBuf};
 use std::process::Command as Process;
 
-use assert_cmd::Command;
+mod common;
 
-fn siloflow() -> Command {
-    Command::cargo_bin("siloflow").unwrap()
-}
+use assert_cmd::Command;
+use common::siloflow;
 
 /// The fixtures: `bad/scenes/NAME.toml` (run with `siloflow run`), `bad/data/NAME.args` (the
 /// arguments of one command, run in that folder) and `good/*.toml`.

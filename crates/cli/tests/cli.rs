@@ -1,11 +1,9 @@
 //! The `siloflow` command end to end: names scripts rely on, and exit codes.
 
-use assert_cmd::Command;
-use serde_json::Value;
+mod common;
 
-fn siloflow() -> Command {
-    Command::cargo_bin("siloflow").unwrap()
-}
+use common::siloflow;
+use serde_json::Value;
 
 fn run_json(args: &[&str]) -> Value {
     let output = siloflow().args(args).output().unwrap();

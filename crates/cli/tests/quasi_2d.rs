@@ -1,35 +1,14 @@
 //! The quasi-two-dimensional example (a thin box with a slot) through every command.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
-use assert_cmd::Command;
+use common::{Dir, siloflow};
 use serde_json::Value;
-
-fn siloflow() -> Command {
-    Command::cargo_bin("siloflow").unwrap()
-}
 
 fn example() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenes/quasi_2d_slot.toml")
-}
-
-struct Dir(PathBuf);
-
-impl Dir {
-    fn new(name: &str) -> Self {
-        let path = std::env::temp_dir().join(format!("siloflow-{name}-{}", std::process::id()));
-        std::fs::create_dir_all(&path).unwrap();
-        Self(path)
-    }
-    fn file(&self, name: &str) -> String {
-        self.0.join(name).to_str().unwrap().to_owned()
-    }
-}
-
-impl Drop for Dir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
 }
 
 fn ok(args: &[&str]) -> String {
@@ -89,11 +68,11 @@ fn every_command_runs_on_the_cell() {
         "budget",
         "pressure-profile",
     ] {
-        let out = dir.file(&format!("{figure}.svg"));
+        let out = dir.text(&format!("{figure}.svg"));
         ok(&["plot", "--figure", figure, "--out", &out, scene]);
         assert!(std::fs::read_to_string(&out).unwrap().contains("<svg"));
     }
-    let sweep = dir.file("sweep.csv");
+    let sweep = dir.text("sweep.csv");
     ok(&[
         "sweep",
         scene,
@@ -128,11 +107,11 @@ fn dem_deck_builds_the_cell() {
     let dir = Dir::new("quasi-2d-deck");
     let scene = example();
     let scene = scene.to_str().unwrap();
-    let walled = dir.file("walled");
+    let walled = dir.text("walled");
     ok(&["dem-deck", scene, "--out", &walled]);
     let settle = std::fs::read_to_string(format!("{walled}/settle.in")).unwrap();
     assert!(settle.contains("yplane -0.0025") && settle.contains("xplane 0.04"));
-    let periodic = dir.file("periodic");
+    let periodic = dir.text("periodic");
     ok(&["dem-deck", scene, "--out", &periodic, "--periodic-depth"]);
     let settle = std::fs::read_to_string(format!("{periodic}/settle.in")).unwrap();
     assert!(settle.contains("boundary        f p f") && !settle.contains("yplane"));
@@ -140,7 +119,7 @@ fn dem_deck_builds_the_cell() {
         .args([
             "dem-deck",
             "--out",
-            &dir.file("cylinder"),
+            &dir.text("cylinder"),
             "--periodic-depth",
         ])
         .output()
@@ -160,7 +139,7 @@ fn fit_orifice_recovers_the_slot_law() {
         let q = 0.6 * 1475.0 * 9.81f64.sqrt() * h.powf(1.5) * 0.005;
         csv.push_str(&format!("{w},{q}\n"));
     }
-    let rates = dir.file("rates.csv");
+    let rates = dir.text("rates.csv");
     std::fs::write(&rates, csv).unwrap();
     let scene = example();
     let fitted: Value = serde_json::from_str(&ok(&[
@@ -189,14 +168,14 @@ fn fit_and_validate_round_trip_on_the_cell() {
     let scene = example();
     let text = std::fs::read_to_string(&scene).unwrap();
     assert!(text.contains("alpha = 0.3 "));
-    let truth = dir.file("truth.toml");
+    let truth = dir.text("truth.toml");
     std::fs::write(&truth, text.replace("alpha = 0.3 ", "alpha = 0.25")).unwrap();
     let table = ok(&["discharge", &truth, "--points", "1000"]);
     let data: String = table
         .lines()
         .map(|l| l.split(',').take(2).collect::<Vec<_>>().join(",") + "\n")
         .collect();
-    let csv = dir.file("cell.csv");
+    let csv = dir.text("cell.csv");
     std::fs::write(&csv, data).unwrap();
     let fitted: Value = serde_json::from_str(&ok(&[
         "fit",

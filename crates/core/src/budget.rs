@@ -50,7 +50,7 @@ impl PowerBudget {
     /// the flow at its quasi-static rate.
     pub fn at(model: &Model, mass: f64) -> Self {
         let q = model.silo_flow_rate(mass);
-        let z = model.height_of_silo_mass(mass).max(0.0);
+        let z = model.column_height(mass);
         Self::at_state(model, mass, q, model.flow_rate_slope(z))
     }
 
@@ -58,7 +58,7 @@ impl PowerBudget {
     /// (kg/s), for a kinetic power along a solution whose Q changes with M at `slope` = dQ/dz
     /// (kg/s/m). Only the flowing column, z tall above the heap's false floor, moves.
     pub fn at_state(model: &Model, mass: f64, q: f64, slope: f64) -> Self {
-        let z = model.height_of_silo_mass(mass).max(0.0);
+        let z = model.column_height(mass);
         let flowing = (mass - model.stagnant_mass).max(0.0);
         let column = model.bulk_density * model.silo_area;
         let v = q / column;

@@ -23,7 +23,7 @@ pub struct CurvePoint {
 impl CurvePoint {
     /// The balance of `model` evaluated as if the silo held `mass` (kg).
     pub fn at(model: &Model, mass: f64) -> Self {
-        let height = model.height_of_silo_mass(mass).max(0.0);
+        let height = model.column_height(mass);
         Self {
             mass,
             height,

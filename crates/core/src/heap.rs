@@ -130,14 +130,17 @@ mod tests {
         }
     }
 
+    /// The DEM runs' 16 mm cylinder and the quasi-2D run's 30 x 4 mm box.
+    const CYLINDER: Section = Section::Circle { diameter: 0.016 };
+    const BOX: Section = Section::Rectangle {
+        width: 0.03,
+        depth: 0.004,
+    };
+
     #[test]
     fn the_heap_under_a_cone_and_under_a_wedge() {
-        let cylinder = Section::Circle { diameter: 0.016 };
+        let (cylinder, box_) = (CYLINDER, BOX);
         let hole = Opening::Circle { diameter: 0.006 };
-        let box_ = Section::Rectangle {
-            width: 0.03,
-            depth: 0.004,
-        };
         let slot = Opening::Slot {
             width: 0.006,
             spans_depth: true,
@@ -171,18 +174,13 @@ mod tests {
 
     #[test]
     fn shapes_without_a_closed_form_are_none() {
-        let cylinder = Section::Circle { diameter: 0.016 };
-        assert!(split(&cylinder, Opening::Square { side: 0.004 }, 0.5, 0.05).is_none());
-        let box_ = Section::Rectangle {
-            width: 0.03,
-            depth: 0.004,
-        };
+        assert!(split(&CYLINDER, Opening::Square { side: 0.004 }, 0.5, 0.05).is_none());
         let short = Opening::Slot {
             width: 0.006,
             spans_depth: false,
         };
-        assert!(split(&box_, short, 0.5, 0.05).is_none());
+        assert!(split(&BOX, short, 0.5, 0.05).is_none());
         let hole = Opening::Circle { diameter: 0.002 };
-        assert!(split(&box_, hole, 0.5, 0.05).is_none());
+        assert!(split(&BOX, hole, 0.5, 0.05).is_none());
     }
 }

@@ -83,6 +83,12 @@ impl Model {
         self.height_of_mass(mass - self.stagnant_mass)
     }
 
+    /// The flowing column's height when the silo holds `mass`, heap included (m): 0 at and
+    /// within the heap, where the stresses and the budget are those of an empty column (§15).
+    pub fn column_height(&self, mass: f64) -> f64 {
+        self.height_of_silo_mass(mass).max(0.0)
+    }
+
     /// Q with `mass` in the silo, heap included (kg/s): Eq. (8) on the flowing column, 0 at and
     /// below the heap (§15).
     pub fn silo_flow_rate(&self, mass: f64) -> f64 {

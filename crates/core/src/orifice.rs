@@ -225,6 +225,17 @@ impl Orifice for Square {
     }
 }
 
+/// l_e, a slot's effective length (m): its nominal `length` less k d, or the whole `depth`
+/// when it runs from plate to plate, where the plates leave no boundary layer across it
+/// (docs/model.md §2).
+pub fn slot_effective_length(length: f64, depth: f64, k: f64, grain_diameter: f64) -> f64 {
+    if length == depth {
+        depth
+    } else {
+        k.mul_add(-grain_diameter, length)
+    }
+}
+
 /// A slot of width w (along the silo's width) and length l (along its depth; the whole depth when
 /// absent) in a rectangular silo: h = w - k d, and l - k d unless the slot spans the depth, where
 /// the plates leave no boundary layer across it; A_o = h l (docs/model.md §2).
@@ -293,11 +304,7 @@ impl Orifice for Slot {
                         &format!("<= silo.depth = {depth} (m), to fit in the base"),
                     ));
                 }
-                if length == depth {
-                    depth
-                } else {
-                    self.k.mul_add(-grain_diameter, length)
-                }
+                slot_effective_length(length, depth, self.k, grain_diameter)
             }
         };
         Ok(EffectiveOrifice {

@@ -2,6 +2,7 @@
 
 use siloflow_core::Scene;
 use siloflow_core::geometry::Section;
+use siloflow_core::orifice::slot_effective_length;
 
 use crate::least_squares::{ModelError, Parameter, Transform, fit};
 use crate::{Fit, FitError};
@@ -28,9 +29,8 @@ pub struct OrificeRates {
     bulk_density: f64,
     gravity: f64,
     grain_diameter: f64,
-    /// A slot's length along the depth: the nominal length and whether it spans the depth
-    /// (then l_e is the depth, without -k d; docs/model.md §2).
-    slot: Option<(f64, bool)>,
+    /// A slot's nominal length along the depth and the depth (m).
+    slot: Option<(f64, f64)>,
     /// The largest size the orifice may have: the silo's narrowest span, or a box's width for
     /// a slot (m).
     largest_size: f64,
@@ -55,8 +55,7 @@ impl OrificeRates {
         let (slot, largest_size) = match section {
             Section::Rectangle { width, depth } if is_slot => {
                 let length = base.field_value("orifice.length").ok().flatten();
-                let spans = length.is_none_or(|l| l == depth);
-                (Some((length.unwrap_or(depth), spans)), width)
+                (Some((length.unwrap_or(depth), depth)), width)
             }
             _ => (None, section.narrowest_span()),
         };
@@ -101,8 +100,7 @@ impl OrificeRates {
         let h = size - k * self.grain_diameter;
         let length = match self.slot {
             None => h,
-            Some((depth, true)) => depth,
-            Some((length, false)) => length - k * self.grain_diameter,
+            Some((length, depth)) => slot_effective_length(length, depth, k, self.grain_diameter),
         };
         if h > 0.0 && length > 0.0 {
             c * self.bulk_density * self.gravity.sqrt() * h.powf(1.5) * length

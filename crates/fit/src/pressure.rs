@@ -56,7 +56,7 @@ pub fn fit_pressure(scene: &Scene, data: &StressData) -> Result<Fit, FitError> {
         let model = scene.with_fields(&["pressure.tan_delta"], p)?.resolve()?;
         let mut r = Vec::new();
         for (i, &mass) in data.masses.iter().enumerate() {
-            let z = model.height_of_silo_mass(mass).max(0.0);
+            let z = model.column_height(mass);
             if let Some(s) = &data.sigma_zz_bottom {
                 r.push(model.stresses.sigma_zz_bottom(z) / s[i] - 1.0);
             }

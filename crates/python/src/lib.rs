@@ -277,7 +277,7 @@ impl Model {
                 siloflow::check::number(max)
             )));
         }
-        let height = self.inner.height_of_silo_mass(mass).max(0.0);
+        let height = self.inner.column_height(mass);
         let depths = evenly_spaced(0.0, height, points);
         let stresses = self.inner.stresses;
         let dict = PyDict::new(py);
