@@ -86,7 +86,8 @@ pub enum Command {
     },
     /// The energy budget (Appendix B) at given masses: every power (W) and each power per unit
     /// flow rate (J/kg): columns mass [kg], flow_rate [kg/s], gravity_power, load_power,
-    /// outflow_power, dissipated_power, dissipated_upper, dissipated_converging, kinetic_power [W],
+    /// outflow_power, dissipated_power, dissipated_upper, dissipated_converging,
+    /// dissipated_above_reach, kinetic_power [W],
     /// and the same names + `_per_flow_rate` [J/kg].
     #[command(
         after_help = "Examples:\n  siloflow budget --points 20\n  siloflow budget my_silo.toml --masses 0.3,0.1 --format json"
@@ -249,8 +250,8 @@ pub enum FitCommand {
         #[command(flatten)]
         common: FitArgs,
     },
-    /// mu, alpha, k and/or tan_repose from discharge curves M(t) (Fig. 7b), with a free time offset per data
-    /// set: CSV columns time [s], mass [kg] (several files share the parameters); or --dem runs,
+    /// mu, alpha, k, tan_repose and/or head_reach from discharge curves M(t) (Fig. 7b), with a
+    /// free time offset per data set: CSV columns time [s], mass [kg] (several files share the parameters); or --dem runs,
     /// whose fill and bulk density replace the scene's.
     #[command(
         after_help = "Examples:\n  siloflow fit discharge run1.csv run2.csv --scene my_silo.toml --free mu\n  siloflow fit discharge --scene examples/scenes/dem_16mm.toml --dem tests/data/dem/liggghts_mu0.5_Do6mm.txt --free mu,k --plot fit.svg"
@@ -259,7 +260,8 @@ pub enum FitCommand {
         #[command(flatten)]
         common: FitArgs,
         /// Parameters to fit: some of mu, alpha, k, tan_repose (the tangent of a stagnant heap's
-        /// angle of repose, docs/model.md §15; the scene must give a starting value).
+        /// angle of repose, docs/model.md §15), head_reach (lambda: the head bounded at a column
+        /// lambda h tall, §16); the scene must give a starting value for the last two.
         #[arg(long, value_delimiter = ',', default_value = "mu")]
         free: Vec<String>,
         /// The window, as fractions of each data set's initial mass: HIGH,LOW (e.g. 0.95,0.05).

@@ -100,7 +100,7 @@ fn flow_against_mass(m: &siloflow::core::Model) -> Vec<(f64, f64)> {
     let scale = if beverloo > 0.0 { beverloo } else { 1.0 };
     evenly_spaced(m.initial_silo_mass(), end_mass(m), POINTS)
         .into_iter()
-        .map(|mass| (mass, m.flow_rate(mass) / scale))
+        .map(|mass| (mass, m.silo_flow_rate(mass) / scale))
         .collect()
 }
 
@@ -120,7 +120,7 @@ fn budget(m: &siloflow::core::Model, name: impl Fn(&str) -> String) -> Vec<Serie
         .map(|mass| PowerBudget::at(m, mass))
         .collect();
     let pick = |f: fn(&PowerBudget) -> f64| budgets.iter().map(|b| (b.mass, f(b))).collect();
-    vec![
+    let mut lines = vec![
         line(name("gravity"), pick(|b| b.gravity_power_per_flow_rate)),
         line(name("load"), pick(|b| b.load_power_per_flow_rate)),
         line(name("outflow"), pick(|b| b.outflow_power_per_flow_rate)),
@@ -136,7 +136,14 @@ fn budget(m: &siloflow::core::Model, name: impl Fn(&str) -> String) -> Vec<Serie
             name("dissipated, converging zone"),
             pick(|b| b.dissipated_converging_per_flow_rate),
         ),
-    ]
+    ];
+    if m.reach_bounds_head() {
+        lines.push(line(
+            name("dissipated, plug above the reach"),
+            pick(|b| b.dissipated_above_reach_per_flow_rate),
+        ));
+    }
+    lines
 }
 
 /// Title, x label, y label, and the data columns: x, then the y columns it may hold.

@@ -21,12 +21,14 @@ pub struct PowerBudget {
     pub load_power: f64,
     /// Q^3/(2 rho_o^2 A_o^2) (W), Eq. (B9).
     pub outflow_power: f64,
-    /// F_d v, both terms of Eq. (5) (W).
+    /// F_d v, both terms of Eq. (5), and above a reach the plug's (W).
     pub dissipated_power: f64,
     /// mu_eff <sigma_rr> A_1 v, the upper column (W).
     pub dissipated_upper: f64,
     /// mu_eff alpha sigma_zz_bott A_2 v, the converging zone (W).
     pub dissipated_converging: f64,
+    /// g rho_b A_s (z - z_r) v, the plug above the reach (W, docs/model.md §16): 0 without one.
+    pub dissipated_above_reach: f64,
     /// dK/dt with K = M v^2/2 along the quasi-static solution (W).
     pub kinetic_power: f64,
     /// gravity_power/Q = g z (J/kg).
@@ -41,6 +43,8 @@ pub struct PowerBudget {
     pub dissipated_upper_per_flow_rate: f64,
     /// dissipated_converging/Q (J/kg).
     pub dissipated_converging_per_flow_rate: f64,
+    /// dissipated_above_reach/Q = g (z - z_r) (J/kg).
+    pub dissipated_above_reach_per_flow_rate: f64,
     /// kinetic_power/Q (J/kg).
     pub kinetic_power_per_flow_rate: f64,
 }
@@ -56,17 +60,21 @@ impl PowerBudget {
 
     /// The budget with `mass` (kg) in the silo (a stagnant heap included) flowing at `q`
     /// (kg/s), for a kinetic power along a solution whose Q changes with M at `slope` = dQ/dz
-    /// (kg/s/m). Only the flowing column, z tall above the heap's false floor, moves.
+    /// (kg/s/m). Only the flowing column, z tall above the heap's false floor, moves; above a
+    /// reach z_r the friction is that of the column z_r tall and the plug above it dissipates
+    /// g (z - z_r) per kilogram (docs/model.md §16).
     pub fn at_state(model: &Model, mass: f64, q: f64, slope: f64) -> Self {
         let z = model.column_height(mass);
+        let z_head = model.head_height(z);
         let flowing = (mass - model.stagnant_mass).max(0.0);
         let column = model.bulk_density * model.silo_area;
         let v = q / column;
-        let mu = model.effective_friction(z, q);
+        let mu = model.effective_friction(z_head, q);
         // F_d = mu_eff rho_b g A_s D (docs/model.md §4).
         let weight = column * model.gravity;
-        let parts = model.friction_head().parts(z);
+        let parts = model.friction_head().parts(z_head);
         let (upper, converging) = (mu * weight * parts.upper, mu * weight * parts.converging);
+        let above = weight * (z - z_head);
         let load = model.stresses.top_pressure * model.silo_area;
         let k = model.balance.flow_scale;
         let outflow_per_q = if k > 0.0 {
@@ -82,16 +90,18 @@ impl PowerBudget {
             gravity_power: model.gravity * flowing * v,
             load_power: load * v,
             outflow_power: outflow_per_q * q,
-            dissipated_power: (upper + converging) * v,
+            dissipated_power: (upper + converging + above) * v,
             dissipated_upper: upper * v,
             dissipated_converging: converging * v,
+            dissipated_above_reach: above * v,
             kinetic_power: kinetic_per_q * q,
             gravity_power_per_flow_rate: model.gravity * z,
             load_power_per_flow_rate: load / column,
             outflow_power_per_flow_rate: outflow_per_q,
-            dissipated_power_per_flow_rate: (upper + converging) / column,
+            dissipated_power_per_flow_rate: (upper + converging + above) / column,
             dissipated_upper_per_flow_rate: upper / column,
             dissipated_converging_per_flow_rate: converging / column,
+            dissipated_above_reach_per_flow_rate: above / column,
             kinetic_power_per_flow_rate: kinetic_per_q,
         }
     }
@@ -108,11 +118,12 @@ impl Model {
 
     /// dQ/dz (kg/s/m) of the quasi-static flow rate: K beta'/(2 sqrt(beta)) for a constant friction;
     /// for mu(I), a difference of step h = 1e-6 max(z, h_o), central where z > h and forward
-    /// below, so that the empty silo (z = 0) has a finite slope (0 where nothing flows).
+    /// below, so that the empty silo (z = 0) has a finite slope (0 where nothing flows, and at
+    /// and above a reach, docs/model.md §16).
     pub fn flow_rate_slope(&self, z: f64) -> f64 {
         let balance = &self.balance;
         let q = balance.flow_rate(z);
-        if q <= 0.0 {
+        if q <= 0.0 || z >= self.reach_height {
             return 0.0;
         }
         match balance.rate_dependence {

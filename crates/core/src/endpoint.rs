@@ -64,16 +64,17 @@ pub struct EndPoint {
 }
 
 impl EndPoint {
-    /// Classify the discharge of `model` from its initial height (docs/model.md §6).
+    /// Classify the discharge of `model` from its initial height (docs/model.md §6); where a
+    /// reach bounds the head (§16), beta is the paper's below z_r and beta(z_r) above.
     pub fn of(model: &Model) -> Self {
-        let z0 = model.initial_height;
         let balance = &model.balance;
         let end = |outcome, height| Self { outcome, height };
         if model.orifice.is_blocked() {
-            return end(Outcome::Blocked, z0);
+            return end(Outcome::Blocked, model.initial_height);
         }
+        let z0 = model.head_height(model.initial_height);
         if balance.head(z0) <= 0.0 {
-            return end(Outcome::NoFlow, z0);
+            return end(Outcome::NoFlow, model.initial_height);
         }
         let base = balance.head_at_base();
         if base > 0.0 {

@@ -5,6 +5,7 @@
 use siloflow_check::NumericFields;
 
 use crate::Scene;
+use crate::inertia::BalanceOptions;
 use crate::scene::{Material, Silo};
 
 /// A dotted field the scene does not have as a number.
@@ -36,6 +37,7 @@ siloflow_check::numeric_fields!(Material {
     bulk_density,
     gravity
 } optional { particle_density, tan_repose });
+siloflow_check::numeric_fields!(BalanceOptions {} optional { head_reach });
 
 /// The SI unit of the numeric field `field` (dotted), as the scene's reference states it (`1`
 /// for a pure number); `None` for a key that names no numeric field.
@@ -49,8 +51,8 @@ pub fn field_unit(field: &str) -> Option<&'static str> {
         "gravity" => "m/s^2",
         "pressure" => "Pa",
         "k" | "density_ratio" | "mu" | "alpha" | "i0" | "mu_s" | "mu_2" | "particle_friction"
-        | "tan_delta" | "tan_repose" | "wall_friction" | "plate_friction" | "lateral_ratio"
-        | "tolerance" => "1",
+        | "tan_delta" | "tan_repose" | "head_reach" | "wall_friction" | "plate_friction"
+        | "lateral_ratio" | "tolerance" => "1",
         _ => return None,
     })
 }
@@ -58,7 +60,14 @@ pub fn field_unit(field: &str) -> Option<&'static str> {
 impl Scene {
     /// The names of the tables that hold numeric fields in this scene.
     fn table_names(&self) -> Vec<&'static str> {
-        let mut names = vec!["silo", "material", "orifice", "pressure", "dissipation"];
+        let mut names = vec![
+            "silo",
+            "material",
+            "orifice",
+            "pressure",
+            "dissipation",
+            "balance",
+        ];
         if self.load.is_some() {
             names.push("load");
         }
@@ -73,6 +82,7 @@ impl Scene {
             "orifice" => self.orifice.as_ref(),
             "pressure" => self.pressure.as_ref(),
             "dissipation" => self.dissipation.as_ref(),
+            "balance" => &self.balance,
             "load" => self.load.as_deref()?,
             _ => return None,
         })
@@ -86,6 +96,7 @@ impl Scene {
             "orifice" => self.orifice.as_mut(),
             "pressure" => self.pressure.as_mut(),
             "dissipation" => self.dissipation.as_mut(),
+            "balance" => &mut self.balance,
             "load" => self.load.as_deref_mut()?,
             _ => return None,
         })

@@ -33,7 +33,7 @@ pub enum KineticEnergy {
 }
 
 /// The `[balance]` table of a scene.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BalanceOptions {
     /// Keep dK/dt in the balance (default false: the quasi-static Eq. 8).
@@ -42,6 +42,10 @@ pub struct BalanceOptions {
     /// The kinetic-energy convention when `inertia` is on.
     #[serde(default)]
     pub kinetic_energy: KineticEnergy,
+    /// lambda: the head at the orifice is that of a column at most lambda h tall (docs/model.md
+    /// §16); absent, the paper's model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub head_reach: Option<f64>,
 }
 
 /// The inertial balance of one model.

@@ -42,6 +42,9 @@ pub struct Model {
     pub fill_height: f64,
     /// M_h = rho_b V_h, the stagnant heap (kg): 0 without one (§15).
     pub stagnant_mass: f64,
+    /// z_r = lambda h, the tallest flowing column whose head the orifice feels (m, docs/model.md
+    /// §16): infinite without `balance.head_reach`.
+    pub reach_height: f64,
     /// m_w, the mass of a free overweight moving with the column (kg); 0 without one.
     pub overweight_mass: f64,
     /// The inertial balance (docs/model.md §7), when `[balance] inertia = true`.
@@ -109,9 +112,30 @@ impl Model {
         mass / (self.bulk_density * self.silo_area)
     }
 
-    /// Q(M), the quasi-static flow rate with mass `mass` in the silo (kg/s), Eq. (8).
+    /// Q(M), the quasi-static flow rate with mass `mass` in the flowing column (kg/s), Eq. (8)
+    /// at the height the orifice feels (§16).
     pub fn flow_rate(&self, mass: f64) -> f64 {
-        self.balance.flow_rate(self.height_of_mass(mass))
+        self.balance
+            .flow_rate(self.head_height(self.height_of_mass(mass)))
+    }
+
+    /// min(z, z_r), the height of the column whose head drives the orifice when the flowing
+    /// column is `height` tall (m, docs/model.md §16): `height` itself without a reach.
+    pub fn head_height(&self, height: f64) -> f64 {
+        height.min(self.reach_height)
+    }
+
+    /// Whether the head saturates below the fill: z_r < z0 (docs/model.md §16).
+    pub fn reach_bounds_head(&self) -> bool {
+        self.reach_height < self.initial_height
+    }
+
+    /// This model with the flowing column filled only to z_r (when the reach bounds the head):
+    /// the part of the discharge below the reach, which is the paper's (§16).
+    pub fn below_reach(&self) -> Self {
+        let mut below = self.clone();
+        below.initial_height = self.head_height(self.initial_height);
+        below
     }
 
     /// q = mu alpha A_2/A_s (2 mu alpha (1 - h/D_s) in a cylinder, docs/model.md §6): the silo

@@ -54,6 +54,7 @@ impl Scene {
             section.converging_zone(orifice.effective_size, orifice.effective_length);
         let (initial_height, stagnant_mass) =
             stagnant_heap(scene, &section, fill_height, bulk_density)?;
+        let reach_height = reach_height(scene, orifice.effective_size)?;
         let mut balance = Balance::new(
             gravity,
             bulk_density,
@@ -93,6 +94,7 @@ impl Scene {
             initial_height,
             fill_height,
             stagnant_mass,
+            reach_height,
             overweight_mass,
             inertia: scene
                 .balance
@@ -238,6 +240,31 @@ fn stagnant_heap(
     })?;
     let area = section.area();
     Ok((split.flowing / area, bulk_density * split.stagnant))
+}
+
+/// z_r = lambda h (m) for `balance.head_reach` = lambda and the effective size `effective_size`
+/// (docs/model.md §16): infinite without it. Derived for the quasi-static balance of an unloaded
+/// column only.
+fn reach_height(scene: &Scene, effective_size: f64) -> Result<f64, FieldError> {
+    let Some(reach) = scene.balance.head_reach else {
+        return Ok(f64::INFINITY);
+    };
+    let field = "balance.head_reach";
+    let reach = check::positive_at_most(field, reach, 1e4, "lambda, in effective orifice sizes h")?;
+    let refused = |allowed| FieldError::not_allowed(field, check::number(reach), allowed);
+    if scene.balance.inertia {
+        return Err(refused(
+            "absent with `balance.inertia = true`: the bounded head is derived for the \
+             quasi-static balance only (docs/model.md §16)",
+        ));
+    }
+    if scene.load.is_some() {
+        return Err(refused(
+            "absent under a `[load]`: the bounded head is derived for an unloaded column only \
+             (docs/model.md §16)",
+        ));
+    }
+    Ok(reach * effective_size.max(0.0))
 }
 
 /// z(0) (m), at least one grain deep.

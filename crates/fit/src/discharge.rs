@@ -1,4 +1,4 @@
-//! mu, alpha, k and/or tan_repose from discharge curves M(t), with a free time offset per data set.
+//! mu, alpha, k, tan_repose and/or head_reach from discharge curves M(t), with a free time offset per data set.
 
 use siloflow_core::{DEFAULT_TOLERANCE, Discharge, Scene};
 
@@ -22,14 +22,15 @@ pub struct Curve {
 pub(crate) type Window = (f64, Vec<(f64, f64)>);
 
 /// A fitted parameter: its name and dotted scene field.
-pub const FREE_PARAMETERS: [(&str, &str); 4] = [
+pub const FREE_PARAMETERS: [(&str, &str); 5] = [
     ("mu", "dissipation.mu"),
     ("alpha", "dissipation.alpha"),
     ("k", "orifice.k"),
     ("tan_repose", "material.tan_repose"),
+    ("head_reach", "balance.head_reach"),
 ];
 
-/// Fit the named `free` parameters (of `mu`, `alpha`, `k`, `tan_repose`) shared by every curve, and one time
+/// Fit the named `free` parameters (of `mu`, `alpha`, `k`, `tan_repose`, `head_reach`) shared by every curve, and one time
 /// offset per curve, to the points between `window.0` and `window.1` of each curve's initial
 /// mass; residuals (M_model(t - t0) - M_data)/M_data(0). With one curve the errors are corrected
 /// for the residuals' autocorrelation; with several, the shared parameters' errors are the
@@ -76,13 +77,13 @@ pub fn field_of(name: &str) -> Option<&'static str> {
         .map(|(_, f)| *f)
 }
 
-/// The scene fields of the named parameters (of `mu`, `alpha`, `k`, `tan_repose`).
+/// The scene fields of the named parameters (of `mu`, `alpha`, `k`, `tan_repose`, `head_reach`).
 pub(crate) fn fields_of(free: &[&str]) -> Result<Vec<&'static str>, FitError> {
     free.iter()
         .map(|name| {
             field_of(name).ok_or_else(|| FitError::UnknownParameter {
                 name: (*name).to_string(),
-                allowed: "some of mu, alpha, k, tan_repose",
+                allowed: "some of mu, alpha, k, tan_repose, head_reach",
             })
         })
         .collect()

@@ -6,7 +6,7 @@
 //!
 //! - [`orifice`]: k (and optionally C) from flow rates against orifice size (the paper's Fig. 5);
 //! - [`pressure`]: tan(delta) from base or wall stresses against mass (Fig. 3);
-//! - [`discharge`]: mu, alpha, k and/or tan_repose from discharge curves M(t), one time offset per data set;
+//! - [`discharge`]: mu, alpha, k, tan_repose and/or head_reach from discharge curves M(t), one time offset per data set;
 //! - [`friction_groups`]: mu_eff per particle friction, a friction table (Fig. 7b).
 //!
 //! [`data`] reads the CSV files and LIGGGHTS time series; [`validate`] compares the model with

@@ -506,7 +506,7 @@ fn _sweep<'py>(
 }
 
 /// `fit discharge` on measured curves (`times[i]` s, `masses[i]` kg, named `names[i]`) of
-/// `scene`: the `free` parameters (of mu, alpha, k, tan_repose) shared by all, a time offset per curve, over
+/// `scene`: the `free` parameters (of mu, alpha, k, tan_repose, head_reach) shared by all, a time offset per curve, over
 /// `window` (high, low fractions of each curve's M0); the fit as JSON text (see `fit_discharge`).
 #[pyfunction]
 fn _fit_discharge(

@@ -18,6 +18,7 @@ mod negligible_inertia;
 mod options;
 mod plan;
 mod quadrature;
+mod reach;
 pub mod regularisation;
 mod running_time;
 pub mod squared_flow;
@@ -29,6 +30,7 @@ use inertial::InertialIntegration;
 use inertial_quadrature::{InertialQuadrature, Unavailable};
 pub use options::{DEFAULT_TOLERANCE, Method, SolverOptions, TOLERANCE_RANGE};
 pub use plan::{InertialMethod, Plan, QuasiStaticMethod};
+use reach::BoundedHead;
 use regularisation::{Regularisation, Variable};
 
 use crate::{EndPoint, Model, Outcome, SolveError};
@@ -85,6 +87,9 @@ impl Discharge {
 
     /// Solve the discharge of `model` with the given method and tolerance.
     pub fn solve_with(model: &Model, options: SolverOptions) -> Result<Self, SolveError> {
+        if model.reach_bounds_head() {
+            return Self::solve_bounded_head(model, options);
+        }
         let quasi_static_end = EndPoint::of(model);
         let map = Regularisation::of(model, &quasi_static_end);
         let plan = Plan::resolve(options.method, model)?;
@@ -158,6 +163,37 @@ impl Discharge {
                 done(solution.end(), stepper, Some(Arc::new(solution)))
             }
         }
+    }
+
+    /// The discharge of a column taller than its reach (docs/model.md §16): the plateau at
+    /// Q(z_r) down to z_r, then the paper's discharge of the column filled to z_r, by the method
+    /// asked for. Quasi-static only, as the scene's resolution checks.
+    fn solve_bounded_head(model: &Model, options: SolverOptions) -> Result<Self, SolveError> {
+        if model.inertia.is_some() {
+            return Err(SolveError::MethodNotApplicable {
+                method: options.method,
+                reason: "a head bounded by balance.head_reach is quasi-static: no inertia",
+            });
+        }
+        let below = Self::solve_with(&model.below_reach(), options)?;
+        let z_r = model.reach_height;
+        let plateau_flow_rate = model.flow_rate(model.mass_at_height(z_r));
+        let trajectory = below.trajectory.map(|below| {
+            Arc::new(BoundedHead::new(
+                model.initial_height,
+                z_r,
+                plateau_flow_rate,
+                model.mass_at_height(1.0),
+                below,
+            )) as Arc<dyn Trajectory>
+        });
+        Ok(Self {
+            model: model.clone(),
+            end: EndPoint::of(model),
+            map: below.map,
+            method: below.method,
+            trajectory,
+        })
     }
 
     /// Where the classic methods on dM/dt = -Q(M) stop (kg): at a square-root end point, which
