@@ -37,7 +37,8 @@ fn any_params() -> impl Strategy<Value = Params> {
             |(ds, fill, d, fraction, tan_delta, wall_friction, mu, alpha)| Params {
                 silo_diameter: ds,
                 fill_height: fill * ds,
-                grain_diameter: d.min(0.1 * fraction * ds),
+                // At least one grain deep (a shallower fill is refused), and the hole 10 grains wide.
+                grain_diameter: d.min(0.1 * fraction * ds).min(0.5 * fill * ds),
                 orifice_diameter: fraction * ds,
                 tan_delta,
                 wall_friction,

@@ -197,7 +197,8 @@ impl Discharge {
     }
 
     /// Where the classic methods on dM/dt = -Q(M) stop (kg): at a square-root end point, which
-    /// they approach but never cross, 1e-12 M0 above the end mass; elsewhere the end mass.
+    /// they approach but never cross, 1e-12 of the mass they start from (M0, or M_r below a
+    /// reach, docs/model.md §16) above the end mass; elsewhere the end mass.
     fn classic_event_mass(model: &Model, end: &EndPoint, map: &Regularisation) -> f64 {
         let tangential = match map.variable {
             Variable::SquareRoot => map.origin == end.height,
@@ -205,7 +206,7 @@ impl Discharge {
             Variable::Height | Variable::Logarithm => false,
         };
         let above = if tangential {
-            CLASSIC_EVENT_FRACTION * model.initial_mass()
+            CLASSIC_EVENT_FRACTION * model.mass_at_height(model.head_height(model.initial_height))
         } else {
             0.0
         };
