@@ -8,9 +8,12 @@ heap as a markdown table, with the worst errors below it. A run whose friction l
 mu_eff and marked so. Uses the release binary (`cargo build --release` first).
 
 Run: python3 tools/validation/leave_one_run_out.py [--free mu,k] [--window 0.95,0.3] [--scene S]
+[--settled] [--calibrate-on STEM,...]
 (what to calibrate, default mu; --settled: only the runs whose heap settled; the fit's window of each run's initial mass, default 0.95,0.05;
+--calibrate-on: calibrate once on the runs named and predict all the others;
 the scene, default examples/scenes/dem_16mm.toml: the stagnant-heap closure is
-examples/scenes/dem_16mm_heap.toml with --free mu,k,tan_repose --window 0.95,0.005)
+examples/scenes/dem_16mm_heap.toml with --free mu,k,tan_repose --window 0.95,0.005, the bounded head
+examples/scenes/dem_16mm_reach.toml with --free mu,k,head_reach)
 """
 import argparse
 import csv
@@ -48,18 +51,24 @@ def siloflow(*args):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--free", default="mu",
-                        help="parameters to calibrate: mu with any of alpha, k, tan_repose")
+                        help="parameters to calibrate: mu with any of alpha, k, tan_repose, head_reach")
     parser.add_argument("--scene", default=str(SCENE), help="the scene the calibration starts from")
     parser.add_argument("--window", default="0.95,0.05", help="HIGH,LOW fractions of M0 the fit uses")
     parser.add_argument("--settled", action="store_true",
                         help="only the runs whose heap settled (count still over the last 0.5 s)")
+    parser.add_argument("--calibrate-on", default="",
+                        help="STEM,...: calibrate on these runs only and predict every other run "
+                             "(e.g. the three seed runs) instead of leaving one out")
     options = parser.parse_args()
     runs = [r for r in RUNS if settled(r)] if options.settled else RUNS
+    fixed = [r for r in runs if r.stem in options.calibrate_on.split(",")]
+    if options.calibrate_on and len(fixed) != len(options.calibrate_on.split(",")):
+        sys.exit(f"--calibrate-on {options.calibrate_on}: not all of them are runs in {RUNS[0].parent}")
     free = options.free
     rows = []
     with tempfile.TemporaryDirectory() as work:
-        for left_out in runs:
-            others = [r for r in runs if r != left_out]
+        for left_out in [r for r in runs if r not in fixed]:
+            others = fixed or [r for r in runs if r != left_out]
             target = friction(left_out)
             frictions = sorted({friction(r) for r in others})
             note = ""
@@ -98,7 +107,7 @@ def main():
     worst = lambda i: ("not reached" if any(row[i] is None for row in rows)
                        else f"{max(abs(row[i]) for row in rows):.1f} %")
     heap_error = [abs(row[6] / row[7] - 1) * 100 for row in rows if row[7] > 0]
-    print(f"\nWorst over the {len(rows)} left-out runs (calibrated: {free}, window {options.window}, "
+    print(f"\nWorst over the {len(rows)} predicted runs (calibrated: {free}, window {options.window}, "
           f"scene {pathlib.Path(options.scene).name}): plateau Q {worst(2)}, "
           f"t50 {worst(3)}, t95 {worst(4)}, RMS of M(t) {max(row[5] for row in rows):.3f} M0, "
           f"residual heap {max(heap_error):.0f} %.")
