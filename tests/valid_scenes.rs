@@ -249,18 +249,27 @@ fn load_table(rng: &mut StdRng) -> String {
     }
 }
 
-/// A `[balance]` table with inertia (30 % of scenes) or none, and whether inertia is on.
+/// A `[balance]` table with inertia (30 % of scenes), a head bounded by a reach (docs/model.md
+/// §16: a quarter of the quasi-static scenes, now and then with inertia, to be refused) or none,
+/// and whether inertia is on.
 fn balance_table(rng: &mut StdRng) -> (String, bool) {
     let inertia = rng.random_bool(0.3);
+    let reach = if rng.random_bool(if inertia { 0.02 } else { 0.25 }) {
+        format!("head_reach = {:e}\n", log_uniform(rng, 1e-3, 1e4))
+    } else {
+        String::new()
+    };
     let balance = if inertia {
         let energy = if rng.random_bool(0.3) {
             "centre_of_mass"
         } else {
             "plug_flow"
         };
-        format!("\n[balance]\ninertia = true\nkinetic_energy = \"{energy}\"\n")
-    } else {
+        format!("\n[balance]\ninertia = true\nkinetic_energy = \"{energy}\"\n{reach}")
+    } else if reach.is_empty() {
         String::new()
+    } else {
+        format!("\n[balance]\n{reach}")
     };
     (balance, inertia)
 }

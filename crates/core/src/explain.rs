@@ -15,15 +15,19 @@ const TABLES: [(&str, &str); 8] = [
     ),
     (
         "material",
-        "grain_diameter (m), bulk_density (kg/m^3), and optionally particle_density (kg/m^3) and \
-         gravity (m/s^2)",
+        "grain_diameter (m), bulk_density (kg/m^3), and optionally particle_density (kg/m^3), \
+         gravity (m/s^2) and tan_repose (dimensionless)",
     ),
     ("orifice", ""),
     ("pressure", ""),
     ("dissipation", ""),
     ("load", ""),
     ("solver", "method and tolerance"),
-    ("balance", "inertia and centre_of_mass"),
+    (
+        "balance",
+        "inertia (true or false), kinetic_energy (\"plug_flow\" or \"centre_of_mass\") and \
+         head_reach (dimensionless)",
+    ),
 ];
 
 /// The model tables, chosen by `type`.

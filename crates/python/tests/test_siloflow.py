@@ -67,6 +67,34 @@ def test_a_stagnant_heap_stays_and_nothing_flows_within_it():
     assert rates[0] == 0.0 and rates[1] == 0.0 and rates[2] > 0.0
 
 
+def test_a_head_bounded_by_a_reach_gives_a_plateau_then_torricelli():
+    # docs/model.md §16 without dissipation: Q = K sqrt(min(z, z_r)), z_r = lambda h, so the
+    # plateau lasts t_r = C (z0 - z_r)/(K sqrt(z_r)) and Torricelli's drain 2 (C/K) sqrt(z_r);
+    # the budget's plug above the reach dissipates g (z - z_r) per kilogram.
+    tables = {
+        "silo": {"diameter": 0.016, "fill_height": 0.049},
+        "material": {"grain_diameter": 0.001, "bulk_density": 1450.0},
+        "orifice": {"type": "circle", "diameter": 0.006},
+        "pressure": {"type": "walters", "tan_delta": 0.204, "wall_friction": 0.5},
+        "dissipation": {"type": "none"},
+        "balance": {"head_reach": 1.5},
+    }
+    scene = siloflow.Scene.from_dict(tables)
+    g, rho, z0 = 9.81, 1450.0, 0.049
+    h = 0.006 - 1.72 * 0.001
+    z_r = 1.5 * h
+    k = math.sqrt(2 * g) * 0.5 * rho * math.pi * h * h / 4
+    column = rho * math.pi * 0.008**2
+    t_r = column * (z0 - z_r) / (k * math.sqrt(z_r))
+    solution = scene.solve()
+    assert solution.discharge_time == pytest.approx(t_r + 2 * column / k * math.sqrt(z_r), rel=1e-12)
+    masses = column * np.array([0.9 * z0, 0.5 * z_r])
+    rates = scene.model().flow_rate(masses)
+    assert rates == pytest.approx([k * math.sqrt(z_r), k * math.sqrt(0.5 * z_r)], rel=1e-13)
+    budget = scene.model().budget(masses)
+    assert budget["dissipated_above_reach_per_flow_rate"] == pytest.approx([g * (0.9 * z0 - z_r), 0.0], rel=1e-13)
+
+
 def test_inviscid_discharge_is_torricelli():
     # No dissipation: beta(z) = z, Q = K sqrt(z) with K = sqrt(2 g) r rho_b A_o and
     # A_o = pi (D_o - k d)^2/4; sqrt(z) falls linearly in time: z(t) = (sqrt(z0) - K t/(2 C))^2,
