@@ -305,3 +305,27 @@ fn a_rush_at_the_end_of_a_long_discharge_is_left_to_the_tail() {
     assert!((inertial.mass_at(half) - quasi_static.mass_at(half)).abs() < 1e-8 * m0);
     assert_eq!(inertial.mass_at(inertial.discharge_time()), 0.0);
 }
+
+/// A mu(I) arrest under a load head of 1e12 m with inertia at the tightest tolerance, 1e-15:
+/// near the arrest a few ulp of M move the flow's fixed point Q_qs(M) by 1e-8 kg/s, and Radau's
+/// error scale did not count that noise, so its steps shrank to 2.8e-12 s, froze at the
+/// resolution of M and used up the step budget. It now solves, the same within 1e-12 as at a
+/// tolerance of 1e-12, and within 1e-9 of the quasi-static quadrature (another method: the
+/// relaxation time here is 1/|dQ'/dQ| = 6e-9 s of a discharge of 87 s).
+#[test]
+fn an_arrest_under_a_huge_load_solves_at_the_tightest_tolerance() {
+    let text = include_str!(
+        "../crates/cli/tests/fixtures/good/mu_i_arrest_under_a_load_head_of_1e12_m_with_inertia_at_the_tightest_tolerance.toml"
+    );
+    let (scene, model) = Scene::load(text).unwrap();
+    assert_eq!(scene.solver.tolerance, 1e-15);
+    let tightest = Discharge::solve_with(&model, scene.solver).unwrap();
+    let looser = solve(&model, 1e-12);
+    let mut quiet = model.clone();
+    quiet.inertia = None;
+    let quasi_static = solve(&quiet, 1e-12);
+    assert_eq!(tightest.end().outcome, Outcome::Arrested);
+    assert!(rel(tightest.discharge_time(), looser.discharge_time()) < 1e-12);
+    assert!(rel(tightest.discharge_time(), quasi_static.discharge_time()) < 1e-9);
+    assert!(rel(tightest.residual_mass(), quasi_static.residual_mass()) < 1e-12);
+}

@@ -147,19 +147,34 @@ impl<'a> InertialSystem<'a> {
     /// a sum of large terms (a load head, a friction times its stresses) known to a few ulp, and
     /// the stiff rate dF/dQ damps that noise of dQ/dt into this noise of Q. It is measured, not
     /// guessed: the second difference of F over a step of 64 ulp in Q is rounding noise alone
-    /// (F's curvature contributes ~1e-28 of F there). Implicit steps cannot resolve Q below it.
+    /// (F's curvature contributes ~1e-28 of F there). To it adds the noise M's own rounding sets:
+    /// the flow follows the Q where F vanishes, which moves by (dF/dM)/(dF/dQ) per kilogram, so
+    /// that a few ulp of M are |dF/dM / dF/dQ| 2 eps M of Q (near a mu(I) arrest under a large
+    /// load, 1e8 times the Q scale's share of a tight tolerance). Implicit steps cannot resolve Q
+    /// below it.
     pub fn flow_noise(&self, y: Vector2<f64>) -> f64 {
-        let q = y[1];
+        let (m, q) = (y[0], y[1]);
         let step = 64.0 * f64::EPSILON * q.abs().max(f64::MIN_POSITIVE);
-        let force = |q: f64| self.drive(Vector2::new(y[0], q)).0;
+        let force = |q: f64| self.drive(Vector2::new(m, q)).0;
         let (f0, slope, _) = self.drive(y);
+        if slope == 0.0 {
+            return 0.0;
+        }
         let roughness = (force(q + step) + force(q - step) - 2.0 * f0).abs();
         let noise = roughness.max(4.0 * f64::EPSILON * f0.abs());
-        if slope != 0.0 {
-            (noise / slope).abs()
-        } else {
-            0.0
-        }
+        let mass_slope = self.model.gravity * self.head_slope_in_height(m / self.column(), q);
+        ((noise + 2.0 * f64::EPSILON * (mass_slope * m).abs()) / slope).abs()
+    }
+
+    /// d beta/dz at height `z` (m) and flow rate `q` (kg/s), the friction that Q sets included
+    /// (dimensionless): F changes with M by g d beta/dz (N/kg).
+    fn head_slope_in_height(&self, z: f64, q: f64) -> f64 {
+        let balance = &self.model.balance;
+        balance.head_slope(z)
+            - balance
+                .rate_dependence
+                .as_ref()
+                .map_or(0.0, |rate| rate.friction_head_slope(z, q.abs()))
     }
 
     /// dy/dt = (-Q, rho_b A_s F/(a M + m_w)) (docs/model.md §7). The flow starts from rest with
@@ -185,13 +200,7 @@ impl<'a> InertialSystem<'a> {
             0.0
         };
         // f2 = C F/m with m = a M + m_w: dF/dM = g d beta/dz.
-        let z = m / column;
-        let head_slope = model.balance.head_slope(z)
-            - model
-                .balance
-                .rate_dependence
-                .as_ref()
-                .map_or(0.0, |rate| rate.friction_head_slope(z, y[1].abs()));
+        let head_slope = self.head_slope_in_height(m / column, y[1]);
         let d_mass = column * (model.gravity * head_slope / moving - force * a / (moving * moving));
         Matrix2::new(0.0, -1.0, d_mass, d_flow)
     }
