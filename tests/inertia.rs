@@ -216,6 +216,29 @@ fn a_dominant_overweight_falls_freely() {
     assert!((d.mass_at(262.82531141600432) - half).abs() / m0 < 5e-10);
 }
 
+/// An affine head (no dissipation) under an overweight 3e12 times the grains' mass, a load head
+/// of 1.1e15 m: the closed form of Y took its difference from the top directly once its
+/// expansion had failed on 0 times an overflowing exponential (b |z - z0| = 2e5), losing 3e-7 of
+/// Y, and the M(t) quadrature ran out of pieces on the noise. Against the 30-digit mpmath
+/// integral of tools/reference/heavy_overweight_box.py, at the tolerance the random scene drew.
+#[test]
+fn an_affine_head_under_a_heavy_overweight_keeps_its_digits() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tools/reference/heavy_overweight_box.py"
+    ))
+    .unwrap();
+    let scene = text.split("\"\"\"").nth(3).unwrap();
+    let (_, model) = Scene::load(scene).unwrap();
+    let d = Discharge::solve(&model, 7.978242291035363e-13).unwrap();
+    assert!(rel(d.discharge_time(), 1873.3822797423995712) < 1e-12);
+    // M(t), whose representation once ran out of pieces, inverts back to its time.
+    let half = 0.5 * d.discharge_time();
+    let mass = d.mass_at(half);
+    assert!(mass > 0.0 && mass < model.initial_mass());
+    assert!(rel(d.time_to_reach(mass), half) < 1e-9);
+}
+
 /// The inertial references of `siloflow_references::INERTIAL` (30-digit mpmath, the Laplace-type
 /// integral of Q^2, `tools/reference/inertial.py`), independent of the Rust code.
 mod references {

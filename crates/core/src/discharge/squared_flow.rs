@@ -271,8 +271,16 @@ impl SquaredFlow {
         let top = anchor.head;
         let (slope0, curvature0) = (top.slope, top.curvature);
         let head_drop = step * top.secant_slope(step);
-        let slope_drop = curvature0 * step * phi1(b * step);
-        let curvature_drop = curvature0 * (-b * step).exp_m1();
+        // beta'' is a pure exponential: where it vanishes it vanishes everywhere, and its drops
+        // are 0 (not 0 times an exponential that overflows many decay lengths down).
+        let (slope_drop, curvature_drop) = if curvature0 == 0.0 {
+            (0.0, 0.0)
+        } else {
+            (
+                curvature0 * step * phi1(b * step),
+                curvature0 * (-b * step).exp_m1(),
+            )
+        };
         let (slope, curvature) = (slope0 + slope_drop, curvature0 + curvature_drop);
         let u0 = anchor.relaxation;
         let u_drop = 0.5 * self.epsilon * self.mass_factor * step;
