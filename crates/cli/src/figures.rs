@@ -298,3 +298,39 @@ pub fn plot(
     };
     plot::write_sized(out, inputs, &axes, &all, size)
 }
+
+#[cfg(test)]
+mod tests {
+    use std::f64::consts::PI;
+
+    use super::*;
+
+    /// Fig. 6a of a silo that keeps a stagnant heap (docs/model.md §15): without dissipation
+    /// Q = K sqrt((M - M_h)/(rho_b A_s)) with the heap of the issue's formula, 0 at the end mass
+    /// M_h (the curve once used the mass in the silo as the flowing column's).
+    #[test]
+    fn the_flow_curve_of_a_heaped_silo_counts_the_heap_out() {
+        let text = "[silo]\ndiameter = 0.016\nfill_height = 0.049\n[material]\n\
+                    grain_diameter = 0.001\nbulk_density = 1450.0\ntan_repose = 0.3\n[orifice]\n\
+                    type = \"circle\"\ndiameter = 0.006\n[pressure]\ntype = \"walters\"\n\
+                    tan_delta = 0.204\nwall_friction = 0.5\n[dissipation]\ntype = \"none\"\n";
+        let (_, model) = siloflow::core::Scene::load(text).unwrap();
+        let (r, a, slope) = (0.008f64, 0.003f64, 0.3);
+        let heap =
+            1450.0 * 2.0 * PI * slope * (r.powi(3) / 3.0 - a * r * r / 2.0 + a.powi(3) / 6.0);
+        let h = 0.006 - 1.72e-3;
+        let k = (2.0 * 9.81f64).sqrt() * 0.5 * 1450.0 * PI * h * h / 4.0;
+        let beverloo = model.beverloo_flow_rate();
+        let points = flow_against_mass(&model);
+        let (first, last) = (points[0], points[points.len() - 1]);
+        assert!((last.0 / heap - 1.0).abs() < 1e-13 && last.1 == 0.0);
+        for (mass, ratio) in [first, points[points.len() / 2]] {
+            let z = (mass - heap) / (1450.0 * PI * r * r);
+            let expected = k * z.sqrt() / beverloo;
+            assert!(
+                (ratio / expected - 1.0).abs() < 1e-13,
+                "{mass}: {ratio} vs {expected}"
+            );
+        }
+    }
+}
