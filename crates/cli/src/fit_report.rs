@@ -50,7 +50,7 @@ pub fn failure(error: FitError) -> Failure {
         FitError::UnknownParameter { name, allowed } => {
             Failure::BadInput(format!("--free {name}: expected {allowed}"))
         }
-        FitError::BadData(_) | FitError::NotIdentifiable { .. } => {
+        FitError::BadData(_) | FitError::NotIdentifiable { .. } | FitError::MissingStart { .. } => {
             Failure::BadInput(error.to_string())
         }
         _ => Failure::Internal(error.to_string()),

@@ -98,9 +98,21 @@ pub(crate) fn start_values(curves: &[Curve], fields: &[&str]) -> Result<Vec<f64>
                 .scene
                 .field_value(f)
                 .map_err(|e| FitError::Model(e.to_string()))?
-                .ok_or_else(|| FitError::Model(format!("the scene does not give `{f}`")))
+                .ok_or_else(|| FitError::MissingStart {
+                    field: (*f).to_owned(),
+                    example: start_example(f),
+                })
         })
         .collect()
+}
+
+/// A scene line that gives the optional field `field` a starting value, for a message.
+fn start_example(field: &str) -> &'static str {
+    match field {
+        "material.tan_repose" => "tan_repose = 0.3 in [material], docs/model.md §15",
+        "balance.head_reach" => "head_reach = 1.5 in [balance], docs/model.md §16",
+        _ => "the field with a value in its range",
+    }
 }
 
 /// Each curve's initial mass and its points between `window.0` and `window.1` of it.

@@ -30,6 +30,17 @@ pub enum FitError {
         /// The parameters this fit can vary.
         allowed: &'static str,
     },
+    /// A free parameter has no starting value in the scene (an optional field it does not give).
+    #[error(
+        "`{field}` is not in the scene: the fit starts from the scene's value, so give one there \
+         ({example})"
+    )]
+    MissingStart {
+        /// The dotted field.
+        field: String,
+        /// A line that gives it, for the message.
+        example: &'static str,
+    },
     /// The model cannot be evaluated at the starting parameters or during the fit.
     #[error("the model cannot be evaluated: {0}")]
     Model(String),
