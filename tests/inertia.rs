@@ -192,6 +192,14 @@ fn end_flow_rate_scales_as_the_square_root_of_the_applied_pressure() {
     assert!(rel(end_rate(900.0), 3.0 * end_rate(100.0)) < 1e-14);
 }
 
+/// The model of the scene a script of tools/reference/ holds in its second triple-quoted string.
+fn reference_scene(script: &str) -> Model {
+    let path = format!("{}/tools/reference/{script}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(path).unwrap();
+    let scene = text.split("\"\"\"").nth(3).unwrap();
+    Scene::load(scene).unwrap().1
+}
+
 /// Regression (found by tests/valid_scenes.rs): an overweight 3.5e7 times the grains' mass on an
 /// inviscid column of 876 m under g = 0.0127 m/s^2 falls almost freely (T ~ sqrt(2 z0/g)), Q
 /// three orders below its quasi-static value. The slow manifold's difference beyond one decay
@@ -201,13 +209,7 @@ fn end_flow_rate_scales_as_the_square_root_of_the_applied_pressure() {
 /// 5e-10 rather than the requested tolerance.
 #[test]
 fn a_dominant_overweight_falls_freely() {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tools/reference/heavy_overweight.py"
-    ))
-    .unwrap();
-    let scene = text.split("\"\"\"").nth(3).unwrap();
-    let (_, model) = Scene::load(scene).unwrap();
+    let model = reference_scene("heavy_overweight.py");
     let d = Discharge::solve(&model, 2.879937736149042e-13).unwrap();
     assert!(rel(d.discharge_time(), 371.69115387471518) < 5e-10);
     let half = 1719046.5462114470;
@@ -223,13 +225,7 @@ fn a_dominant_overweight_falls_freely() {
 /// integral of tools/reference/heavy_overweight_box.py, at the tolerance the random scene drew.
 #[test]
 fn an_affine_head_under_a_heavy_overweight_keeps_its_digits() {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tools/reference/heavy_overweight_box.py"
-    ))
-    .unwrap();
-    let scene = text.split("\"\"\"").nth(3).unwrap();
-    let (_, model) = Scene::load(scene).unwrap();
+    let model = reference_scene("heavy_overweight_box.py");
     let d = Discharge::solve(&model, 7.978242291035363e-13).unwrap();
     assert!(rel(d.discharge_time(), 1873.3822797423995712) < 1e-12);
     // M(t), whose representation once ran out of pieces, inverts back to its time.

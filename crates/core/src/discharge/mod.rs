@@ -183,7 +183,7 @@ impl Discharge {
                 model.initial_height,
                 z_r,
                 plateau_flow_rate,
-                model.mass_at_height(1.0),
+                model.bulk_density * model.silo_area,
                 below,
             )) as Arc<dyn Trajectory>
         });
