@@ -280,6 +280,10 @@ pub fn run(options: &AccuracyArgs) -> Result<(), Failure> {
     let references: References = serde_json::from_str(REFERENCES)
         .map_err(|e| Failure::Internal(format!("embedded references: {e}")))?;
     let selected = selected_cases(&references, options)?;
+    if let Some(path) = &options.plot {
+        // Refused now, not after minutes of timing.
+        plot::check_output(path, &[])?;
+    }
     let mut rows = Vec::new();
     for case in &selected {
         for method in METHODS {

@@ -271,7 +271,7 @@ pub enum FitCommand {
 }
 
 /// Options every fit takes.
-#[derive(Debug, Args)]
+#[derive(Debug, Clone, Args)]
 pub struct FitArgs {
     /// Data files (CSV with a header row, SI units).
     pub data: Vec<PathBuf>,

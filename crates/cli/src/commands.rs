@@ -73,6 +73,10 @@ fn common(args: crate::args::FitArgs) -> fit_report::Common {
 }
 
 fn run_fit(command: FitCommand) -> Result<(), Failure> {
+    let (FitCommand::Orifice { common: args, .. }
+    | FitCommand::Pressure { common: args }
+    | FitCommand::Discharge { common: args, .. }) = &command;
+    common(args.clone()).check_outputs()?;
     match command {
         FitCommand::Orifice {
             common: args,

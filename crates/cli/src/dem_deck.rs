@@ -15,7 +15,7 @@ fn flag(field: &str) -> String {
     }
 }
 
-/// Write the deck into `--out`, each file whole or not at all, and print its README.
+/// Write the deck into `--out`, every file or none, and print its README.
 pub fn run(args: &DemDeckArgs) -> Result<(), Failure> {
     let (scene, _) = input::load_scene(args.scene.scene.as_deref())?;
     let options = DemOptions {
@@ -42,9 +42,13 @@ pub fn run(args: &DemDeckArgs) -> Result<(), Failure> {
         Failure::BadInput(format!("--out {}: cannot create it: {e}", dir.display()))
     })?;
     let inputs: Vec<&std::path::Path> = args.scene.scene.iter().map(|p| p.as_path()).collect();
-    for (name, text) in &deck.files {
-        files::write_atomically(&dir.join(name), &inputs, text.as_bytes())?;
-    }
+    // All or nothing: a deck mixed from two scenes is worse than none.
+    let outputs: Vec<(std::path::PathBuf, &[u8])> = deck
+        .files
+        .iter()
+        .map(|(name, text)| (dir.join(name), text.as_bytes()))
+        .collect();
+    files::write_all_atomically(&outputs, &inputs)?;
     let readme = deck
         .files
         .iter()

@@ -100,6 +100,174 @@ pub fn refuse_input_as_output(out: &Path, inputs: &[&Path]) -> Result<(), Failur
     Ok(())
 }
 
+/// Where an output goes: the file a path names once a symbolic link is followed, and what is
+/// there now.
+struct Target {
+    /// The file written or replaced.
+    file: PathBuf,
+    /// Its metadata, if it exists.
+    existing: Option<fs::Metadata>,
+}
+
+impl Target {
+    /// The target of the output `path` (as the user gave it), after checking that it is none of
+    /// `inputs`, not a folder, and in a folder that exists.
+    fn of(path: &Path, inputs: &[&Path]) -> Result<Self, Failure> {
+        refuse_input_as_output(path, inputs)?;
+        let fail = |e: io::Error| output_failure(path, e);
+        // Follow a symbolic link to the file it names (which may not exist yet).
+        let file = match fs::symlink_metadata(path) {
+            Ok(meta) if meta.file_type().is_symlink() => match fs::canonicalize(path) {
+                Ok(resolved) => resolved,
+                Err(_) => {
+                    let link = fs::read_link(path).map_err(fail)?;
+                    path.parent().unwrap_or(Path::new(".")).join(link)
+                }
+            },
+            _ => path.to_owned(),
+        };
+        let existing = fs::metadata(&file).ok();
+        if existing.as_ref().is_some_and(fs::Metadata::is_dir) {
+            return Err(Failure::BadInput(format!(
+                "{}: cannot write the output: it is a folder",
+                path.display()
+            )));
+        }
+        let target = Self { file, existing };
+        if !target.special() && !target.dir().is_dir() {
+            return Err(fail(io::Error::from(io::ErrorKind::NotFound)));
+        }
+        Ok(target)
+    }
+
+    /// A device, FIFO or socket: written directly, never replaced.
+    fn special(&self) -> bool {
+        self.existing.as_ref().is_some_and(|m| !m.is_file())
+    }
+
+    fn dir(&self) -> PathBuf {
+        match self.file.parent() {
+            Some(dir) if !dir.as_os_str().is_empty() => dir.to_owned(),
+            _ => PathBuf::from("."),
+        }
+    }
+
+    /// The file as one path whatever way it was named: the folder resolved, the name kept.
+    fn identity(&self) -> PathBuf {
+        let dir = fs::canonicalize(self.dir()).unwrap_or_else(|_| self.dir());
+        self.file
+            .file_name()
+            .map_or_else(|| dir.clone(), |name| dir.join(name))
+    }
+}
+
+/// Check, before any work, that `path` can be written as an output (see [`write_output`]):
+/// none of `inputs`, not a folder, in a folder that exists.
+pub fn check_output(path: &Path, inputs: &[&Path]) -> Result<(), Failure> {
+    Target::of(path, inputs).map(|_| ())
+}
+
+/// Refuse outputs that name one file (the same path, a link to it, `./x` and `x`): one would
+/// silently overwrite the other.
+pub fn distinct_outputs(outputs: &[(&str, &Path)]) -> Result<(), Failure> {
+    let mut seen: Vec<(&str, &Path, PathBuf)> = Vec::new();
+    for &(flag, path) in outputs {
+        let identity = Target::of(path, &[])?.identity();
+        if let Some((first, first_path, _)) = seen.iter().find(|(_, _, i)| *i == identity) {
+            return Err(Failure::BadInput(format!(
+                "{flag} {} and {first} {}: both name one file: give each output its own",
+                path.display(),
+                first_path.display()
+            )));
+        }
+        seen.push((flag, path, identity));
+    }
+    Ok(())
+}
+
+/// An output written whole to a temporary file beside its target, not yet in place.
+struct Staged {
+    target: Target,
+    shown: PathBuf,
+    partial: Partial,
+    temp: tempfile::NamedTempFile,
+}
+
+impl Staged {
+    /// Write `target` (the output `shown`) to a temporary file with `write`, synced.
+    fn new(
+        target: Target,
+        shown: &Path,
+        write: impl FnOnce(&mut (dyn Write + Send)) -> Result<(), Failure>,
+    ) -> Result<Self, Failure> {
+        let fail = |e: io::Error| output_failure(shown, e);
+        let name = target
+            .file
+            .file_name()
+            .map_or_else(|| "output".to_owned(), |n| n.to_string_lossy().into_owned());
+        let mut partial = Partial::new(&target.dir(), &name).map_err(fail)?;
+        {
+            let file = partial.file.as_mut().map(|f| f.as_file_mut());
+            let Some(file) = file else {
+                return Err(Failure::Internal("the temporary output vanished".into()));
+            };
+            let mut out = BufWriter::new(file);
+            write(&mut out)?;
+            out.flush().map_err(fail)?;
+        }
+        let temp = partial
+            .file
+            .take()
+            .ok_or_else(|| Failure::Internal("the temporary output vanished".into()))?;
+        temp.as_file().sync_all().map_err(fail)?;
+        set_permissions(&temp, target.existing.as_ref()).map_err(fail)?;
+        Ok(Self {
+            target,
+            shown: shown.to_owned(),
+            partial,
+            temp,
+        })
+    }
+
+    /// Put the staged file in place of its target.
+    fn commit(self) -> Result<(), Failure> {
+        let fail = |e: io::Error| output_failure(&self.shown, e);
+        if hard_linked(self.target.existing.as_ref()) {
+            // Rewrite in place, so that every link sees the new content.
+            let mut source = File::open(self.temp.path()).map_err(fail)?;
+            let mut destination = fs::OpenOptions::new()
+                .write(true)
+                .truncate(true)
+                .open(&self.target.file)
+                .map_err(fail)?;
+            io::copy(&mut source, &mut destination).map_err(fail)?;
+            destination.sync_all().map_err(fail)?;
+        } else {
+            self.temp
+                .persist(&self.target.file)
+                .map_err(|e| fail(e.error))?;
+        }
+        self.partial.forget();
+        Ok(())
+    }
+}
+
+/// Write to a device, FIFO or socket directly.
+fn write_special(
+    target: &Target,
+    shown: &Path,
+    write: impl FnOnce(&mut (dyn Write + Send)) -> Result<(), Failure>,
+) -> Result<(), Failure> {
+    let fail = |e: io::Error| output_failure(shown, e);
+    let file = fs::OpenOptions::new()
+        .write(true)
+        .open(&target.file)
+        .map_err(fail)?;
+    let mut out = BufWriter::new(file);
+    write(&mut out)?;
+    out.flush().map_err(fail)
+}
+
 /// Write the output `path` (as the user gave it) with `write`, whole or not at all (see the
 /// module's rules), after checking that it is none of `inputs`.
 pub fn write_output(
@@ -107,79 +275,41 @@ pub fn write_output(
     inputs: &[&Path],
     write: impl FnOnce(&mut (dyn Write + Send)) -> Result<(), Failure>,
 ) -> Result<(), Failure> {
-    refuse_input_as_output(path, inputs)?;
-    let fail = |e: io::Error| output_failure(path, e);
-    // Follow a symbolic link to the file it names (which may not exist yet).
-    let target = match fs::symlink_metadata(path) {
-        Ok(meta) if meta.file_type().is_symlink() => match fs::canonicalize(path) {
-            Ok(resolved) => resolved,
-            Err(_) => {
-                let link = fs::read_link(path).map_err(fail)?;
-                path.parent().unwrap_or(Path::new(".")).join(link)
-            }
-        },
-        _ => path.to_owned(),
-    };
-    let existing = fs::metadata(&target).ok();
-    if let Some(meta) = &existing {
-        if meta.is_dir() {
-            return Err(Failure::BadInput(format!(
-                "{}: cannot write the output: it is a folder",
-                path.display()
-            )));
-        }
-        if !meta.is_file() {
-            // A device, FIFO or socket: written directly, never replaced.
-            let file = fs::OpenOptions::new()
-                .write(true)
-                .open(&target)
-                .map_err(fail)?;
-            let mut out = BufWriter::new(file);
-            write(&mut out)?;
-            return out.flush().map_err(fail);
+    let target = Target::of(path, inputs)?;
+    if target.special() {
+        return write_special(&target, path, write);
+    }
+    Staged::new(target, path, write)?.commit()
+}
+
+/// Write every file of `outputs` (path, bytes), all or none: each is checked and written whole
+/// beside its target before any target is replaced, and two that name one file are refused.
+pub fn write_all_atomically(outputs: &[(PathBuf, &[u8])], inputs: &[&Path]) -> Result<(), Failure> {
+    let named: Vec<(&str, &Path)> = outputs.iter().map(|(p, _)| ("file", p.as_path())).collect();
+    distinct_outputs(&named)?;
+    let targets: Vec<Target> = outputs
+        .iter()
+        .map(|(path, _)| Target::of(path, inputs))
+        .collect::<Result<_, _>>()?;
+    let mut staged = Vec::new();
+    let mut special = Vec::new();
+    for (target, (path, bytes)) in targets.into_iter().zip(outputs) {
+        if target.special() {
+            special.push((target, path, *bytes));
+        } else {
+            staged.push(Staged::new(target, path, |out| {
+                out.write_all(bytes).map_err(|e| output_failure(path, e))
+            })?);
         }
     }
-    let dir = match target.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => dir.to_owned(),
-        _ => PathBuf::from("."),
-    };
-    if !dir.is_dir() {
-        return Err(fail(io::Error::from(io::ErrorKind::NotFound)));
+    for file in staged {
+        file.commit()?;
     }
-    let name = target
-        .file_name()
-        .map_or_else(|| "output".to_owned(), |n| n.to_string_lossy().into_owned());
-    let mut partial = Partial::new(&dir, &name).map_err(fail)?;
-    {
-        let file = partial.file.as_mut().map(|f| f.as_file_mut());
-        let Some(file) = file else {
-            return Err(Failure::Internal("the temporary output vanished".into()));
-        };
-        let mut out = BufWriter::new(file);
-        write(&mut out)?;
-        out.flush().map_err(fail)?;
+    for (target, path, bytes) in special {
+        write_special(&target, path, |out| {
+            out.write_all(bytes).map_err(|e| output_failure(path, e))
+        })?;
     }
-    let temp = partial
-        .file
-        .take()
-        .ok_or_else(|| Failure::Internal("the temporary output vanished".into()))?;
-    temp.as_file().sync_all().map_err(fail)?;
-    set_permissions(&temp, existing.as_ref()).map_err(fail)?;
-    if hard_linked(existing.as_ref()) {
-        // Rewrite in place, so that every link sees the new content.
-        let mut source = File::open(temp.path()).map_err(fail)?;
-        let mut destination = fs::OpenOptions::new()
-            .write(true)
-            .truncate(true)
-            .open(&target)
-            .map_err(fail)?;
-        io::copy(&mut source, &mut destination).map_err(fail)?;
-        destination.sync_all().map_err(fail)?;
-        drop(temp);
-    } else {
-        temp.persist(&target).map_err(|e| fail(e.error))?;
-    }
-    partial.forget();
     Ok(())
 }
 

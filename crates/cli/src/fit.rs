@@ -91,7 +91,9 @@ fn write_scene(
     );
     if let Some((high, low)) = window {
         text.push_str(&format!(
-            "# window: {high} to {low} of each run's initial mass\n"
+            "# window: {} to {} of each run's initial mass\n",
+            siloflow::check::number(high),
+            siloflow::check::number(low)
         ));
     }
     text.push_str(&format!(
@@ -339,6 +341,17 @@ fn discharge_curves(
     for path in &common.data {
         let table = Table::read(path).map_err(failure)?;
         let (times, masses) = discharge_series(&table, scene_mass).map_err(failure)?;
+        // The model starts from the scene's fill: data that start fuller cannot be its run.
+        let first = masses.first().copied().unwrap_or(0.0);
+        if first > scene_mass * (1.0 + siloflow::fit::data::MASS_NOISE) {
+            return Err(Failure::BadInput(format!(
+                "{}: the first mass, {} kg, is more than the scene's silo holds at its fill ({} \
+                 kg): give the scene of the experiment (silo.fill_height or silo.initial_mass)",
+                path.display(),
+                siloflow::check::number(first),
+                siloflow::check::number(scene_mass)
+            )));
+        }
         curves.push(Curve {
             name: name_of(path),
             scene: scene.clone(),
@@ -348,7 +361,7 @@ fn discharge_curves(
     }
     let mut frictions = vec![None; curves.len()];
     for run in dem_runs(common, scene)? {
-        frictions.push(run.particle_friction());
+        frictions.push(run.particle_friction().map_err(failure)?);
         curves.push(Curve {
             name: name_of(Path::new(&run.source)),
             scene: run.scene(scene).map_err(failure)?,

@@ -32,6 +32,22 @@ impl Common {
             .collect()
     }
 
+    /// Check the outputs before any fitting: each writable, `--plot` a chart, and not both one
+    /// file.
+    pub fn check_outputs(&self) -> Result<(), Failure> {
+        let inputs = self.inputs();
+        if let Some(path) = &self.plot {
+            crate::plot::check_output(path, &inputs)?;
+        }
+        if let Some(path) = &self.write_scene {
+            crate::files::check_output(path, &inputs)?;
+        }
+        if let (Some(plot), Some(scene)) = (&self.plot, &self.write_scene) {
+            crate::files::distinct_outputs(&[("--plot", plot), ("--write-scene", scene)])?;
+        }
+        Ok(())
+    }
+
     /// The data files, for messages.
     pub fn sources(&self) -> String {
         let names: Vec<String> = self
@@ -44,16 +60,26 @@ impl Common {
     }
 }
 
-/// A fit error as a failure: bad data or an unidentifiable parameter is bad input (exit 2).
+/// A fit error as a failure: everything the data or the request cause is bad input (exit 2);
+/// only a model that cannot be evaluated on a valid scene is siloflow's own failure (exit 1).
 pub fn failure(error: FitError) -> Failure {
     match error {
         FitError::UnknownParameter { name, allowed } => {
             Failure::BadInput(format!("--free {name}: expected {allowed}"))
         }
-        FitError::BadData(_) | FitError::NotIdentifiable { .. } | FitError::MissingStart { .. } => {
-            Failure::BadInput(error.to_string())
-        }
-        _ => Failure::Internal(error.to_string()),
+        FitError::BadData(_)
+        | FitError::NotIdentifiable { .. }
+        | FitError::MissingStart { .. }
+        | FitError::NotInScene { .. }
+        | FitError::RunAway { .. }
+        | FitError::Unbounded { .. } => Failure::BadInput(error.to_string()),
+        // Levenberg-Marquardt gave up: the data and the free set, not siloflow, are at fault
+        // for an ill-posed fit; say what to change.
+        FitError::NotConverged(_) => Failure::BadInput(format!(
+            "{error}: free fewer parameters, widen --window, or start from a scene closer to the \
+             data"
+        )),
+        FitError::Model(_) => Failure::Internal(error.to_string()),
     }
 }
 

@@ -65,7 +65,8 @@ pub fn bounded_list(flag: &str, values: &[f64], max: f64, unit: &str) -> Result<
 }
 
 /// The times of `--times-file`: numbers separated by commas, spaces or line breaks (`#` starts a
-/// comment), or a CSV whose header names a `time` column; at most [`MAX_POINTS`] of them.
+/// comment), or a CSV (fields between commas) whose header names a `time` column; at most
+/// [`MAX_POINTS`] of them.
 pub fn times_file(path: &Path) -> Result<Vec<f64>, Failure> {
     let shown = path.display();
     let text = read(path, siloflow::fit::data::MAX_DATA_BYTES, "a list of times")?;
@@ -86,6 +87,11 @@ pub fn times_file(path: &Path) -> Result<Vec<f64>, Failure> {
         )));
     };
     let header = split(first);
+    let header = if header[0].parse::<f64>().is_ok() {
+        header
+    } else {
+        first.split(',').map(|h| h.trim().to_owned()).collect()
+    };
     // A header when its first field is not a number: the times are then its `time` column.
     let (column, mut times) = if header[0].parse::<f64>().is_ok() {
         (None, Vec::new())
@@ -102,7 +108,11 @@ pub fn times_file(path: &Path) -> Result<Vec<f64>, Failure> {
         .filter(|_| column.is_none())
         .chain(lines);
     for (number, line) in rows {
-        let fields = split(line);
+        // Below a header the rows are CSV: fields between commas, each one value.
+        let fields: Vec<String> = match column {
+            Some(_) => line.split(',').map(|f| f.trim().to_owned()).collect(),
+            None => split(line),
+        };
         let chosen: Vec<&String> = match column {
             Some(c) => fields.get(c).into_iter().collect(),
             None => fields.iter().collect(),

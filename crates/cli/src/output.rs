@@ -150,7 +150,10 @@ pub fn summary_text(name: &str, s: &Summary, times: &[FractionTime]) -> Result<(
         format!("residual mass:              {:.6e} kg", s.residual_mass),
     ];
     for t in times {
-        let label = format!("time to {} % discharged:", 100.0 * t.fraction);
+        let label = format!(
+            "time to {} % discharged:",
+            siloflow::check::number(100.0 * t.fraction)
+        );
         lines.push(format!(
             "{label:<28}{}",
             t.time.map_or_else(

@@ -46,7 +46,8 @@ impl Series {
 pub enum Scale {
     /// A linear axis.
     Linear,
-    /// A logarithmic axis, ticks at powers of ten (values <= 0 left out).
+    /// A logarithmic axis, ticks at powers of ten (values below [`LOG_FLOOR`], and so those
+    /// <= 0, left out).
     Log,
     /// Logarithmic where the values are spread over decades (a quarter of the positive ones or
     /// more lie [`DECADES_FOR_LOG`] decades or more below the largest), none is negative and at
@@ -62,6 +63,16 @@ pub const DECADES_FOR_LOG: f64 = 2.0;
 /// The share of zeros an automatic log axis may leave out.
 pub const LOG_DROPPED_SHARE: f64 = 0.05;
 
+/// The smallest value a logarithmic axis shows: smaller ones are left out, as zeros are. Near
+/// the subnormal numbers plotters' decade ticks never end (1e-315 hung the chart), and no
+/// measured SI quantity of a silo is that small.
+pub const LOG_FLOOR: f64 = 1e-300;
+
+/// Whether a log axis can show `v`: finite and at least [`LOG_FLOOR`].
+fn on_log_axis(v: f64) -> bool {
+    v.is_finite() && v >= LOG_FLOOR
+}
+
 impl Scale {
     /// Whether an axis over `values` is logarithmic.
     pub fn is_log(self, values: &[f64]) -> bool {
@@ -70,7 +81,8 @@ impl Scale {
             Self::Log => true,
             Self::Auto => {
                 let finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
-                let mut positive: Vec<f64> = finite.iter().copied().filter(|v| *v > 0.0).collect();
+                let mut positive: Vec<f64> =
+                    finite.iter().copied().filter(|v| on_log_axis(*v)).collect();
                 positive.sort_by(f64::total_cmp);
                 let zeros = finite.len() - positive.len();
                 match (positive.get(positive.len() / 4), positive.last()) {
@@ -112,7 +124,7 @@ const COLOURS: [RGBColor; 8] = [
 ];
 
 fn range(values: impl Iterator<Item = f64> + Clone, log: bool) -> (f64, f64) {
-    let usable = values.filter(|v| v.is_finite() && (!log || *v > 0.0));
+    let usable = values.filter(|v| if log { on_log_axis(*v) } else { v.is_finite() });
     let lo = usable.clone().fold(f64::INFINITY, f64::min);
     let hi = usable.fold(f64::NEG_INFINITY, f64::max);
     if !lo.is_finite() {
@@ -340,9 +352,18 @@ where
         .iter()
         .copied()
         .filter(|(x, y)| {
-            x.is_finite() && y.is_finite() && (!log.x || *x > 0.0) && (!log.y || *y > 0.0)
+            let shown = |v: f64, log: bool| if log { on_log_axis(v) } else { v.is_finite() };
+            shown(*x, log.x) && shown(*y, log.y)
         })
         .collect();
+    // Markers are thinned to about MEASURED_MARKERS: a million rows would make an SVG that no
+    // rasteriser takes (resvg's node limit) and that no eye can read.
+    let points = if series.markers_only {
+        let step = (points.len() / MEASURED_MARKERS).max(1);
+        points.into_iter().step_by(step).collect()
+    } else {
+        points
+    };
     let markers = |points: Vec<(f64, f64)>| {
         points
             .into_iter()
@@ -384,6 +405,13 @@ pub fn rasterise(svg: &str, size: Size) -> Result<Vec<u8>, Failure> {
     pixmap.fill(tiny_skia::Color::WHITE);
     resvg::render(&tree, tiny_skia::Transform::default(), &mut pixmap.as_mut());
     pixmap.encode_png().map_err(plot_error)
+}
+
+/// Check, before any work, that a chart can be written to `path`: an `.svg` or `.png` name, a
+/// folder that exists, none of `inputs`.
+pub fn check_output(path: &Path, inputs: &[&Path]) -> Result<(), Failure> {
+    ImageFormat::of(path)?;
+    files::check_output(path, inputs)
 }
 
 /// Render and write the chart to `path` atomically at the default size; `inputs` may not be

@@ -74,7 +74,10 @@ fn measures(v: &Validation) -> Vec<(String, &'static str, Comparison)> {
     let mut rows = vec![("plateau_flow_rate".to_owned(), "kg/s", v.plateau_flow_rate)];
     for (fraction, comparison) in &v.times_to_fractions {
         rows.push((
-            format!("time_to_{}_percent", fraction * 100.0),
+            format!(
+                "time_to_{}_percent",
+                siloflow::check::number(fraction * 100.0)
+            ),
             "s",
             *comparison,
         ));
@@ -230,12 +233,6 @@ fn data_span(times: &[f64], duration: f64) -> usize {
 
 /// Run `siloflow validate`.
 pub fn run(options: &ValidateArgs) -> Result<(), Failure> {
-    let (scene, _) = input::load_scene(Some(&options.scene))?;
-    let runs = runs(options, &scene)?;
-    let validations = runs
-        .iter()
-        .map(|run| validate(&run.name, &run.scene, &run.times, &run.masses).map_err(bad))
-        .collect::<Result<Vec<_>, _>>()?;
     let inputs: Vec<&Path> = options
         .dem
         .iter()
@@ -243,6 +240,19 @@ pub fn run(options: &ValidateArgs) -> Result<(), Failure> {
         .chain(std::iter::once(&options.scene))
         .map(PathBuf::as_path)
         .collect();
+    // The figures' paths are checked before any solving.
+    for path in options.plot.iter().chain(&options.plot_flow) {
+        plot::check_output(path, &inputs)?;
+    }
+    if let (Some(mass), Some(flow)) = (&options.plot, &options.plot_flow) {
+        crate::files::distinct_outputs(&[("--plot", mass), ("--plot-flow", flow)])?;
+    }
+    let (scene, _) = input::load_scene(Some(&options.scene))?;
+    let runs = runs(options, &scene)?;
+    let validations = runs
+        .iter()
+        .map(|run| validate(&run.name, &run.scene, &run.times, &run.masses).map_err(bad))
+        .collect::<Result<Vec<_>, _>>()?;
     plots(options, &runs, &inputs)?;
     match options.format {
         ValidateFormat::Text => write_text(&validations),

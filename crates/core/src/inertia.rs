@@ -32,6 +32,16 @@ pub enum KineticEnergy {
     CentreOfMass,
 }
 
+impl KineticEnergy {
+    /// The name a scene gives it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::PlugFlow => "plug_flow",
+            Self::CentreOfMass => "centre_of_mass",
+        }
+    }
+}
+
 /// The `[balance]` table of a scene.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -39,9 +49,9 @@ pub struct BalanceOptions {
     /// Keep dK/dt in the balance (default false: the quasi-static Eq. 8).
     #[serde(default)]
     pub inertia: bool,
-    /// The kinetic-energy convention when `inertia` is on.
-    #[serde(default)]
-    pub kinetic_energy: KineticEnergy,
+    /// The kinetic-energy convention, with `inertia` on only (plug flow when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kinetic_energy: Option<KineticEnergy>,
     /// lambda: the head at the orifice is that of a column at most lambda h tall (docs/model.md
     /// §16); absent, the paper's model.
     #[serde(default, skip_serializing_if = "Option::is_none")]

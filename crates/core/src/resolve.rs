@@ -35,6 +35,14 @@ impl Scene {
             .and_then(Friction::checked)
             .map_err(|e| e.within("dissipation"))?;
         scene.solver.checked().map_err(|e| e.within("solver"))?;
+        if let (Some(energy), false) = (scene.balance.kinetic_energy, scene.balance.inertia) {
+            return Err(FieldError::not_allowed(
+                "balance.kinetic_energy",
+                format!("\"{}\"", energy.name()),
+                "given only with inertia = true: the quasi-static balance (Eq. 8) carries no \
+                 kinetic energy (docs/model.md §7)",
+            ));
+        }
         let silo_area = section.area();
         let (top_pressure, overweight_mass) = match &scene.load {
             None => (0.0, 0.0),
@@ -99,7 +107,7 @@ impl Scene {
             inertia: scene
                 .balance
                 .inertia
-                .then(|| Inertia::new(scene.balance.kinetic_energy)),
+                .then(|| Inertia::new(scene.balance.kinetic_energy.unwrap_or_default())),
             balance,
         })
     }

@@ -21,6 +21,16 @@ pub enum SweepError {
     /// The field is not a numeric field of the scene.
     #[error(transparent)]
     UnknownField(#[from] UnknownField),
+    /// Two variations set one quantity: the same field twice, or both ways of giving the fill.
+    #[error("{first} and {second}: {reason}")]
+    Conflict {
+        /// The first field.
+        first: String,
+        /// The second field.
+        second: String,
+        /// Why they cannot both vary.
+        reason: &'static str,
+    },
     /// The values cannot be read.
     #[error("`{spec}`: {reason}")]
     BadSpec {
@@ -189,6 +199,20 @@ impl FromStr for Variation {
     }
 }
 
+/// Why the fields `a` and `b` cannot both vary: one field twice would write two columns of one
+/// name and solve only the last value; `silo.fill_height` and `silo.initial_mass` each clear the
+/// other ([`Scene::set_field`]), so a row would be labelled with a fill it does not solve.
+fn conflict(a: &str, b: &str) -> Option<&'static str> {
+    let fill = ["silo.fill_height", "silo.initial_mass"];
+    if a == b {
+        Some("a field varies once; list every value in one --vary (v1,v2,...)")
+    } else if fill.contains(&a) && fill.contains(&b) {
+        Some("both give the fill (each clears the other): vary one of them")
+    } else {
+        None
+    }
+}
+
 /// The Cartesian grid of a sweep, the last variation varying fastest.
 #[derive(Debug, Clone)]
 pub struct Grid {
@@ -202,8 +226,17 @@ impl Grid {
     /// field of the scene.
     pub fn new(scene: &Scene, variations: Vec<Variation>) -> Result<Self, SweepError> {
         let base = scene.clone();
-        for variation in &variations {
+        for (i, variation) in variations.iter().enumerate() {
             base.check_field(&variation.field)?;
+            for earlier in &variations[..i] {
+                if let Some(reason) = conflict(&earlier.field, &variation.field) {
+                    return Err(SweepError::Conflict {
+                        first: earlier.field.clone(),
+                        second: variation.field.clone(),
+                        reason,
+                    });
+                }
+            }
         }
         let size = variations
             .iter()
@@ -298,6 +331,28 @@ pub fn shard(len: u64, spec: &str) -> Result<Range<u64>, SweepError> {
 mod tests {
     use super::*;
 
+    /// One field twice, or the fill given both ways, is refused: the rows would be labelled
+    /// with values that were not solved.
+    #[test]
+    fn conflicting_variations_are_refused() {
+        let scene = Scene::paper();
+        let vary = |specs: &[&str]| {
+            Grid::new(
+                &scene,
+                specs
+                    .iter()
+                    .map(|s| s.parse::<Variation>().unwrap())
+                    .collect(),
+            )
+        };
+        let both = vary(&["silo.initial_mass=0.1", "silo.fill_height=0.2"]).unwrap_err();
+        assert!(matches!(both, SweepError::Conflict { .. }), "{both}");
+        assert!(both.to_string().contains("both give the fill"), "{both}");
+        let twice = vary(&["orifice.diameter=0.005", "orifice.diameter=0.006"]).unwrap_err();
+        assert!(twice.to_string().contains("varies once"), "{twice}");
+        assert!(vary(&["orifice.diameter=0.005", "silo.fill_height=0.2"]).is_ok());
+    }
+
     #[test]
     fn specs() {
         let v: Variation = "orifice.diameter=0.004:0.012:5".parse().unwrap();
@@ -367,8 +422,12 @@ mod tests {
         );
         let err = Grid::new(&scene, vec!["orifice.type=1".parse().unwrap()]).unwrap_err();
         assert!(matches!(err, SweepError::UnknownField(_)), "{err}");
-        let big = "silo.diameter=1:2:1099511627776";
-        let err = Grid::new(&scene, vec![big.parse().unwrap(), big.parse().unwrap()]).unwrap_err();
+        let (big, other) = (
+            "silo.diameter=1:2:1099511627776",
+            "orifice.diameter=0.001:0.002:1099511627776",
+        );
+        let err =
+            Grid::new(&scene, vec![big.parse().unwrap(), other.parse().unwrap()]).unwrap_err();
         assert!(matches!(err, SweepError::TooLarge { .. }), "{err}");
     }
 }

@@ -58,12 +58,26 @@ pub fn read_text(path: &Path, limit: u64, what: &'static str) -> Result<String, 
             what,
         });
     }
-    String::from_utf8(bytes).map_err(|_| ReadError::NotText { path: shown })
+    let mut text = String::from_utf8(bytes).map_err(|_| ReadError::NotText { path: shown })?;
+    // A UTF-8 byte-order mark (spreadsheets write one) is no part of the first line's text.
+    if text.starts_with('\u{feff}') {
+        text.drain(..'\u{feff}'.len_utf8());
+    }
+    Ok(text)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_byte_order_mark_is_skipped() {
+        let path = std::env::temp_dir().join(format!("siloflow-bom-{}.csv", std::process::id()));
+        std::fs::write(&path, "\u{feff}time,mass\n").unwrap();
+        let text = read_text(&path, 100, "a data table").unwrap();
+        std::fs::remove_file(&path).unwrap();
+        assert_eq!(text, "time,mass\n");
+    }
 
     #[test]
     fn endless_files_stop_at_the_limit() {

@@ -5,7 +5,7 @@ use std::path::Path;
 use siloflow_core::Scene;
 use siloflow_core::geometry::Section;
 
-use crate::FitError;
+use crate::{FitError, run_name};
 
 /// The largest LIGGGHTS file or CSV table read (bytes).
 pub const MAX_DATA_BYTES: u64 = 1 << 28;
@@ -145,12 +145,18 @@ pub fn discharge_series(
 ) -> Result<(Vec<f64>, Vec<f64>), FitError> {
     let times = table.require("time")?;
     increasing(&table.source, "time", &times)?;
+    let from_discharged = |out: &[f64]| -> Result<Vec<f64>, FitError> {
+        non_negative(&table.source, "discharged_mass", out)?;
+        let first = out.first().copied().unwrap_or(0.0);
+        Ok(out.iter().map(|d| initial_mass - (d - first)).collect())
+    };
     let masses = if let Some(masses) = table.column("mass") {
+        if let Some(out) = table.column("discharged_mass") {
+            agree(&table.source, &masses, &from_discharged(&out)?)?;
+        }
         masses
     } else if let Some(out) = table.column("discharged_mass") {
-        non_negative(&table.source, "discharged_mass", &out)?;
-        let first = out.first().copied().unwrap_or(0.0);
-        out.iter().map(|d| initial_mass - (d - first)).collect()
+        from_discharged(&out)?
     } else {
         return Err(bad(format!(
             "{}: no `mass` or `discharged_mass` column: a discharge is read as time,mass (kg \
@@ -161,7 +167,44 @@ pub fn discharge_series(
         )));
     };
     non_negative(&table.source, "mass", &masses)?;
+    let m0 = masses.first().copied().unwrap_or(0.0);
+    if let Some(i) = masses.iter().position(|m| *m > m0 * (1.0 + MASS_NOISE)) {
+        return Err(bad(format!(
+            "{}: row {}: a mass of {} kg, above the first row's {} kg by more than {} %: a \
+             discharge's mass does not rise",
+            table.source,
+            i + 2,
+            siloflow_check::number(masses[i]),
+            siloflow_check::number(m0),
+            MASS_NOISE * 100.0
+        )));
+    }
     Ok((times, masses))
+}
+
+/// How far a measured mass may stray above the first row's, or a `mass` column from what its
+/// `discharged_mass` column gives, as a share of the first mass: a load cell's noise.
+pub const MASS_NOISE: f64 = 0.01;
+
+/// An error unless the mass lost by the `mass` column `masses` and the mass discharged by the
+/// `discharged_mass` column, both since the first row, agree within [`MASS_NOISE`] of the first
+/// mass at every row (`from_discharged` is any initial mass less the discharged mass).
+fn agree(source: &str, masses: &[f64], from_discharged: &[f64]) -> Result<(), FitError> {
+    let (m0, d0) = (masses[0], from_discharged[0]);
+    match masses
+        .iter()
+        .zip(from_discharged)
+        .position(|(m, d)| ((m0 - m) - (d0 - d)).abs() > MASS_NOISE * m0)
+    {
+        Some(i) => Err(bad(format!(
+            "{source}: row {}: `mass` says {} kg left since the first row, `discharged_mass` {} \
+             kg: give one of the two columns, or make them agree",
+            i + 2,
+            siloflow_check::number(m0 - masses[i]),
+            siloflow_check::number(d0 - from_discharged[i])
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// A LIGGGHTS discharge: columns t, grains_inside, base_force_z, ke_trans, ke_rot, pe_grav
@@ -204,7 +247,7 @@ impl DemRun {
     ) -> Result<Self, FitError> {
         let source = path.display().to_string();
         let (mut times, mut masses, mut base_force) = (Vec::new(), Vec::new(), Vec::new());
-        let mut first_pe = None;
+        let (mut first_pe, mut first_count) = (None, None);
         for item in data_lines(&source, text) {
             let (i, line) = item?;
             let fields: Vec<f64> = line
@@ -226,14 +269,25 @@ impl DemRun {
             }
             first_pe.get_or_insert(fields[5]);
             times.push(fields[0]);
-            if fields[1] < 0.0 {
+            let grains = fields[1];
+            if grains < 0.0 {
                 return Err(bad(format!(
                     "{source}: line {}, column `grains_inside`: {} grains is negative",
                     i + 1,
-                    siloflow_check::number(fields[1])
+                    siloflow_check::number(grains)
                 )));
             }
-            masses.push(fields[1] * grain_mass);
+            let settled = *first_count.get_or_insert(grains);
+            if grains.fract() != 0.0 || grains > settled {
+                return Err(bad(format!(
+                    "{source}: line {}, column `grains_inside`: {} grains is not a whole count of \
+                     at most the first row's {} (grains only leave a discharging silo)",
+                    i + 1,
+                    siloflow_check::number(grains),
+                    siloflow_check::number(settled)
+                )));
+            }
+            masses.push(grains * grain_mass);
             base_force.push(-fields[2]);
         }
         if times.len() < 3 {
@@ -246,11 +300,22 @@ impl DemRun {
         let t0 = times[0];
         times.iter_mut().for_each(|t| *t -= t0);
         let m0 = masses[0];
-        let height = 2.0 * first_pe.unwrap_or(0.0) / (m0 * gravity);
-        let bulk_density = m0 / (silo_area * height);
-        if !(bulk_density.is_finite() && bulk_density > 0.0) {
+        let pe = first_pe.unwrap_or(0.0);
+        if !(m0 > 0.0) {
             return Err(bad(format!(
-                "{source}: the first row gives no positive column height"
+                "{source}: the first row counts no grain: a discharge starts from a settled fill"
+            )));
+        }
+        // H = 2 pe/(M g): the column's centre of mass is at half its height.
+        let height = 2.0 * pe / (m0 * gravity);
+        let bulk_density = m0 / (silo_area * height);
+        if !(pe > 0.0 && height.is_finite() && bulk_density.is_finite() && bulk_density > 0.0) {
+            return Err(bad(format!(
+                "{source}: the first row's pe_grav_inside = {} J over {} kg of grains puts the \
+                 column's centre of mass at {} m: a settled column has a positive, finite height",
+                siloflow_check::number(pe),
+                siloflow_check::number(m0),
+                siloflow_check::number(height / 2.0)
             )));
         }
         Ok(Self {
@@ -300,7 +365,19 @@ impl DemRun {
             ))
         })?;
         let grain_mass = std::f64::consts::PI * d * d * d / 6.0 * rho;
-        Self::from_print(path, &text, grain_mass, silo_area, scene.material.gravity)
+        let run = Self::from_print(path, &text, grain_mass, silo_area, scene.material.gravity)?;
+        if run.bulk_density > rho {
+            return Err(bad(format!(
+                "{}: read in the scene's silo (cross-section {} m^2), the settled column would \
+                 have a bulk density of {} kg/m^3, more than the grains' own {} kg/m^3: the run's \
+                 silo is wider than the scene's, or its grains differ; give the scene of the run",
+                path.display(),
+                siloflow_check::number(silo_area),
+                siloflow_check::number(run.bulk_density),
+                siloflow_check::number(rho)
+            )));
+        }
+        Ok(run)
     }
 
     /// A `fix massflow/mesh` series (`text` of `path`): t (s), the mass crossed (kg), the count,
@@ -338,6 +415,15 @@ impl DemRun {
         }
         increasing(&source, "t", &times)?;
         non_negative(&source, "mass_crossed", &crossed)?;
+        if let Some(i) = crossed.windows(2).position(|w| w[1] < w[0]) {
+            return Err(bad(format!(
+                "{source}: row {}, column `mass_crossed`: {} kg after {} kg: the mass crossed is \
+                 cumulative and never falls",
+                i + 2,
+                siloflow_check::number(crossed[i + 1]),
+                siloflow_check::number(crossed[i])
+            )));
+        }
         let (t0, c0) = (times[0], crossed[0]);
         times.iter_mut().for_each(|t| *t -= t0);
         let masses: Vec<f64> = crossed.iter().map(|c| initial - (c - c0)).collect();
@@ -358,41 +444,42 @@ impl DemRun {
         })
     }
 
-    /// The orifice diameter written in the file name as `Do<number>mm` (m): digits with an
-    /// optional decimal point, no sign, between 0 and the silo's narrowest span `silo_diameter`
-    /// (m) exclusive.
+    /// The orifice diameter written in the file name as `Do<number>mm` (m): an unsigned decimal
+    /// number (`6`, `4.5`, `1e-4`; [`crate::run_name`]), between 0 and the silo's narrowest
+    /// span `silo_diameter` (m) exclusive; exactly one such tag.
     pub fn orifice_size(&self, silo_diameter: f64) -> Result<f64, FitError> {
         let name = Path::new(&self.source)
             .file_name()
             .and_then(|n| n.to_str())
             .unwrap_or_default();
-        let written: Vec<&str> = name
-            .match_indices("Do")
-            .filter_map(|(at, _)| {
-                let rest = &name[at + 2..];
-                rest.find("mm").map(|end| &rest[..end])
-            })
-            .collect();
-        let plain = |number: &&&str| {
-            !number.is_empty()
-                && number.chars().all(|c| c.is_ascii_digit() || c == '.')
-                && number.chars().filter(|c| *c == '.').count() <= 1
-        };
-        let size = match (written.iter().find(plain), written.first()) {
-            (Some(number), _) => number.parse::<f64>().unwrap_or(f64::NAN) * 1e-3,
-            (None, Some(number)) => {
-                return Err(bad(format!(
+        let written = run_name::tagged(name, "Do", "mm");
+        let size = match written.as_slice() {
+            [number] => run_name::metres_of_millimetres(number).ok_or_else(|| {
+                bad(format!(
                     "{}: `Do{number}mm` in the file name: `{number}` is not a plain number of \
-                     millimetres (digits and at most one decimal point, no sign)",
+                     millimetres (digits, at most one decimal point and an optional exponent, \
+                     no sign)",
                     self.source
-                )));
-            }
-            (None, None) => {
+                ))
+            })?,
+            [] => {
                 return Err(bad(format!(
                     "{}: the file name carries no orifice diameter `Do<N>mm` (e.g. \
                      liggghts_mu0.5_Do6mm.txt): rename the file so that each run's orifice is \
                      known",
                     self.source
+                )));
+            }
+            several => {
+                return Err(bad(format!(
+                    "{}: the file name carries {} orifice tags ({}): name one `Do<N>mm`",
+                    self.source,
+                    several.len(),
+                    several
+                        .iter()
+                        .map(|n| format!("Do{n}mm"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 )));
             }
         };
@@ -403,31 +490,51 @@ impl DemRun {
                 "{}: the orifice diameter in the file name, {} mm, must be > 0 and < the silo \
                  diameter {} mm",
                 self.source,
-                siloflow_check::number(size * 1e3),
-                siloflow_check::number(silo_diameter * 1e3)
+                run_name::millimetres_text(size),
+                run_name::millimetres_text(silo_diameter)
             )))
         }
     }
 
-    /// The particle friction written in the file name as `mu<number>` (e.g. `mu0.5`), if any:
-    /// the grain-grain friction of the DEM contacts, which groups runs for a friction table.
-    pub fn particle_friction(&self) -> Option<f64> {
-        let name = Path::new(&self.source).file_name()?.to_str()?;
-        name.match_indices("mu").find_map(|(at, _)| {
-            let rest = &name[at + 2..];
-            let end = rest
-                .find(|c: char| !(c.is_ascii_digit() || c == '.'))
-                .unwrap_or(rest.len());
-            let number = rest[..end].trim_end_matches('.');
-            number
-                .parse::<f64>()
-                .ok()
-                .filter(|mu| *mu >= 0.0 && mu.is_finite())
-        })
+    /// The particle friction written in the file name as `mu<number>` (`mu0.5`, `mu1e-5`), if
+    /// any: the grain-grain friction of the DEM contacts, which groups runs for a friction table.
+    /// A name with two different `mu` tags, or one that is not a number, is an error.
+    pub fn particle_friction(&self) -> Result<Option<f64>, FitError> {
+        let name = Path::new(&self.source)
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default();
+        let mut frictions = Vec::new();
+        for token in run_name::friction_tokens(name) {
+            let mu = run_name::friction_of(token).ok_or_else(|| {
+                bad(format!(
+                    "{}: `mu{token}` in the file name is not a plain number",
+                    self.source
+                ))
+            })?;
+            if !frictions.contains(&mu) {
+                frictions.push(mu);
+            }
+        }
+        match frictions.as_slice() {
+            [] => Ok(None),
+            [mu] => Ok(Some(*mu)),
+            several => Err(bad(format!(
+                "{}: the file name carries {} particle frictions ({}): name one `mu<N>`",
+                self.source,
+                several.len(),
+                several
+                    .iter()
+                    .map(|m| format!("mu{}", run_name::friction_text(*m)))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))),
+        }
     }
 
-    /// The scene of this run: `base` with the run's initial mass, its bulk density and the
-    /// orifice diameter of its file name.
+    /// The scene of this run: `base` with the run's initial mass, its bulk density, the
+    /// orifice diameter of its file name and, where the scene's law takes a particle friction (a
+    /// friction table), the `mu<N>` of its file name.
     pub fn scene(&self, base: &Scene) -> Result<Scene, FitError> {
         let mut scene = base.clone();
         let section = scene.silo.section().map_err(|e| bad(e.to_string()))?;
@@ -452,9 +559,16 @@ impl DemRun {
                 "{}: the run's orifice is a circle (or a slot) of {} mm, but the scene's orifice \
                  is neither",
                 self.source,
-                siloflow_check::number(diameter * 1e3)
+                run_name::millimetres_text(diameter)
             ))
         })?;
+        if let Some(mu) = self.particle_friction()? {
+            if scene.check_field("dissipation.particle_friction").is_ok() {
+                scene
+                    .set_field("dissipation.particle_friction", mu)
+                    .map_err(|e| bad(format!("{}: {e}", self.source)))?;
+            }
+        }
         Ok(scene)
     }
 

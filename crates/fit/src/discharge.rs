@@ -37,6 +37,7 @@ pub const FREE_PARAMETERS: [(&str, &str); 5] = [
 /// jackknife over whole curves (each refitted without one run).
 pub fn fit_discharge(curves: &[Curve], free: &[&str], window: (f64, f64)) -> Result<Fit, FitError> {
     let fields = fields_of(free)?;
+    distinct(curves)?;
     let windows = windows(curves, window)?;
     let start_values = start_values(curves, &fields)?;
     let shared = fit_shared(curves, &fields, free, &windows, &start_values)?;
@@ -66,7 +67,7 @@ pub fn fit_discharge(curves: &[Curve], free: &[&str], window: (f64, f64)) -> Res
                 .collect(),
         );
     }
-    Ok(jackknife(shared, &leave_one_out, fields.len()))
+    jackknife(shared, &leave_one_out, fields.len())
 }
 
 /// The scene field a fitted parameter (`mu`, `alpha` or `k`) sets.
@@ -89,21 +90,66 @@ pub(crate) fn fields_of(free: &[&str]) -> Result<Vec<&'static str>, FitError> {
         .collect()
 }
 
-/// The values `fields` hold in the first curve's scene: where a fit starts.
+/// The values `fields` hold in the first curve's scene: where a fit starts. A field the scene's
+/// laws do not have (`dissipation.mu` of a mu(I) law) is [`FitError::NotInScene`].
 pub(crate) fn start_values(curves: &[Curve], fields: &[&str]) -> Result<Vec<f64>, FitError> {
+    let scene = &curves[0].scene;
     fields
         .iter()
         .map(|f| {
-            curves[0]
-                .scene
+            scene
                 .field_value(f)
-                .map_err(|e| FitError::Model(e.to_string()))?
+                .map_err(|_| FitError::NotInScene {
+                    name: name_of_field(f).to_owned(),
+                    field: (*f).to_owned(),
+                    available: available_in(scene),
+                })?
                 .ok_or_else(|| FitError::MissingStart {
                     field: (*f).to_owned(),
                     example: start_example(f),
                 })
         })
         .collect()
+}
+
+/// The parameter name of the dotted `field` (the inverse of [`field_of`]).
+fn name_of_field(field: &str) -> &str {
+    FREE_PARAMETERS
+        .iter()
+        .find(|(_, f)| *f == field)
+        .map_or(field, |(n, _)| *n)
+}
+
+/// The free parameters whose fields `scene` has, as a clause for a message.
+fn available_in(scene: &Scene) -> String {
+    let names: Vec<&str> = FREE_PARAMETERS
+        .iter()
+        .filter(|(_, field)| scene.field_value(field).is_ok())
+        .map(|(name, _)| *name)
+        .collect();
+    if names.is_empty() {
+        "this scene has none of the parameters a discharge fit frees".to_owned()
+    } else {
+        format!("this scene can free {}", names.join(", "))
+    }
+}
+
+/// An error if two curves hold the same points: the same run twice would make the jackknife
+/// over runs report no spread at all.
+fn distinct(curves: &[Curve]) -> Result<(), FitError> {
+    for (i, a) in curves.iter().enumerate() {
+        if let Some(b) = curves[..i]
+            .iter()
+            .find(|b| b.times == a.times && b.masses == a.masses)
+        {
+            return Err(FitError::BadData(format!(
+                "{} and {} hold the same discharge: each run may be given once (the errors of \
+                 several runs come from their spread)",
+                b.name, a.name
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// A scene line that gives the optional field `field` a starting value, for a message.
@@ -120,7 +166,9 @@ pub(crate) fn windows(curves: &[Curve], window: (f64, f64)) -> Result<Vec<Window
     let (hi, lo) = window;
     if !(0.0 < lo && lo < hi && hi <= 1.0) {
         return Err(FitError::BadData(format!(
-            "the window {hi},{lo} must satisfy 1 >= high > low > 0 (fractions of the initial mass)"
+            "the window {},{} must satisfy 1 >= high > low > 0 (fractions of the initial mass)",
+            siloflow_check::number(hi),
+            siloflow_check::number(lo)
         )));
     }
     let mut windows = Vec::new();
@@ -145,9 +193,11 @@ pub(crate) fn windows(curves: &[Curve], window: (f64, f64)) -> Result<Vec<Window
             .collect();
         if points.len() < 3 {
             return Err(FitError::BadData(format!(
-                "{}: only {} points between {hi} and {lo} of the initial mass",
+                "{}: only {} points between {} and {} of the initial mass",
                 curve.name,
-                points.len()
+                points.len(),
+                siloflow_check::number(hi),
+                siloflow_check::number(lo)
             )));
         }
         windows.push((m0, points));
@@ -207,7 +257,14 @@ pub(crate) fn fit_assigned(
         .collect();
     for (c, (curve, (_, points))) in curves.iter().zip(windows).enumerate() {
         // Start the offset where the data and the starting model cross the window's top.
-        let discharge = solve(c, &assignment.starts).map_err(|e| FitError::Model(e.to_string()))?;
+        let discharge = solve(c, &assignment.starts).map_err(|e| match e {
+            ModelError::Scene(field) => FitError::BadData(format!(
+                "{}: the run's scene (the given scene with the run's fill, bulk density and \
+                 orifice) is not valid: {field}",
+                curve.name
+            )),
+            other => FitError::Model(other.to_string()),
+        })?;
         let offset = points[0].0 - discharge.time_to_reach(points[0].1);
         parameters.push(Parameter {
             name: format!("offset[{}]", curve.name),

@@ -272,7 +272,11 @@ mod tests {
 
     #[test]
     fn groups_recover_their_mu_and_the_table_interpolates_between_them() {
-        let curves = [curve("a", 0.12), curve("b", 0.18), curve("c", 0.18)];
+        // Two runs of one friction: the second recorded from its second row on.
+        let mut late = curve("c", 0.18);
+        late.times.remove(0);
+        late.masses.remove(0);
+        let curves = [curve("a", 0.12), curve("b", 0.18), late];
         let groups = fit_friction_groups(&curves, &[0.2, 0.6, 0.6], (0.95, 0.05), &[]).unwrap();
         assert_eq!(groups.groups.len(), 2);
         assert_eq!(groups.groups[1].runs, ["b", "c"]);

@@ -41,12 +41,51 @@ pub enum FitError {
         /// A line that gives it, for the message.
         example: &'static str,
     },
+    /// A free parameter names a field that the scene's laws do not have.
+    #[error(
+        "free parameter `{name}`: the scene has no `{field}` (its laws do not take it); {available}"
+    )]
+    NotInScene {
+        /// The parameter given.
+        name: String,
+        /// Its dotted field.
+        field: String,
+        /// What the scene can free instead, as a clause.
+        available: String,
+    },
     /// The model cannot be evaluated at the starting parameters or during the fit.
     #[error("the model cannot be evaluated: {0}")]
     Model(String),
     /// The fit did not converge.
     #[error("the fit did not converge ({0})")]
     NotConverged(String),
+    /// The best fit drives a parameter out of its physical range: the scene's model cannot
+    /// describe the data with these parameters free.
+    #[error(
+        "the data drive {parameter} out of its range ({reason}): this scene's model does not \
+         describe these data with {free} free; free fewer parameters, or start from a scene \
+         whose laws match the experiment"
+    )]
+    RunAway {
+        /// The parameter (or field) that ran away.
+        parameter: String,
+        /// The range error at the step.
+        reason: String,
+        /// The free parameters, for the message.
+        free: String,
+    },
+    /// The fit converged but the data bound a parameter's 95 % interval too weakly to report.
+    #[error(
+        "the data cannot identify {}: {reason} (more distinct data points, or fewer free \
+         parameters, are needed)",
+        parameters.join(" and ")
+    )]
+    Unbounded {
+        /// The parameters involved.
+        parameters: Vec<String>,
+        /// Why, with the numbers.
+        reason: String,
+    },
     /// The data do not determine these parameters (or a combination of them).
     #[error(
         "the data cannot identify {}: the residuals barely change along a combination of them \
@@ -211,6 +250,11 @@ impl Uncertainty {
 /// The largest lag-1 autocorrelation of the residuals for which they count as independent.
 pub const INDEPENDENT_LAG1: f64 = 0.05;
 
+/// The fewest consecutive pairs of residuals a lag-1 autocorrelation is estimated from: with
+/// fewer, its standard error (about 1/sqrt(pairs)) exceeds 0.3 and the residuals (a handful of
+/// separate experiments, as in `fit orifice`) count as independent.
+pub const MIN_LAG1_PAIRS: usize = 9;
+
 /// The result of a fit.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Fit {
@@ -373,12 +417,71 @@ fn fitted(
         .collect()
 }
 
+fn names_of(parameters: &[Parameter]) -> Vec<String> {
+    parameters.iter().map(|p| p.name.clone()).collect()
+}
+
+/// The most a positive parameter's 95 % interval may span (upper/lower) and still count as
+/// identified: six decades (docs/model.md §12). Beyond, the data say next to nothing about it.
+pub const MAX_INTERVAL_SPAN: f64 = 1e6;
+
+/// An error unless every parameter of `values` (named `names`) has a finite standard error,
+/// positive unless `zero_allowed` (an exact fit), and a finite 95 % interval, and a positive one's interval
+/// spans at most [`MAX_INTERVAL_SPAN`]: a zero error from s^2 (J^T J)^-1 or an interval to 0 or
+/// infinity is certainty or ignorance the fit does not have.
+fn bounded(
+    names: &[String],
+    values: &[FittedParameter],
+    zero_allowed: bool,
+) -> Result<(), FitError> {
+    let weak: Vec<(String, String)> = names
+        .iter()
+        .zip(values)
+        .filter_map(|(name, p)| {
+            let [lo, hi] = p.interval95;
+            let positive_span = p.value > 0.0 && lo >= 0.0;
+            let fine = p.stderr.is_finite()
+                && (p.stderr > 0.0 || (zero_allowed && p.stderr == 0.0))
+                && lo.is_finite()
+                && hi.is_finite()
+                && (!positive_span || (lo > 0.0 && hi / lo <= MAX_INTERVAL_SPAN));
+            (!fine).then(|| {
+                (
+                    name.clone(),
+                    format!(
+                        "{name} = {} with standard error {} and 95 % interval [{}, {}]",
+                        siloflow_check::number(p.value),
+                        siloflow_check::number(p.stderr),
+                        siloflow_check::number(lo),
+                        siloflow_check::number(hi)
+                    ),
+                )
+            })
+        })
+        .collect();
+    if weak.is_empty() {
+        return Ok(());
+    }
+    let (parameters, reasons): (Vec<String>, Vec<String>) = weak.into_iter().unzip();
+    Err(FitError::Unbounded {
+        parameters,
+        reason: format!(
+            "{}; an interval must be finite, of nonzero width and, for a positive parameter, \
+             within a factor {MAX_INTERVAL_SPAN:e} end to end",
+            reasons.join("; ")
+        ),
+    })
+}
+
 /// Replace the errors of the first `shared` parameters of `fit` by the jackknife over runs:
 /// `leave_one_out[i]` holds those parameters fitted without run i.
-pub fn jackknife(mut fit: Fit, leave_one_out: &[Vec<f64>], shared: usize) -> Fit {
+///
+/// An error where the resampled errors are zero or unbounded ([`FitError::Unbounded`]): runs
+/// that agree exactly (the same run twice) carry no spread to estimate an error from.
+pub fn jackknife(mut fit: Fit, leave_one_out: &[Vec<f64>], shared: usize) -> Result<Fit, FitError> {
     let runs = leave_one_out.len();
     if runs < 2 {
-        return fit;
+        return Ok(fit);
     }
     let g = runs as f64;
     let variances: Vec<f64> = (0..shared)
@@ -402,15 +505,23 @@ pub fn jackknife(mut fit: Fit, leave_one_out: &[Vec<f64>], shared: usize) -> Fit
     }
     fit.uncertainty = Uncertainty::Jackknife { runs };
     fit.degrees_of_freedom = degrees_of_freedom;
-    fit
+    let (names, values): (Vec<String>, Vec<FittedParameter>) =
+        fit.parameters[..shared].iter().cloned().unzip();
+    // Distinct runs that agree to the last bit (noise-free data) leave a jackknife error of 0.
+    bounded(&names, &values, true)?;
+    Ok(fit)
 }
 
 /// How the residuals' correlation widens the error bars: an AR(1) series of lag-1
 /// autocorrelation rho carries (1 + rho)/(1 - rho) times the variance of independent residuals
-/// into every linear estimate (its long-run variance); below [`INDEPENDENT_LAG1`] the residuals
-/// count as independent (factor 1).
+/// into every linear estimate (its long-run variance); below [`INDEPENDENT_LAG1`], or from fewer
+/// than [`MIN_LAG1_PAIRS`] pairs, the residuals count as independent (factor 1).
 fn variance_inflation(residuals: &DVector<f64>, series: &[usize]) -> (Uncertainty, f64) {
     let m = residuals.len() as f64;
+    let pairs: usize = series.iter().map(|l| l.saturating_sub(1)).sum();
+    if pairs < MIN_LAG1_PAIRS {
+        return (Uncertainty::Independent, 1.0);
+    }
     let rho = lag1_autocorrelation(residuals, series).min(1.0 - 1e-12);
     if rho > INDEPENDENT_LAG1 {
         let inflation = (1.0 + rho) / (1.0 - rho);
@@ -477,20 +588,29 @@ pub fn fit(
         .with_patience(400)
         .minimize(problem);
     if !report.termination.was_successful() {
-        let reason = match (&report.termination, &problem.error) {
-            (TerminationReason::User(_), Some(error)) => {
-                format!("a step led to parameters where the model fails: {error}")
-            }
-            (termination, _) => format!("{termination:?}"),
-        };
-        return Err(FitError::NotConverged(reason));
+        return Err(match (&report.termination, &problem.error) {
+            (TerminationReason::User(_), Some(ModelError::Scene(field))) => FitError::RunAway {
+                parameter: format!("`{}`", field.field),
+                reason: field.to_string(),
+                free: parameters
+                    .iter()
+                    .filter(|p| p.transform == Transform::Positive)
+                    .map(|p| p.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(","),
+            },
+            (TerminationReason::User(_), Some(error)) => FitError::NotConverged(format!(
+                "a step led to parameters where the model fails: {error}"
+            )),
+            (termination, _) => FitError::NotConverged(format!("{termination:?}")),
+        });
     }
     let free = problem.free.clone();
     let r = problem.current.clone().ok_or_else(|| problem.failure())?;
     let jacobian = problem
         .jacobian_at(&free)
         .ok_or_else(|| FitError::Model("the Jacobian at the optimum".into()))?;
-    let names: Vec<String> = parameters.iter().map(|p| p.name.clone()).collect();
+    let names = names_of(parameters);
     let unidentified = unidentified(&jacobian, &names);
     if !unidentified.is_empty() {
         return Err(FitError::NotIdentifiable {
@@ -514,8 +634,21 @@ pub fn fit(
         .map(|(i, p)| (free[i], p.transform))
         .collect();
     let variances: Vec<f64> = (0..n).map(|i| covariance[(i, i)]).collect();
+    let effective_points = m as f64 / inflation;
+    if effective_points < 1.0 {
+        return Err(FitError::Unbounded {
+            parameters: names,
+            reason: format!(
+                "the residuals' lag-1 autocorrelation makes the {m} points worth \
+                 {effective_points:.1} independent ones: less than one point says nothing of \
+                 the noise"
+            ),
+        });
+    }
     let correlation = correlation(&covariance);
     let values = fitted(&free, &variances, degrees_of_freedom);
+    // A zero error is the truth only where the data are fitted exactly.
+    bounded(&names, &values, ssr == 0.0)?;
     Ok(Fit {
         parameters: parameters
             .iter()
@@ -730,7 +863,7 @@ mod tests {
                     vec![fit_runs(&rest).parameter("b").unwrap().value]
                 })
                 .collect();
-            let jack = jackknife(whole, &leave_one_out, 1);
+            let jack = jackknife(whole, &leave_one_out, 1).unwrap();
             assert_eq!(jack.uncertainty, Uncertainty::Jackknife { runs: 6 });
             covered += usize::from(covers(&jack, "b", b));
         }

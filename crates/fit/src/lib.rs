@@ -19,6 +19,7 @@ pub mod friction_groups;
 pub mod least_squares;
 pub mod orifice;
 pub mod pressure;
+pub mod run_name;
 pub mod validate;
 
 pub use least_squares::{Fit, FitError, FittedParameter, ModelError, Uncertainty};

@@ -51,7 +51,13 @@ pub fn fit_pressure(scene: &Scene, data: &StressData) -> Result<Fit, FitError> {
         .field_value("pressure.tan_delta")
         .ok()
         .flatten()
-        .ok_or_else(|| FitError::Model("the scene's pressure law has no tan_delta".into()))?;
+        .ok_or_else(|| FitError::NotInScene {
+            name: "tan_delta".into(),
+            field: "pressure.tan_delta".into(),
+            available: "fit pressure needs a [pressure] law with tan_delta (walters, walker or \
+                        janssen)"
+                .into(),
+        })?;
     let residuals = |p: &[f64]| -> Result<Vec<f64>, ModelError> {
         let model = scene.with_fields(&["pressure.tan_delta"], p)?.resolve()?;
         let mut r = Vec::new();

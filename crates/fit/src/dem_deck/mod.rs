@@ -17,6 +17,8 @@ use siloflow_check::{self as check, FieldError};
 use siloflow_core::geometry::Section;
 use siloflow_core::{Model, Scene};
 
+use crate::run_name;
+
 mod mesh;
 mod walls;
 
@@ -202,12 +204,18 @@ fn grains(scene: &Scene, model: &Model) -> Result<Grains, FieldError> {
 /// (`liggghts_mu0.5_Do6mm.txt`: a circle's diameter or a slot's width, which `validate` reads;
 /// `So` for a square orifice's side).
 fn output_name(friction: f64, hole: Hole) -> String {
-    let mu = check::number(friction);
+    let mu = run_name::friction_text(friction);
     match hole {
         Hole::Circle(size) | Hole::Slot { width: size, .. } => {
-            format!("liggghts_mu{mu}_Do{}mm.txt", check::number(size * 1e3))
+            format!(
+                "liggghts_mu{mu}_Do{}mm.txt",
+                run_name::millimetres_text(size)
+            )
         }
-        Hole::Square(size) => format!("liggghts_mu{mu}_So{}mm.txt", check::number(size * 1e3)),
+        Hole::Square(size) => format!(
+            "liggghts_mu{mu}_So{}mm.txt",
+            run_name::millimetres_text(size)
+        ),
     }
 }
 
@@ -480,7 +488,34 @@ fn readme(output: &str, grains: u64, time_step: f64, options: &DemOptions, hole:
 mod tests {
     use std::collections::BTreeSet;
 
+    use proptest::prelude::*;
+
     use super::*;
+    use crate::data::DemRun;
+
+    proptest! {
+        /// Whatever friction and orifice a deck is written for, the readers of its output's
+        /// name give them back bit for bit (`mu1e-5` was read as 1, a 1e-7 m orifice refused).
+        #[test]
+        fn output_names_read_back_as_written(
+            friction in prop_oneof![Just(0.0), 1e-9f64..10.0, (-12.0f64..1.0).prop_map(|e| 10f64.powf(e))],
+            exponent in -9.0f64..1.0,
+            mantissa in 1.0f64..10.0,
+            slot in any::<bool>(),
+        ) {
+            let size = mantissa * 10f64.powf(exponent);
+            let hole = if slot { Hole::Slot { width: size, length: 1.0 } } else { Hole::Circle(size) };
+            let run = DemRun {
+                source: format!("/some/folder/{}", output_name(friction, hole)),
+                times: Vec::new(),
+                masses: Vec::new(),
+                base_force: Vec::new(),
+                bulk_density: 1.0,
+            };
+            prop_assert_eq!(run.orifice_size(100.0).unwrap(), size);
+            prop_assert_eq!(run.particle_friction().unwrap(), Some(friction));
+        }
+    }
 
     /// The silo of the project's LIGGGHTS runs (D_s = 16 mm, 1 mm grains of 2500 kg/m^3).
     fn dem_scene() -> Scene {
