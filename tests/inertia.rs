@@ -348,3 +348,33 @@ fn an_arrest_under_a_huge_load_solves_at_the_tightest_tolerance() {
     assert!(rel(tightest.discharge_time(), quasi_static.discharge_time()) < 1e-9);
     assert!(rel(tightest.residual_mass(), quasi_static.residual_mass()) < 1e-12);
 }
+
+/// A mu(I) creep of 2.4e11 s (mu_s = 0, a frictionless wall, tan_delta = 1e6) with inertia:
+/// without a load the flow rate falls to 0 at the base, the last steps reach the resolution of t
+/// hours before the end and Radau stopped there ("step size fell"), although the tail's whole
+/// 2 M/Q was below the tolerance of T. It now hands the rest to the tail: emptied within
+/// eps^2 = (r A_o/A_s)^2 of the quasi-static quadrature's time (docs/model.md §7; another
+/// method), with M(t) matching at half time.
+#[test]
+fn a_free_creep_of_1e11_s_ends_at_the_tail() {
+    let (scene, model) = Scene::load(include_str!(
+        "../crates/cli/tests/fixtures/good/mu_i_creep_of_1e11_s_with_inertia_a_frictionless_wall_and_tan_delta_1e6.toml"
+    ))
+    .unwrap();
+    let inertial = Discharge::solve_with(&model, scene.solver).unwrap();
+    let mut quiet = model.clone();
+    quiet.inertia = None;
+    let quasi_static = solve(&quiet, 1e-12);
+    assert_eq!(inertial.end().outcome, Outcome::Emptied);
+    assert!(quasi_static.discharge_time() > 1e11);
+    let ratio = model.orifice.density_ratio * model.orifice.area / model.silo_area;
+    assert!(
+        rel(inertial.discharge_time(), quasi_static.discharge_time()) < ratio * ratio,
+        "{} vs {}",
+        inertial.discharge_time(),
+        quasi_static.discharge_time()
+    );
+    let half = 0.5 * quasi_static.discharge_time();
+    let m0 = model.initial_mass();
+    assert!((inertial.mass_at(half) - quasi_static.mass_at(half)).abs() < ratio * ratio * m0);
+}

@@ -73,6 +73,21 @@ fn on_log_axis(v: f64) -> bool {
     v.is_finite() && v >= LOG_FLOOR
 }
 
+/// The most decades a log axis spans below its largest value: where the ratio of its ends
+/// overflows (about 308 decades) plotters' ticks never end (1e-300 to 1e99 hung the chart).
+pub const MAX_LOG_DECADES: i32 = 290;
+
+/// The smallest value a log axis over `values` shows: [`LOG_FLOOR`], or [`MAX_LOG_DECADES`]
+/// below the largest value it can show if that is higher.
+fn log_floor(values: &[f64]) -> f64 {
+    let largest = values
+        .iter()
+        .copied()
+        .filter(|v| on_log_axis(*v))
+        .fold(0.0, f64::max);
+    (largest * 10f64.powi(-MAX_LOG_DECADES)).max(LOG_FLOOR)
+}
+
 impl Scale {
     /// Whether an axis over `values` is logarithmic.
     pub fn is_log(self, values: &[f64]) -> bool {
@@ -123,14 +138,20 @@ const COLOURS: [RGBColor; 8] = [
     RGBColor(127, 127, 127),
 ];
 
-fn range(values: impl Iterator<Item = f64> + Clone, log: bool) -> (f64, f64) {
-    let usable = values.filter(|v| if log { on_log_axis(*v) } else { v.is_finite() });
+/// Whether an axis shows `v`: finite, and on a log axis (`log` its floor) at least the floor.
+fn shown(v: f64, log: Option<f64>) -> bool {
+    v.is_finite() && log.is_none_or(|floor| v >= floor)
+}
+
+/// The span of an axis over `values`, `log` the floor of a log axis.
+fn range(values: impl Iterator<Item = f64> + Clone, log: Option<f64>) -> (f64, f64) {
+    let usable = values.filter(|v| shown(*v, log));
     let lo = usable.clone().fold(f64::INFINITY, f64::min);
     let hi = usable.fold(f64::NEG_INFINITY, f64::max);
     if !lo.is_finite() {
-        return (if log { 1e-3 } else { 0.0 }, 1.0);
+        return (if log.is_some() { 1e-3 } else { 0.0 }, 1.0);
     }
-    if log {
+    if log.is_some() {
         (lo / 2.0, hi * 2.0)
     } else if hi > lo {
         let pad = 0.05 * (hi - lo);
@@ -236,8 +257,8 @@ pub fn render(axes: &Axes, series: &[Series], size: Size) -> Result<String, Fail
             .flat_map(|s| s.points.iter().map(|p| p.1))
             .collect();
         let log = Log {
-            x: axes.x_scale.is_log(&xs),
-            y: axes.y_scale.is_log(&ys),
+            x: axes.x_scale.is_log(&xs).then(|| log_floor(&xs)),
+            y: axes.y_scale.is_log(&ys).then(|| log_floor(&ys)),
         };
         let (x0, x1) = range(xs.into_iter(), log.x);
         let (y0, y1) = range(ys.into_iter(), log.y);
@@ -247,7 +268,7 @@ pub fn render(axes: &Axes, series: &[Series], size: Size) -> Result<String, Fail
             .margin(15 * k)
             .x_label_area_size(50 * k)
             .y_label_area_size(80 * k);
-        match (log.x, log.y) {
+        match (log.x.is_some(), log.y.is_some()) {
             (true, true) => draw(
                 builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale()),
                 axes,
@@ -281,11 +302,11 @@ pub fn render(axes: &Axes, series: &[Series], size: Size) -> Result<String, Fail
     Ok(svg.replacen(&fine_root, &shown_root, 1))
 }
 
-/// Which axes are logarithmic.
+/// Which axes are logarithmic, by the smallest value each shows.
 #[derive(Debug, Clone, Copy)]
 struct Log {
-    x: bool,
-    y: bool,
+    x: Option<f64>,
+    y: Option<f64>,
 }
 
 /// A chart on the fine SVG canvas, with linear or logarithmic axes `X` and `Y`.
@@ -305,8 +326,8 @@ where
 {
     let k = SUBPIXEL;
     let mut chart = chart.map_err(plot_error)?;
-    let x_format = |v: &f64| tick(*v, log.x);
-    let y_format = |v: &f64| tick(*v, log.y);
+    let x_format = |v: &f64| tick(*v, log.x.is_some());
+    let y_format = |v: &f64| tick(*v, log.y.is_some());
     chart
         .configure_mesh()
         .label_style(("sans-serif", 11 * k))
@@ -351,10 +372,7 @@ where
         .points
         .iter()
         .copied()
-        .filter(|(x, y)| {
-            let shown = |v: f64, log: bool| if log { on_log_axis(v) } else { v.is_finite() };
-            shown(*x, log.x) && shown(*y, log.y)
-        })
+        .filter(|(x, y)| shown(*x, log.x) && shown(*y, log.y))
         .collect();
     // Markers are thinned to about MEASURED_MARKERS: a million rows would make an SVG that no
     // rasteriser takes (resvg's node limit) and that no eye can read.

@@ -91,13 +91,13 @@ fn write_text(validations: &[Validation]) -> Result<(), Failure> {
         "{:<28} {:<22} {:>6} {:>13} {:>13} {:>10}\n",
         "run", "measure", "unit", "data", "model", "error"
     );
-    let cell = |v: Option<f64>| v.map_or_else(|| "-".to_owned(), |v| format!("{v:.5e}"));
+    let cell = |v: Option<f64>| v.map_or_else(|| "not reached".to_owned(), |v| format!("{v:.5e}"));
     for v in validations {
         for (measure, unit, c) in measures(v) {
             text.push_str(&format!(
                 "{:<28} {measure:<22} {unit:>6} {:>13} {:>13} {:>10}\n",
                 v.run,
-                cell(Some(c.data)),
+                cell(c.data),
                 cell(c.model),
                 c.relative_error()
                     .map_or_else(|| "-".to_owned(), |e| format!("{:+.2} %", 100.0 * e)),
@@ -129,7 +129,7 @@ fn write_csv(validations: &[Validation]) -> Result<(), Failure> {
         for (measure, unit, c) in measures(v) {
             text.push_str(&format!(
                 "{run},{measure},{unit},{},{},{}\n",
-                number(Some(c.data)),
+                number(c.data),
                 number(c.model),
                 number(c.relative_error())
             ));

@@ -370,7 +370,7 @@ fn parquet_sweeps_hold_the_csv_rows_typed_and_with_units() {
             };
             assert!(same, "{name}: {field:?} against {text:?}");
         }
-        let error = &parquet_row.last().unwrap().1;
+        let error = &parquet_row.iter().find(|(n, _)| n == "error").unwrap().1;
         if !matches!(error, Field::Str(s) if s.is_empty()) {
             failed += 1;
             assert!(matches!(&parquet_row[4].1, Field::Null), "{parquet_row:?}");

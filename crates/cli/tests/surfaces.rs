@@ -84,6 +84,24 @@ fn subnormal_data_on_a_log_axis_are_left_out_not_hung_on() {
         ],
         0,
     );
+    // 400 decades on one log axis: the ratio of its ends overflowed and the ticks never ended
+    // (found by the hostile stream); the axis keeps the 290 decades below its largest value.
+    std::fs::write(dir.file("wide.csv"), "time,mass\n1,1e-300\n2,1e99\n").unwrap();
+    let data = dir.text("wide.csv");
+    expect(
+        &[
+            "plot",
+            "--figure",
+            "mass-vs-time",
+            "--data",
+            &data,
+            "--y-scale",
+            "log",
+            "--out",
+            &out,
+        ],
+        0,
+    );
 }
 
 #[test]
@@ -304,4 +322,90 @@ fn validate_predicts_each_run_at_its_own_friction_on_a_friction_table_scene() {
         json(path.to_str().unwrap())
     };
     assert_eq!(at("0.3"), at("0.5"));
+}
+
+#[test]
+fn validate_prints_a_fraction_the_data_never_reach() {
+    // A measured discharge that arrests at 70 % discharged: its t95 row was dropped.
+    let dir = Dir::new("validate-unreached");
+    let scene = repo("examples/scenes/dem_16mm.toml");
+    let m0 = 0.0143;
+    let mut rows = String::from("time,mass\n");
+    for i in 0..200 {
+        let t = f64::from(i) * 0.05;
+        rows.push_str(&format!("{t},{}\n", m0 * (1.0 - (0.1 * t).min(0.7))));
+    }
+    std::fs::write(dir.file("arrest.csv"), rows).unwrap();
+    let data = dir.text("arrest.csv");
+    let (text, _) = expect(&["validate", &scene, "--data", &data], 0);
+    let t95 = text
+        .lines()
+        .find(|l| l.contains("time_to_95_percent"))
+        .unwrap_or_else(|| panic!("no t95 row: {text}"));
+    assert!(t95.contains("not reached"), "{t95}");
+    let (json, _) = expect(
+        &["validate", &scene, "--data", &data, "--format", "json"],
+        0,
+    );
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let fractions = v[0]["times_to_fractions"].as_array().unwrap();
+    assert_eq!(fractions.len(), 2, "{json}");
+    assert!(fractions[1][1]["data"].is_null(), "{json}");
+    assert!(fractions[0][1]["data"].as_f64().unwrap() > 0.0, "{json}");
+}
+
+#[test]
+fn merge_refuses_shards_swept_from_two_scenes() {
+    let dir = Dir::new("merge-two-scenes");
+    let other = repo("examples/scenes/overweight.toml");
+    for extension in ["csv", "jsonl", "parquet"] {
+        let (a, b) = (
+            dir.text(&format!("a.{extension}")),
+            dir.text(&format!("b.{extension}")),
+        );
+        let vary = "orifice.diameter=0.004:0.012:6";
+        expect(&["sweep", "--vary", vary, "--shard", "1/2", "--out", &a], 0);
+        expect(
+            &[
+                "sweep", &other, "--vary", vary, "--shard", "2/2", "--out", &b,
+            ],
+            0,
+        );
+        let out = dir.text(&format!("all.{extension}"));
+        let (_, stderr) = expect(&["merge", &a, &b, "--out", &out], 2);
+        assert!(stderr.contains("another sweep"), "{extension}: {stderr}");
+        assert!(!Path::new(&out).exists(), "{extension}");
+        // The same scene's two shards merge.
+        expect(&["sweep", "--vary", vary, "--shard", "2/2", "--out", &b], 0);
+        expect(&["merge", &a, &b, "--out", &out], 0);
+    }
+}
+
+#[test]
+fn merge_refuses_a_parquet_shard_whose_column_data_are_corrupt() {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let dir = Dir::new("merge-corrupt");
+    let (a, b) = (dir.text("a.parquet"), dir.text("b.parquet"));
+    let vary = "orifice.diameter=0.004:0.012:6";
+    expect(&["sweep", "--vary", vary, "--shard", "1/2", "--out", &a], 0);
+    expect(&["sweep", "--vary", vary, "--shard", "2/2", "--out", &b], 0);
+    // Overwrite the page header of the discharge_time column: grid_index and grid_size still
+    // decode, so only decoding every column finds it.
+    let offset = {
+        let reader = SerializedFileReader::new(std::fs::File::open(&b).unwrap()).unwrap();
+        let group = reader.metadata().row_group(0);
+        let column = group
+            .columns()
+            .iter()
+            .find(|c| c.column_path().string() == "discharge_time")
+            .unwrap();
+        usize::try_from(column.data_page_offset()).unwrap()
+    };
+    let mut bytes = std::fs::read(&b).unwrap();
+    bytes[offset..offset + 12].fill(0xff);
+    std::fs::write(&b, bytes).unwrap();
+    let out = dir.text("all.parquet");
+    let (_, stderr) = expect(&["merge", &a, &b, "--out", &out], 2);
+    assert!(stderr.contains("do not decode"), "{stderr}");
+    assert!(!Path::new(&out).exists());
 }

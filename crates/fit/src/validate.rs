@@ -21,8 +21,9 @@ pub const DISCHARGE_SHARE: f64 = 0.99;
 /// One measure on the data and on the model.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Comparison {
-    /// The measured value.
-    pub data: f64,
+    /// The measured value (`None` where the data never get there, such as a time to a fraction
+    /// a run that arrests does not reach).
+    pub data: Option<f64>,
     /// The model's value (`None` where the model never gets there, such as a time to a fraction
     /// beyond its arrest).
     pub model: Option<f64>,
@@ -31,9 +32,8 @@ pub struct Comparison {
 impl Comparison {
     /// (model - data)/data, where both exist and the data are not 0.
     pub fn relative_error(&self) -> Option<f64> {
-        self.model
-            .filter(|_| self.data != 0.0)
-            .map(|m| (m - self.data) / self.data)
+        let data = self.data.filter(|d| *d != 0.0)?;
+        self.model.map(|m| (m - data) / data)
     }
 }
 
@@ -120,14 +120,15 @@ pub fn validate(
             PLATEAU.1 * 100.0
         ))
     })?;
+    // Every fraction has its row: where the data or the model never get there, it says so.
     let times_to_fractions = FRACTIONS
         .iter()
-        .filter_map(|&f| {
+        .map(|&f| {
             let target = (1.0 - f) * m0;
-            let data = time_to_reach(times, masses, target)?;
+            let data = time_to_reach(times, masses, target);
             let model =
                 (discharge.residual_mass() < target).then(|| discharge.time_to_reach(target));
-            Some((f, Comparison { data, model }))
+            (f, Comparison { data, model })
         })
         .collect();
     // The discharge ends where the data have lost 99 % of all they lose.
@@ -145,13 +146,13 @@ pub fn validate(
         run: run.to_owned(),
         initial_mass: m0,
         plateau_flow_rate: Comparison {
-            data: data_rate,
+            data: Some(data_rate),
             model: plateau_rate(times, &modelled, m0),
         },
         times_to_fractions,
         rms_mass_error: (squares / end as f64).sqrt(),
         residual_mass: Comparison {
-            data: last,
+            data: Some(last),
             model: Some(discharge.residual_mass()),
         },
     })
@@ -195,7 +196,7 @@ mod tests {
         assert!(v.rms_mass_error < 1e-12);
         // Between 80 % and 40 % of M0, Q varies by a few per cent around Q(60 % M0).
         let q60 = model.flow_rate(0.6 * model.initial_mass());
-        assert!((v.plateau_flow_rate.data / q60 - 1.0).abs() < 0.05);
+        assert!((v.plateau_flow_rate.data.unwrap() / q60 - 1.0).abs() < 0.05);
         // Data that open 2 s late: every time to a fraction is 2 s longer than the model's,
         // the plateau and the residual unchanged.
         let delay = 2.0;
@@ -206,7 +207,7 @@ mod tests {
         let v = validate("late", &scene, &times, &late).unwrap();
         for (f, c) in &v.times_to_fractions {
             assert!(
-                (c.data - c.model.unwrap() - delay).abs() < 1e-6,
+                (c.data.unwrap() - c.model.unwrap() - delay).abs() < 1e-6,
                 "{f}: {c:?}"
             );
         }

@@ -2,7 +2,8 @@
 //! then one line per point), `.jsonl` (one JSON object per line) and `.parquet`
 //! ([`super::parquet_rows`]). All carry `grid_index`,
 //! `grid_size`, the varied fields, every summary field ([`Summary::FIELDS`], SI units as in
-//! [`Summary::UNITS`]) and `error` (empty when the point solved).
+//! [`Summary::UNITS`]), `error` (empty when the point solved) and `sweep_id`, which names the
+//! scene and grid the row belongs to ([`sweep_id`]) so that `merge` refuses shards of two sweeps.
 
 use std::path::Path;
 
@@ -49,6 +50,20 @@ impl RowFormat {
     }
 }
 
+/// The identity of a sweep: 16 hex digits of the 64-bit FNV-1a hash of `scene_text` (the base
+/// scene as TOML) and `grid` (the variations, as parsed). Shards of one sweep share it; shards of
+/// two scenes or grids differ in it (to one chance in 2^64).
+pub fn sweep_id(scene_text: &str, grid: &str) -> String {
+    const OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+    const PRIME: u64 = 0x0000_0100_0000_01b3;
+    let hash = scene_text
+        .bytes()
+        .chain(std::iter::once(0))
+        .chain(grid.bytes())
+        .fold(OFFSET, |h, byte| (h ^ u64::from(byte)).wrapping_mul(PRIME));
+    format!("{hash:016x}")
+}
+
 /// One computed grid point.
 pub struct Row<'a> {
     /// Its index in the grid.
@@ -59,14 +74,18 @@ pub struct Row<'a> {
     pub varied: &'a [f64],
     /// The summary, or why there is none.
     pub result: &'a Result<Summary, PointError>,
+    /// The sweep's identity ([`sweep_id`]).
+    pub sweep: &'a str,
 }
 
-/// The CSV header: `grid_index,grid_size`, the varied fields, the summary fields, `error`.
+/// The CSV header: `grid_index,grid_size`, the varied fields, the summary fields, `error`,
+/// `sweep_id`.
 pub fn csv_header(varied: &[String]) -> Vec<String> {
     let mut columns = vec!["grid_index".to_owned(), "grid_size".to_owned()];
     columns.extend(varied.iter().cloned());
     columns.extend(Summary::FIELDS.iter().map(|f| (*f).to_owned()));
     columns.push("error".to_owned());
+    columns.push("sweep_id".to_owned());
     columns
 }
 
@@ -124,6 +143,8 @@ pub fn csv_rows(rows: &[Row<'_>], out: &mut Vec<u8>) {
                 write_text_field(out, &error.to_string());
             }
         }
+        out.push(b',');
+        out.extend_from_slice(row.sweep.as_bytes());
         out.push(b'\n');
     }
 }
@@ -190,7 +211,9 @@ pub fn json_rows(varied: &[String], rows: &[Row<'_>], out: &mut Vec<u8>) -> Resu
         };
         out.extend_from_slice(b",\"error\":");
         serde_json::to_writer(&mut *out, &error).map_err(fail)?;
-        out.extend_from_slice(b"}\n");
+        out.extend_from_slice(b",\"sweep_id\":\"");
+        out.extend_from_slice(row.sweep.as_bytes());
+        out.extend_from_slice(b"\"}\n");
     }
     Ok(())
 }

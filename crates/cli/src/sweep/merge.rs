@@ -18,18 +18,20 @@ fn bad(error: impl std::fmt::Display) -> Failure {
     Failure::BadInput(error.to_string())
 }
 
-/// The position of a row in its grid.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+/// The position of a row in its grid, and the sweep it belongs to.
+#[derive(Debug, Clone, PartialEq, Eq, Deserialize)]
 pub(super) struct Position {
     pub(super) grid_index: u64,
     pub(super) grid_size: u64,
+    pub(super) sweep_id: String,
 }
 
-/// The grid positions merged so far: every index of one grid once, in order.
+/// The grid positions merged so far: every index of one grid once, in order, all of one sweep.
 #[derive(Debug, Default)]
 pub(super) struct GridOrder {
     next: u64,
     size: Option<u64>,
+    sweep: Option<(String, PathBuf)>,
 }
 
 impl GridOrder {
@@ -39,7 +41,19 @@ impl GridOrder {
         let Position {
             grid_index: index,
             grid_size,
+            sweep_id,
         } = position;
+        let (sweep, first) = self
+            .sweep
+            .get_or_insert_with(|| (sweep_id.clone(), path.to_owned()));
+        if *sweep != sweep_id {
+            return Err(bad(format!(
+                "{}: grid_index {index} belongs to another sweep than {} (sweep_id {sweep_id}, not \
+                 {sweep}): shards merge only with shards of the same scene and grid",
+                path.display(),
+                first.display()
+            )));
+        }
         let path = path.display();
         let size = *self.size.get_or_insert(grid_size);
         let next = self.next;
@@ -103,12 +117,20 @@ fn open(path: &Path) -> Result<LineLimited<File>, Failure> {
     Ok(LineLimited::new(file, MAX_LINE_BYTES))
 }
 
-/// A CSV shard: a header starting `grid_index,grid_size`, then rows.
+/// A CSV shard: a header starting `grid_index,grid_size` and ending `sweep_id`, then rows.
 struct CsvShard {
     path: PathBuf,
     reader: csv::Reader<LineLimited<File>>,
     header: csv::ByteRecord,
     record: csv::ByteRecord,
+}
+
+/// The refusal of a shard without a `sweep_id`.
+fn no_sweep_id(path: &Path) -> Failure {
+    bad(format!(
+        "{}: no sweep_id column: not a sweep output of this siloflow (sweep again to merge)",
+        path.display()
+    ))
 }
 
 impl CsvShard {
@@ -123,6 +145,9 @@ impl CsvShard {
                 "{}: not a sweep output (its first columns are not grid_index,grid_size)",
                 path.display()
             )));
+        }
+        if header.iter().next_back() != Some(b"sweep_id") {
+            return Err(no_sweep_id(path));
         }
         Ok(Self {
             path: path.to_owned(),
@@ -153,9 +178,16 @@ impl Shard for CsvShard {
                 .and_then(|v| v.parse().ok())
                 .ok_or_else(|| bad(format!("{path}: line {line}: bad grid_index or grid_size")))
         };
+        let sweep_id = self
+            .record
+            .get(self.header.len() - 1)
+            .and_then(|v| std::str::from_utf8(v).ok())
+            .ok_or_else(|| bad(format!("{path}: line {line}: no sweep_id")))?
+            .to_owned();
         Ok(Some(Position {
             grid_index: number(0)?,
             grid_size: number(1)?,
+            sweep_id,
         }))
     }
 
@@ -210,7 +242,7 @@ impl Shard for JsonShard {
             .map(Some)
             .map_err(|e| {
                 bad(format!(
-                    "{path}: line {}: not a sweep row with grid_index and grid_size: {e}",
+                    "{path}: line {}: not a sweep row with grid_index, grid_size and sweep_id: {e}",
                     self.number
                 ))
             })

@@ -52,8 +52,8 @@ enum Chunk {
     Points(Vec<Solved>),
 }
 
-/// The rows of `solved`, in a grid of `size` points.
-fn rows(solved: &[Solved], size: u64) -> Vec<Row<'_>> {
+/// The rows of `solved`, in a grid of `size` points of the sweep `sweep`.
+fn rows<'a>(solved: &'a [Solved], size: u64, sweep: &'a str) -> Vec<Row<'a>> {
     solved
         .iter()
         .map(|point| Row {
@@ -61,6 +61,7 @@ fn rows(solved: &[Solved], size: u64) -> Vec<Row<'_>> {
             size,
             varied: &point.varied,
             result: &point.result,
+            sweep,
         })
         .collect()
 }
@@ -71,6 +72,7 @@ fn solve_chunk(
     names: &[String],
     indices: Range<u64>,
     format: RowFormat,
+    sweep: &str,
 ) -> Result<Chunk, Failure> {
     let solved: Vec<Solved> = indices
         .map(|index| {
@@ -85,8 +87,10 @@ fn solve_chunk(
         .collect();
     let mut bytes = Vec::with_capacity(solved.len() * 512);
     match format {
-        RowFormat::Csv => format::csv_rows(&rows(&solved, grid.len()), &mut bytes),
-        RowFormat::JsonLines => format::json_rows(names, &rows(&solved, grid.len()), &mut bytes)?,
+        RowFormat::Csv => format::csv_rows(&rows(&solved, grid.len(), sweep), &mut bytes),
+        RowFormat::JsonLines => {
+            format::json_rows(names, &rows(&solved, grid.len(), sweep), &mut bytes)?;
+        }
         RowFormat::Parquet => return Ok(Chunk::Points(solved)),
     }
     Ok(Chunk::Text(bytes))
@@ -99,12 +103,14 @@ enum Sink<'a> {
 }
 
 impl Sink<'_> {
-    fn write(&mut self, chunk: Chunk, size: u64, path: &Path) -> Result<(), Failure> {
+    fn write(&mut self, chunk: Chunk, size: u64, path: &Path, sweep: &str) -> Result<(), Failure> {
         match (self, chunk) {
             (Self::Text(out), Chunk::Text(bytes)) => out
                 .write_all(&bytes)
                 .map_err(|e| files::output_failure(path, e)),
-            (Self::Parquet(writer), Chunk::Points(solved)) => writer.push(&rows(&solved, size)),
+            (Self::Parquet(writer), Chunk::Points(solved)) => {
+                writer.push(&rows(&solved, size, sweep))
+            }
             _ => Err(Failure::Internal(
                 "a chunk of one format reached the writer of another".into(),
             )),
@@ -154,13 +160,18 @@ pub fn run(options: &SweepArgs) -> Result<(), Failure> {
         None => 0..grid.len(),
     };
     let names: Vec<String> = grid.variations().iter().map(|v| v.field.clone()).collect();
+    let scene_text = toml::to_string(&scene)
+        .map_err(|e| Failure::Internal(format!("cannot write the scene as TOML: {e}")))?;
+    let sweep = format::sweep_id(&scene_text, &format!("{:?}", grid.variations()));
     let progress = progress_bar(range.end - range.start);
     let block = CHUNK * CHUNKS_PER_THREAD * rayon::current_num_threads() as u64;
     let started = Instant::now();
     let out_path = &options.out;
     files::write_output(out_path, &inputs, |out| {
         let mut sink = match format {
-            RowFormat::Parquet => Sink::Parquet(Box::new(ParquetRows::new(out, out_path, &names)?)),
+            RowFormat::Parquet => {
+                Sink::Parquet(Box::new(ParquetRows::new(out, out_path, &names, &sweep)?))
+            }
             RowFormat::Csv => {
                 let mut header = Vec::new();
                 let mut writer = csv::Writer::from_writer(&mut header);
@@ -182,10 +193,10 @@ pub fn run(options: &SweepArgs) -> Result<(), Failure> {
                 .step_by(CHUNK as usize)
                 .collect::<Vec<u64>>()
                 .into_par_iter()
-                .map(|from| solve_chunk(&grid, &names, from..end.min(from + CHUNK), format))
+                .map(|from| solve_chunk(&grid, &names, from..end.min(from + CHUNK), format, &sweep))
                 .collect();
             for chunk in chunks {
-                sink.write(chunk?, grid.len(), out_path)?;
+                sink.write(chunk?, grid.len(), out_path, &sweep)?;
             }
             progress.inc(end - start);
             start = end;

@@ -15,7 +15,7 @@ use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::file::writer::SerializedFileWriter;
 
 use super::merge::{GridOrder, Position};
-use super::parquet_rows::{ROW_GROUP, write_failure};
+use super::parquet_rows::{ROW_GROUP, SWEEP_KEY, write_failure};
 use crate::failure::Failure;
 use crate::files;
 
@@ -64,6 +64,47 @@ impl Shard {
 
     fn metadata(&self) -> &ParquetMetaData {
         self.reader.metadata()
+    }
+
+    /// The sweep the shard belongs to (its `siloflow.sweep_id` metadata).
+    fn sweep_id(&self) -> Result<String, Failure> {
+        self.metadata()
+            .file_metadata()
+            .key_value_metadata()
+            .and_then(|pairs| pairs.iter().find(|kv| kv.key == SWEEP_KEY))
+            .and_then(|kv| kv.value.clone())
+            .ok_or_else(|| {
+                bad(format!(
+                    "{}: no {SWEEP_KEY} in its metadata: not a sweep output of this siloflow \
+                     (sweep again to merge)",
+                    self.path.display()
+                ))
+            })
+    }
+
+    /// Decode every column of row group `group`, so that a shard whose column data are corrupt
+    /// is refused before its still-encoded chunks are copied.
+    fn check_row_group(&self, group: usize) -> Result<(), Failure> {
+        let shown = self.path.display();
+        let fail = |e: parquet::errors::ParquetError| {
+            bad(format!(
+                "{shown}: row group {group}: its column data do not decode: {e}"
+            ))
+        };
+        let reader = self.reader.get_row_group(group).map_err(fail)?;
+        let rows = reader.get_row_iter(None).map_err(fail)?;
+        let mut count = 0i64;
+        for row in rows {
+            row.map_err(fail)?;
+            count += 1;
+        }
+        let declared = self.metadata().row_group(group).num_rows();
+        if count != declared {
+            return Err(bad(format!(
+                "{shown}: row group {group} decodes to {count} rows, not the {declared} it declares"
+            )));
+        }
+        Ok(())
     }
 
     /// The grid_index and grid_size of row group `group`.
@@ -162,15 +203,18 @@ pub fn merge(inputs: &[PathBuf], out: &Path, input_paths: &[&Path]) -> Result<()
             SerializedFileWriter::new(writer, schema, Arc::new(properties)).map_err(fail)?;
         let mut order = GridOrder::default();
         for (_, shard) in &shards {
+            let sweep_id = shard.sweep_id()?;
             for group in 0..shard.metadata().num_row_groups() {
                 let (indices, sizes) = shard.positions(group)?;
                 for (&index, &grid_size) in indices.iter().zip(&sizes) {
                     let position = Position {
                         grid_index: index as u64,
                         grid_size: grid_size as u64,
+                        sweep_id: sweep_id.clone(),
                     };
                     order.take(&shard.path, position)?;
                 }
+                shard.check_row_group(group)?;
                 shard.copy_row_group(&mut merged, group, out)?;
             }
         }

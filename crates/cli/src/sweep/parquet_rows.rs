@@ -31,6 +31,9 @@ pub const ROW_GROUP: usize = 32_768;
 /// The metadata key of the columns' units.
 pub const UNITS_KEY: &str = "siloflow.units";
 
+/// The metadata key of the sweep's identity (`format::sweep_id`).
+pub const SWEEP_KEY: &str = "siloflow.sweep_id";
+
 fn internal(e: ParquetError) -> Failure {
     Failure::Internal(format!("cannot build the Parquet schema: {e}"))
 }
@@ -161,12 +164,14 @@ fn schema(varied: &[String]) -> Result<TypePtr, Failure> {
         };
         fields.push(column(name, physical, Repetition::OPTIONAL, logical)?);
     }
-    fields.push(column(
-        "error",
-        PhysicalType::BYTE_ARRAY,
-        Repetition::REQUIRED,
-        Some(LogicalType::String),
-    )?);
+    for name in ["error", "sweep_id"] {
+        fields.push(column(
+            name,
+            PhysicalType::BYTE_ARRAY,
+            Repetition::REQUIRED,
+            Some(LogicalType::String),
+        )?);
+    }
     Type::group_type_builder("siloflow_sweep")
         .with_fields(fields)
         .build()
@@ -186,6 +191,7 @@ fn units(varied: &[String]) -> String {
         units.insert((*name).into(), unit.into());
     }
     units.insert("error".into(), "-".into());
+    units.insert("sweep_id".into(), "-".into());
     serde_json::Value::Object(units).to_string()
 }
 
@@ -219,11 +225,14 @@ pub struct ParquetRows<W: Write + Send> {
     varied: Vec<Vec<f64>>,
     summary: Vec<SummaryColumn>,
     error: Vec<ByteArray>,
+    sweep: Vec<ByteArray>,
+    sweep_id: ByteArray,
 }
 
 impl<W: Write + Send> ParquetRows<W> {
-    /// A writer to `out` (the file `path`) of rows whose varied fields are `varied`.
-    pub fn new(out: W, path: &Path, varied: &[String]) -> Result<Self, Failure> {
+    /// A writer to `out` (the file `path`) of rows whose varied fields are `varied`, of the sweep
+    /// `sweep_id` (also in the metadata, under [`SWEEP_KEY`]).
+    pub fn new(out: W, path: &Path, varied: &[String], sweep_id: &str) -> Result<Self, Failure> {
         let properties = WriterProperties::builder()
             .set_compression(Compression::SNAPPY)
             // Nearly every value of a sweep is distinct: a dictionary would only cost time.
@@ -234,6 +243,7 @@ impl<W: Write + Send> ParquetRows<W> {
                     "siloflow.version".to_owned(),
                     env!("CARGO_PKG_VERSION").to_owned(),
                 ),
+                KeyValue::new(SWEEP_KEY.to_owned(), sweep_id.to_owned()),
             ]))
             .build();
         let writer = SerializedFileWriter::new(out, schema(varied)?, Arc::new(properties))
@@ -246,6 +256,8 @@ impl<W: Write + Send> ParquetRows<W> {
             varied: vec![Vec::with_capacity(ROW_GROUP); varied.len()],
             summary: Summary::KINDS.map(SummaryColumn::new).into(),
             error: Vec::with_capacity(ROW_GROUP),
+            sweep: Vec::with_capacity(ROW_GROUP),
+            sweep_id: ByteArray::from(sweep_id),
         })
     }
 
@@ -272,6 +284,7 @@ impl<W: Write + Send> ParquetRows<W> {
                     self.error.push(ByteArray::from(error.to_string().as_str()));
                 }
             }
+            self.sweep.push(self.sweep_id.clone());
             if self.grid_index.len() >= ROW_GROUP {
                 self.flush()?;
             }
@@ -311,12 +324,14 @@ impl<W: Write + Send> ParquetRows<W> {
             }?;
         }
         write_column::<ByteArrayType, _>(&mut group, &path, &self.error, None)?;
+        write_column::<ByteArrayType, _>(&mut group, &path, &self.sweep, None)?;
         group.close().map_err(|e| write_failure(&path, e))?;
         self.grid_index.clear();
         self.grid_size.clear();
         self.varied.iter_mut().for_each(Vec::clear);
         self.summary.iter_mut().for_each(SummaryColumn::clear);
         self.error.clear();
+        self.sweep.clear();
         Ok(())
     }
 

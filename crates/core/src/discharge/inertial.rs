@@ -264,15 +264,22 @@ impl InertialIntegration {
                 }
             };
             // Near the base the steps shrink with the time left, M/Q; once they reach the
-            // resolution of t (a discharge of 1e12 s whose last seconds are a rush under a load),
-            // the rest is left to the tail if its time is known to the tolerance of T: on the
-            // slow manifold it lies between M/Q and M/Q(0), and the tail's is within half of that.
+            // resolution of t (a discharge of 1e12 s whose last seconds are a rush under a load,
+            // or a free discharge of 1e11 s), the rest is left to the tail if its time is known to
+            // the tolerance of T: on the slow manifold it lies between M/Q and M/Q(0), and the
+            // tail's is within half of that; without a load (Q(0) = 0) the tail lasts 2 M/Q, all
+            // of which must be below the tolerance of T.
             let resolved_end = move |t: f64, y: Vector2<f64>| {
                 let (mass, q) = (y[0], y[1]);
                 stop == Stop::Emptied
                     && q > 0.0
                     && slow_manifold_end_rate(model, mass, q).is_some_and(|end| {
-                        0.5 * mass * (1.0 / q - 1.0 / end).abs() <= tolerance * t
+                        let uncertain = if end > 0.0 {
+                            0.5 * mass * (1.0 / q - 1.0 / end).abs()
+                        } else {
+                            2.0 * mass / q
+                        };
+                        uncertain <= tolerance * t
                     })
             };
             let controls = Controls {
