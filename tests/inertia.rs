@@ -294,6 +294,27 @@ mod references {
     }
 }
 
+/// Assert that `inertial`, the discharge of `model` with inertia, empties within
+/// eps^2 = (r A_o/A_s)^2 of the quasi-static time (docs/model.md §7), by another method (the
+/// quasi-static quadrature at 1e-12); returns eps^2 and that quasi-static discharge.
+fn emptied_near_the_quasi_static_discharge(
+    model: &Model,
+    inertial: &Discharge,
+) -> (f64, Discharge) {
+    let mut quiet = model.clone();
+    quiet.inertia = None;
+    let quasi_static = solve(&quiet, 1e-12);
+    assert_eq!(inertial.end().outcome, Outcome::Emptied);
+    let ratio = model.orifice.density_ratio * model.orifice.area / model.silo_area;
+    assert!(
+        rel(inertial.discharge_time(), quasi_static.discharge_time()) < ratio * ratio,
+        "{} vs {}",
+        inertial.discharge_time(),
+        quasi_static.discharge_time()
+    );
+    (ratio * ratio, quasi_static)
+}
+
 /// A discharge of 5.9e12 s under a load head of 1e13 m whose last seconds are a rush (Q rises
 /// 100-fold in the last 1e-4 of the mass): Radau's steps near the base reach the resolution of
 /// t, where the rest is left to the tail. Once stopped with a step-size underflow; now it ends
@@ -307,18 +328,8 @@ fn a_rush_at_the_end_of_a_long_discharge_is_left_to_the_tail() {
     let (scene, model) =
         Scene::load(&text.replace("method = \"auto\"", "method = \"radau\"")).unwrap();
     let inertial = Discharge::solve_with(&model, scene.solver).unwrap();
-    let mut quiet = model.clone();
-    quiet.inertia = None;
-    let quasi_static = solve(&quiet, 1e-12);
-    assert_eq!(inertial.end().outcome, Outcome::Emptied);
-    let ratio = model.orifice.density_ratio * model.orifice.area / model.silo_area;
-    assert!(ratio * ratio < 5e-9);
-    assert!(
-        rel(inertial.discharge_time(), quasi_static.discharge_time()) < ratio * ratio,
-        "{} vs {}",
-        inertial.discharge_time(),
-        quasi_static.discharge_time()
-    );
+    let (eps2, quasi_static) = emptied_near_the_quasi_static_discharge(&model, &inertial);
+    assert!(eps2 < 5e-9);
     let half = 0.5 * quasi_static.discharge_time();
     let m0 = model.initial_mass();
     assert!((inertial.mass_at(half) - quasi_static.mass_at(half)).abs() < 1e-8 * m0);
@@ -362,19 +373,9 @@ fn a_free_creep_of_1e11_s_ends_at_the_tail() {
     ))
     .unwrap();
     let inertial = Discharge::solve_with(&model, scene.solver).unwrap();
-    let mut quiet = model.clone();
-    quiet.inertia = None;
-    let quasi_static = solve(&quiet, 1e-12);
-    assert_eq!(inertial.end().outcome, Outcome::Emptied);
+    let (eps2, quasi_static) = emptied_near_the_quasi_static_discharge(&model, &inertial);
     assert!(quasi_static.discharge_time() > 1e11);
-    let ratio = model.orifice.density_ratio * model.orifice.area / model.silo_area;
-    assert!(
-        rel(inertial.discharge_time(), quasi_static.discharge_time()) < ratio * ratio,
-        "{} vs {}",
-        inertial.discharge_time(),
-        quasi_static.discharge_time()
-    );
     let half = 0.5 * quasi_static.discharge_time();
     let m0 = model.initial_mass();
-    assert!((inertial.mass_at(half) - quasi_static.mass_at(half)).abs() < ratio * ratio * m0);
+    assert!((inertial.mass_at(half) - quasi_static.mass_at(half)).abs() < eps2 * m0);
 }

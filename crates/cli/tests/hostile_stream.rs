@@ -9,7 +9,6 @@
 //! the ignored test: `cargo test --release -p siloflow-cli --test hostile_stream -- --ignored`.
 
 use std::path::{Path, PathBuf};
-use std::time::Duration;
 
 use rand::rngs::StdRng;
 use rand::seq::{IndexedRandom, SliceRandom};
@@ -17,7 +16,7 @@ use rand::{Rng, SeedableRng};
 
 mod common;
 
-use common::{Dir, siloflow};
+use common::{Dir, run_for_a_minute, siloflow};
 
 /// The scenes a case starts from: every shipped example.
 const SCENES: [&str; 15] = [
@@ -55,14 +54,7 @@ struct Tally {
 /// Run `args`; the case fails unless it exits 0 or 2 within a minute without a panic or a
 /// non-finite number in its output. Returns the exit code and stdout.
 fn run(args: &[String], tally: &mut Tally) -> (i32, String) {
-    let output = siloflow()
-        .timeout(Duration::from_secs(60))
-        .args(args)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    let code = output.status.code();
+    let (code, stdout, stderr) = run_for_a_minute(args);
     assert!(
         matches!(code, Some(0 | 2)),
         "{args:?}: exit {code:?} (a hang, a signal or an internal error)\n{stderr}"

@@ -7,24 +7,25 @@ use std::time::Duration;
 
 mod common;
 
-use common::{Dir, siloflow};
+use common::{Dir, run_for_a_minute};
 
 /// Run `args`, expecting exit `code`, no panic and no hang; returns (stdout, stderr).
 fn expect<S: AsRef<std::ffi::OsStr>>(args: &[S], code: i32) -> (String, String) {
-    let output = siloflow()
-        .timeout(Duration::from_secs(60))
-        .args(args)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
-    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    let (got, stdout, stderr) = run_for_a_minute(args);
     let shown: Vec<String> = args
         .iter()
         .map(|a| a.as_ref().to_string_lossy().into_owned())
         .collect();
-    assert_eq!(output.status.code(), Some(code), "{shown:?}: {stderr}");
+    assert_eq!(got, Some(code), "{shown:?}: {stderr}");
     assert!(!stderr.contains("panicked"), "{shown:?}: {stderr}");
     (stdout, stderr)
+}
+
+/// `plot --figure FIGURE --data DATA --out OUT` with `more` options, expecting success.
+fn plot(figure: &str, data: &str, out: &str, more: &[&str]) {
+    let mut args = vec!["plot", "--figure", figure, "--data", data, "--out", out];
+    args.extend(more);
+    expect(&args, 0);
 }
 
 fn repo(relative: &str) -> String {
@@ -46,20 +47,7 @@ fn subnormal_data_on_a_log_axis_are_left_out_not_hung_on() {
     .unwrap();
     let out = dir.text("o.svg");
     let data = dir.text("s.csv");
-    expect(
-        &[
-            "plot",
-            "--figure",
-            "flow-vs-mass",
-            "--data",
-            &data,
-            "--y-scale",
-            "log",
-            "--out",
-            &out,
-        ],
-        0,
-    );
+    plot("flow-vs-mass", &data, &out, &["--y-scale", "log"]);
     let svg = std::fs::read_to_string(&out).unwrap();
     // Only the 0.003 kg/s point is drawn: a log axis shows nothing below 1e-300.
     assert!(
@@ -72,36 +60,12 @@ fn subnormal_data_on_a_log_axis_are_left_out_not_hung_on() {
     }
     std::fs::write(dir.file("m.csv"), masses).unwrap();
     let data = dir.text("m.csv");
-    expect(
-        &[
-            "plot",
-            "--figure",
-            "mass-vs-time",
-            "--data",
-            &data,
-            "--out",
-            &out,
-        ],
-        0,
-    );
+    plot("mass-vs-time", &data, &out, &[]);
     // 400 decades on one log axis: the ratio of its ends overflowed and the ticks never ended
     // (found by the hostile stream); the axis keeps the 290 decades below its largest value.
     std::fs::write(dir.file("wide.csv"), "time,mass\n1,1e-300\n2,1e99\n").unwrap();
     let data = dir.text("wide.csv");
-    expect(
-        &[
-            "plot",
-            "--figure",
-            "mass-vs-time",
-            "--data",
-            &data,
-            "--y-scale",
-            "log",
-            "--out",
-            &out,
-        ],
-        0,
-    );
+    plot("mass-vs-time", &data, &out, &["--y-scale", "log"]);
 }
 
 #[test]
@@ -115,18 +79,7 @@ fn a_million_measured_rows_are_thinned_to_a_readable_png() {
     }
     std::fs::write(dir.file("big.csv"), rows).unwrap();
     let (data, out) = (dir.text("big.csv"), dir.text("o.png"));
-    expect(
-        &[
-            "plot",
-            "--figure",
-            "mass-vs-time",
-            "--data",
-            &data,
-            "--out",
-            &out,
-        ],
-        0,
-    );
+    plot("mass-vs-time", &data, &out, &[]);
     let png = std::fs::read(&out).unwrap();
     assert_eq!(&png[1..4], b"PNG");
 }

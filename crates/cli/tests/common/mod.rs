@@ -10,6 +10,21 @@ pub fn siloflow() -> Command {
     Command::cargo_bin("siloflow").unwrap()
 }
 
+/// Run the binary with `args`, ended after a minute (a hang is a defect): its exit code (`None`
+/// for a signal or the timeout), standard output and standard error.
+pub fn run_for_a_minute<S: AsRef<std::ffi::OsStr>>(args: &[S]) -> (Option<i32>, String, String) {
+    let output = siloflow()
+        .timeout(std::time::Duration::from_secs(60))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        output.status.code(),
+        String::from_utf8_lossy(&output.stdout).into_owned(),
+        String::from_utf8_lossy(&output.stderr).into_owned(),
+    )
+}
+
 /// A temporary folder of its own, removed when dropped.
 pub struct Dir(PathBuf);
 
