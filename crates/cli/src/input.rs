@@ -86,31 +86,31 @@ pub fn times_file(path: &Path) -> Result<Vec<f64>, Failure> {
             "--times-file {shown}: no times in it"
         )));
     };
-    let header = split(first);
-    let header = if header[0].parse::<f64>().is_ok() {
-        header
-    } else {
-        first.split(',').map(|h| h.trim().to_owned()).collect()
+    // Below a header the rows are CSV: fields between commas, each one value.
+    let csv_fields =
+        |line: &str| -> Vec<String> { line.split(',').map(|f| f.trim().to_owned()).collect() };
+    // A header when its first field is not a number (or it has none, as `,,,`): the times are
+    // then its `time` column.
+    let column = match split(first).first() {
+        Some(field) if field.parse::<f64>().is_ok() => None,
+        _ => {
+            let header = csv_fields(first);
+            let column = header.iter().position(|h| h == "time").ok_or_else(|| {
+                Failure::BadInput(format!(
+                    "--times-file {shown}: the header names no `time` column (columns: {})",
+                    header.join(", ")
+                ))
+            })?;
+            Some(column)
+        }
     };
-    // A header when its first field is not a number: the times are then its `time` column.
-    let (column, mut times) = if header[0].parse::<f64>().is_ok() {
-        (None, Vec::new())
-    } else {
-        let column = header.iter().position(|h| h == "time").ok_or_else(|| {
-            Failure::BadInput(format!(
-                "--times-file {shown}: the header names no `time` column (columns: {})",
-                header.join(", ")
-            ))
-        })?;
-        (Some(column), Vec::new())
-    };
+    let mut times = Vec::new();
     let rows = std::iter::once((0, first))
         .filter(|_| column.is_none())
         .chain(lines);
     for (number, line) in rows {
-        // Below a header the rows are CSV: fields between commas, each one value.
-        let fields: Vec<String> = match column {
-            Some(_) => line.split(',').map(|f| f.trim().to_owned()).collect(),
+        let fields = match column {
+            Some(_) => csv_fields(line),
             None => split(line),
         };
         let chosen: Vec<&String> = match column {

@@ -95,6 +95,11 @@ fn a_times_file_with_a_header_is_read_as_csv() {
         .map(|l| l.split(',').next().unwrap())
         .collect();
     assert_eq!(times, ["10.0", "11.0"], "{csv}");
+    // A first line of commas alone is a header without a `time` column (it panicked: the code
+    // read the first of its no fields).
+    std::fs::write(dir.file("commas.txt"), ",,,\n1\n").unwrap();
+    let (_, stderr) = expect(&["discharge", "--times-file", &dir.text("commas.txt")], 2);
+    assert!(stderr.contains("no `time` column"), "{stderr}");
     // A byte-order mark before the first time is skipped, as spreadsheets write one.
     std::fs::write(dir.file("bom.txt"), "\u{feff}1\n2\n").unwrap();
     let (csv, _) = expect(&["discharge", "--times-file", &dir.text("bom.txt")], 0);
