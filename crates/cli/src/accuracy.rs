@@ -282,7 +282,8 @@ pub fn run(options: &AccuracyArgs) -> Result<(), Failure> {
     let selected = selected_cases(&references, options)?;
     if let Some(path) = &options.plot {
         // Refused now, not after minutes of timing.
-        plot::check_output(path, &[])?;
+        plot::check_format(path)?;
+        crate::files::check_outputs(&[("--plot", path)], &[])?;
     }
     let mut rows = Vec::new();
     for case in &selected {

@@ -161,28 +161,31 @@ impl Target {
     }
 }
 
-/// Check, before any work, that `path` can be written as an output (see [`write_output`]):
-/// none of `inputs`, not a folder, in a folder that exists.
-pub fn check_output(path: &Path, inputs: &[&Path]) -> Result<(), Failure> {
-    Target::of(path, inputs).map(|_| ())
+/// Check, before any work, that every output of `outputs` ((flag, path)) can be written (see
+/// [`write_output`]: none of `inputs`, not a folder, in a folder that exists) and that no two
+/// name one file (the same path, a link to it, `./x` and `x`: one would silently overwrite the
+/// other).
+pub fn check_outputs(outputs: &[(&str, &Path)], inputs: &[&Path]) -> Result<(), Failure> {
+    targets(outputs, inputs).map(|_| ())
 }
 
-/// Refuse outputs that name one file (the same path, a link to it, `./x` and `x`): one would
-/// silently overwrite the other.
-pub fn distinct_outputs(outputs: &[(&str, &Path)]) -> Result<(), Failure> {
-    let mut seen: Vec<(&str, &Path, PathBuf)> = Vec::new();
+/// The targets of `outputs`, checked as [`check_outputs`] says.
+fn targets(outputs: &[(&str, &Path)], inputs: &[&Path]) -> Result<Vec<Target>, Failure> {
+    let mut targets: Vec<Target> = Vec::with_capacity(outputs.len());
     for &(flag, path) in outputs {
-        let identity = Target::of(path, &[])?.identity();
-        if let Some((first, first_path, _)) = seen.iter().find(|(_, _, i)| *i == identity) {
+        let target = Target::of(path, inputs)?;
+        let identity = target.identity();
+        if let Some(j) = targets.iter().position(|t| t.identity() == identity) {
+            let (first, first_path) = outputs[j];
             return Err(Failure::BadInput(format!(
                 "{flag} {} and {first} {}: both name one file: give each output its own",
                 path.display(),
                 first_path.display()
             )));
         }
-        seen.push((flag, path, identity));
+        targets.push(target);
     }
-    Ok(())
+    Ok(targets)
 }
 
 /// An output written whole to a temporary file beside its target, not yet in place.
@@ -286,11 +289,7 @@ pub fn write_output(
 /// beside its target before any target is replaced, and two that name one file are refused.
 pub fn write_all_atomically(outputs: &[(PathBuf, &[u8])], inputs: &[&Path]) -> Result<(), Failure> {
     let named: Vec<(&str, &Path)> = outputs.iter().map(|(p, _)| ("file", p.as_path())).collect();
-    distinct_outputs(&named)?;
-    let targets: Vec<Target> = outputs
-        .iter()
-        .map(|(path, _)| Target::of(path, inputs))
-        .collect::<Result<_, _>>()?;
+    let targets = targets(&named, inputs)?;
     let mut staged = Vec::new();
     let mut special = Vec::new();
     for (target, (path, bytes)) in targets.into_iter().zip(outputs) {

@@ -35,17 +35,15 @@ impl Common {
     /// Check the outputs before any fitting: each writable, `--plot` a chart, and not both one
     /// file.
     pub fn check_outputs(&self) -> Result<(), Failure> {
-        let inputs = self.inputs();
         if let Some(path) = &self.plot {
-            crate::plot::check_output(path, &inputs)?;
+            crate::plot::check_format(path)?;
         }
-        if let Some(path) = &self.write_scene {
-            crate::files::check_output(path, &inputs)?;
-        }
-        if let (Some(plot), Some(scene)) = (&self.plot, &self.write_scene) {
-            crate::files::distinct_outputs(&[("--plot", plot), ("--write-scene", scene)])?;
-        }
-        Ok(())
+        let outputs: Vec<(&str, &Path)> =
+            [("--plot", &self.plot), ("--write-scene", &self.write_scene)]
+                .into_iter()
+                .filter_map(|(flag, path)| path.as_deref().map(|p| (flag, p)))
+                .collect();
+        crate::files::check_outputs(&outputs, &self.inputs())
     }
 
     /// The data files, for messages.

@@ -24,10 +24,15 @@ pub struct Series {
 /// Markers a measured series keeps at most, about: a DEM run has thousands of rows.
 pub const MEASURED_MARKERS: usize = 200;
 
+/// The stride that keeps about [`MEASURED_MARKERS`] of `len` measured points.
+pub fn marker_stride(len: usize) -> usize {
+    (len / MEASURED_MARKERS).max(1)
+}
+
 impl Series {
-    /// Measured M(t) as markers: every `len/200`-th row of (`times`, `masses`).
+    /// Measured M(t) as markers: every [`marker_stride`]-th row of (`times`, `masses`).
     pub fn measured(label: String, times: &[f64], masses: &[f64]) -> Self {
-        let step = (times.len() / MEASURED_MARKERS).max(1);
+        let step = marker_stride(times.len());
         Self {
             label,
             points: times
@@ -377,7 +382,7 @@ where
     // Markers are thinned to about MEASURED_MARKERS: a million rows would make an SVG that no
     // rasteriser takes (resvg's node limit) and that no eye can read.
     let points = if series.markers_only {
-        let step = (points.len() / MEASURED_MARKERS).max(1);
+        let step = marker_stride(points.len());
         points.into_iter().step_by(step).collect()
     } else {
         points
@@ -425,11 +430,9 @@ pub fn rasterise(svg: &str, size: Size) -> Result<Vec<u8>, Failure> {
     pixmap.encode_png().map_err(plot_error)
 }
 
-/// Check, before any work, that a chart can be written to `path`: an `.svg` or `.png` name, a
-/// folder that exists, none of `inputs`.
-pub fn check_output(path: &Path, inputs: &[&Path]) -> Result<(), Failure> {
-    ImageFormat::of(path)?;
-    files::check_output(path, inputs)
+/// Check, before any work, that `path` names a chart: `.svg` or `.png`.
+pub fn check_format(path: &Path) -> Result<(), Failure> {
+    ImageFormat::of(path).map(|_| ())
 }
 
 /// Render and write the chart to `path` atomically at the default size; `inputs` may not be

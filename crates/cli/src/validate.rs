@@ -174,7 +174,7 @@ fn plots(options: &ValidateArgs, runs: &[Run], inputs: &[&Path]) -> Result<(), F
             &run.times,
             &run.masses,
         ));
-        let step = (run.times.len() / plot::MEASURED_MARKERS).max(1);
+        let step = plot::marker_stride(run.times.len());
         flow_series.push(Series {
             label: format!("model, {}", run.name),
             points: model_times
@@ -241,12 +241,17 @@ pub fn run(options: &ValidateArgs) -> Result<(), Failure> {
         .map(PathBuf::as_path)
         .collect();
     // The figures' paths are checked before any solving.
-    for path in options.plot.iter().chain(&options.plot_flow) {
-        plot::check_output(path, &inputs)?;
+    let outputs: Vec<(&str, &Path)> = [
+        ("--plot", &options.plot),
+        ("--plot-flow", &options.plot_flow),
+    ]
+    .into_iter()
+    .filter_map(|(flag, path)| path.as_deref().map(|p| (flag, p)))
+    .collect();
+    for (_, path) in &outputs {
+        plot::check_format(path)?;
     }
-    if let (Some(mass), Some(flow)) = (&options.plot, &options.plot_flow) {
-        crate::files::distinct_outputs(&[("--plot", mass), ("--plot-flow", flow)])?;
-    }
+    crate::files::check_outputs(&outputs, &inputs)?;
     let (scene, _) = input::load_scene(Some(&options.scene))?;
     let runs = runs(options, &scene)?;
     let validations = runs

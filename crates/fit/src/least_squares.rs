@@ -417,34 +417,36 @@ fn fitted(
         .collect()
 }
 
-fn names_of(parameters: &[Parameter]) -> Vec<String> {
-    parameters.iter().map(|p| p.name.clone()).collect()
-}
-
 /// The most a positive parameter's 95 % interval may span (upper/lower) and still count as
 /// identified: six decades (docs/model.md §12). Beyond, the data say next to nothing about it.
 pub const MAX_INTERVAL_SPAN: f64 = 1e6;
 
-/// An error unless every parameter of `values` (named `names`) has a finite standard error,
-/// positive unless `zero_allowed` (an exact fit), and a finite 95 % interval, and a positive one's interval
-/// spans at most [`MAX_INTERVAL_SPAN`]: a zero error from s^2 (J^T J)^-1 or an interval to 0 or
-/// infinity is certainty or ignorance the fit does not have.
+/// An error unless every parameter of `values` (named `names`, kept in range by `transforms`)
+/// has a finite standard error, positive unless `zero_allowed` (an exact fit), and a finite 95 %
+/// interval, and a positive one's interval spans at most [`MAX_INTERVAL_SPAN`] (docs/model.md
+/// §12): a zero error from s^2 (J^T J)^-1 or an interval to 0 or infinity is certainty or
+/// ignorance the fit does not have.
 fn bounded(
     names: &[String],
+    transforms: &[Transform],
     values: &[FittedParameter],
     zero_allowed: bool,
 ) -> Result<(), FitError> {
     let weak: Vec<(String, String)> = names
         .iter()
+        .zip(transforms)
         .zip(values)
-        .filter_map(|(name, p)| {
+        .filter_map(|((name, transform), p)| {
             let [lo, hi] = p.interval95;
-            let positive_span = p.value > 0.0 && lo >= 0.0;
+            let span_bounded = match transform {
+                Transform::Positive => lo > 0.0 && hi / lo <= MAX_INTERVAL_SPAN,
+                Transform::Free => true,
+            };
             let fine = p.stderr.is_finite()
                 && (p.stderr > 0.0 || (zero_allowed && p.stderr == 0.0))
                 && lo.is_finite()
                 && hi.is_finite()
-                && (!positive_span || (lo > 0.0 && hi / lo <= MAX_INTERVAL_SPAN));
+                && span_bounded;
             (!fine).then(|| {
                 (
                     name.clone(),
@@ -507,8 +509,9 @@ pub fn jackknife(mut fit: Fit, leave_one_out: &[Vec<f64>], shared: usize) -> Res
     fit.degrees_of_freedom = degrees_of_freedom;
     let (names, values): (Vec<String>, Vec<FittedParameter>) =
         fit.parameters[..shared].iter().cloned().unzip();
+    let transforms: Vec<Transform> = fit.free[..shared].iter().map(|(_, t)| *t).collect();
     // Distinct runs that agree to the last bit (noise-free data) leave a jackknife error of 0.
-    bounded(&names, &values, true)?;
+    bounded(&names, &transforms, &values, true)?;
     Ok(fit)
 }
 
@@ -610,7 +613,7 @@ pub fn fit(
     let jacobian = problem
         .jacobian_at(&free)
         .ok_or_else(|| FitError::Model("the Jacobian at the optimum".into()))?;
-    let names = names_of(parameters);
+    let names: Vec<String> = parameters.iter().map(|p| p.name.clone()).collect();
     let unidentified = unidentified(&jacobian, &names);
     if !unidentified.is_empty() {
         return Err(FitError::NotIdentifiable {
@@ -648,7 +651,7 @@ pub fn fit(
     let correlation = correlation(&covariance);
     let values = fitted(&free, &variances, degrees_of_freedom);
     // A zero error is the truth only where the data are fitted exactly.
-    bounded(&names, &values, ssr == 0.0)?;
+    bounded(&names, &problem.transforms, &values, ssr == 0.0)?;
     Ok(Fit {
         parameters: parameters
             .iter()

@@ -268,7 +268,7 @@ impl InertialIntegration {
             // or a free discharge of 1e11 s), the rest is left to the tail if its time is known to
             // the tolerance of T: on the slow manifold it lies between M/Q and M/Q(0), and the
             // tail's is within half of that; without a load (Q(0) = 0) the tail lasts 2 M/Q, all
-            // of which must be below the tolerance of T.
+            // of which must be below the tolerance of T (docs/model.md §7).
             let resolved_end = move |t: f64, y: Vector2<f64>| {
                 let (mass, q) = (y[0], y[1]);
                 stop == Stop::Emptied
