@@ -500,4 +500,8 @@ pub struct DemDeckArgs {
     /// whole depth. A scene with `[silo] periodic_depth = true` is written periodic without it.
     #[arg(long)]
     pub periodic_depth: bool,
+    /// A replicate of the run: pour another random packing (seeds: the three primes after
+    /// N x 10^5), N an integer in [1, 10000]; without it, the packing of the project's runs.
+    #[arg(long, value_name = "N")]
+    pub replicate: Option<u32>,
 }

@@ -10,7 +10,7 @@ use crate::{files, input, output};
 fn flag(field: &str) -> String {
     match field {
         "friction" | "young_modulus" | "poisson_ratio" | "restitution" | "rayleigh_fraction"
-        | "ranks" | "periodic_depth" => format!("--{}", field.replace('_', "-")),
+        | "ranks" | "periodic_depth" | "replicate" => format!("--{}", field.replace('_', "-")),
         _ => field.to_owned(),
     }
 }
@@ -26,6 +26,7 @@ pub fn run(args: &DemDeckArgs) -> Result<(), Failure> {
         rayleigh_fraction: args.rayleigh_fraction,
         ranks: args.ranks,
         periodic_depth: args.periodic_depth,
+        replicate: args.replicate,
     };
     let deck = dem_deck(&scene, &options).map_err(|mut error| {
         error.field = flag(&error.field);

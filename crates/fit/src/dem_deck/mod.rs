@@ -42,6 +42,33 @@ pub struct DemOptions {
     pub ranks: u32,
     /// A box periodic across its depth (no plates), for a slot across the whole depth.
     pub periodic_depth: bool,
+    /// A replicate's packing: `Some(n)` pours with the three primes after n 10^5 as the random
+    /// seeds (n in [1, 10^4]); `None` with the project's seeds ([`PROJECT_SEEDS`]).
+    pub replicate: Option<u32>,
+}
+
+/// The random seeds of the project's runs (particle template, distribution, insertion): the
+/// packing every committed run was poured with.
+pub const PROJECT_SEEDS: [u64; 3] = [15_485_863, 32_452_843, 32_452_867];
+
+/// The largest replicate number: its seeds stay below 1.1e9, inside LIGGGHTS' 32-bit integers.
+pub const MAX_REPLICATE: u32 = 10_000;
+
+/// The seeds of a pour (particle template, distribution, insertion): the project's, or for
+/// replicate n the three primes after n 10^5 (LIGGGHTS asks for primes above 10^4).
+pub fn packing_seeds(replicate: Option<u32>) -> [u64; 3] {
+    let Some(n) = replicate else {
+        return PROJECT_SEEDS;
+    };
+    let first = next_prime(u64::from(n) * 100_000);
+    let second = next_prime(first);
+    [first, second, next_prime(second)]
+}
+
+/// The smallest prime above `n`, by trial division (n below 1.1e9: at most 3.3e4 divisions).
+fn next_prime(n: u64) -> u64 {
+    let is_prime = |m: u64| m >= 2 && (2..).take_while(|p| p * p <= m).all(|p| m % p != 0);
+    (n + 1..).find(|&m| is_prime(m)).unwrap_or(n)
 }
 
 impl Default for DemOptions {
@@ -56,6 +83,7 @@ impl Default for DemOptions {
             rayleigh_fraction: 0.2,
             ranks: 2,
             periodic_depth: false,
+            replicate: None,
         }
     }
 }
@@ -256,6 +284,15 @@ fn check_options(options: &DemOptions) -> Result<(), FieldError> {
         0.5,
         "",
     )?;
+    if let Some(n) = options.replicate {
+        if !(1..=MAX_REPLICATE).contains(&n) {
+            return Err(FieldError::new(
+                "replicate",
+                f64::from(n),
+                &format!("an integer in [1, {MAX_REPLICATE}]"),
+            ));
+        }
+    }
     if !(1..=1024).contains(&options.ranks) {
         return Err(FieldError::new(
             "ranks",
@@ -389,6 +426,7 @@ fn settle_deck(
     gravity: f64,
 ) -> String {
     let n = check::number;
+    let seeds = packing_seeds(options.replicate);
     let mut out = String::from(
         "# Written by siloflow dem-deck: pour the grains into the silo on a closed base and let\n\
          # them settle. Run: mpirun -np RANKS liggghts -in settle.in\n",
@@ -413,16 +451,19 @@ fn settle_deck(
         out,
         "fix             closed all mesh/surface/stress file closed_base.stl type 1\n\
          fix             floor all wall/gran model hertz tangential history mesh n_meshes 1 meshes closed\n\
-         fix             pts all particletemplate/sphere 15485863 atom_type 1 density constant {} radius constant {}\n\
-         fix             pdd all particledistribution/discrete 32452843 1 pts 1.0\n\
+         fix             pts all particletemplate/sphere {} atom_type 1 density constant {} radius constant {}\n\
+         fix             pdd all particledistribution/discrete {} 1 pts 1.0\n\
          {}\n\
-         fix             ins all insert/pack seed 32452867 distributiontemplate pdd maxattempt 200 insert_every once overlapcheck yes all_in yes vel constant 0. 0. -0.5 particles_in_region {} region pour\n\
+         fix             ins all insert/pack seed {} distributiontemplate pdd maxattempt 200 insert_every once overlapcheck yes all_in yes vel constant 0. 0. -0.5 particles_in_region {} region pour\n\
          fix             integr all nve/sphere\n\
          thermo_style    custom step atoms ke\nthermo          5000\nthermo_modify   lost ignore norm no\n\
          run             1\nunfix           ins\nrun             {}\nwrite_restart   settled.restart",
+        seeds[0],
         n(density),
         n(g.grain_radius),
+        seeds[1],
         g.pour_region(),
+        seeds[2],
         count as u64,
         steps as u64
     );
@@ -810,6 +851,44 @@ mod tests {
         assert!((total / (4.0 * 0.016 * 0.003) - 1.0).abs() < 1e-12);
     }
 
+    /// A replicate pours with other seeds and changes nothing else: replicate 1's are the three
+    /// primes after 10^5 (100003, 100019, 100043, from a table of primes); without one, the
+    /// project's seeds.
+    #[test]
+    fn a_replicate_changes_only_the_seeds_of_the_pour() {
+        let scene = dem_scene();
+        let project = dem_deck(&scene, &DemOptions::default()).unwrap();
+        let replicate = DemOptions {
+            replicate: Some(1),
+            ..DemOptions::default()
+        };
+        let other = dem_deck(&scene, &replicate).unwrap();
+        let settle = file(&project, "settle.in");
+        for seed in ["15485863", "32452843", "32452867"] {
+            assert!(settle.contains(seed), "{seed}");
+        }
+        let replicated = file(&other, "settle.in");
+        for seed in ["100003", "100019", "100043"] {
+            assert!(replicated.contains(seed), "{seed}");
+        }
+        let changed: Vec<_> = settle
+            .lines()
+            .zip(replicated.lines())
+            .filter(|(a, b)| a != b)
+            .collect();
+        assert_eq!(changed.len(), 3, "{changed:?}");
+        assert!(
+            changed
+                .iter()
+                .all(|(a, _)| a.contains("seed") || a.contains("particle"))
+        );
+        assert_eq!(settle.lines().count(), replicated.lines().count());
+        for name in ["discharge.in", "open_base.stl", "closed_base.stl"] {
+            assert_eq!(file(&project, name), file(&other, name), "{name}");
+        }
+        assert_eq!(packing_seeds(Some(2))[0], 200_003);
+    }
+
     /// What a deck cannot be: without the grains' density, under a load, absurdly many grains,
     /// or a parameter out of range, each naming its field.
     #[test]
@@ -848,6 +927,20 @@ mod tests {
                 "poisson_ratio",
                 DemOptions {
                     poisson_ratio: 0.5,
+                    ..options
+                },
+            ),
+            (
+                "replicate",
+                DemOptions {
+                    replicate: Some(0),
+                    ..options
+                },
+            ),
+            (
+                "replicate",
+                DemOptions {
+                    replicate: Some(MAX_REPLICATE + 1),
                     ..options
                 },
             ),
