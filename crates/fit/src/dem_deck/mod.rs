@@ -67,7 +67,7 @@ pub fn packing_seeds(replicate: Option<u32>) -> [u64; 3] {
 
 /// The smallest prime above `n`, by trial division (n below 1.1e9: at most 3.3e4 divisions).
 fn next_prime(n: u64) -> u64 {
-    let is_prime = |m: u64| m >= 2 && (2..).take_while(|p| p * p <= m).all(|p| m % p != 0);
+    let is_prime = |m: u64| m >= 2 && (2..).take_while(|p| p * p <= m).all(|p| !m.is_multiple_of(p));
     (n + 1..).find(|&m| is_prime(m)).unwrap_or(n)
 }
 
