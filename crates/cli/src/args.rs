@@ -206,8 +206,10 @@ pub enum Command {
     /// Write a LIGGGHTS deck that simulates the scene (settle, then discharge, with the base
     /// meshes): the silo (a cylinder, or a box walled or periodic in depth), the orifice
     /// (circle, square or slot), the fill as a grain count, the grains' diameter and density
-    /// (material.particle_density, kg/m^3, is needed); the DEM-only contact parameters as
-    /// options. The discharge series it writes is what `validate --dem` reads.
+    /// (material.particle_density, kg/m^3, is needed), a `[load]` as a rigid lid laid on the
+    /// settled column (an applied pressure, Pa, or a free overweight, kg; docs/model.md §14);
+    /// the DEM-only contact parameters as options. The discharge series it writes is what
+    /// `validate --dem` reads.
     #[command(
         after_help = "Example:\n  siloflow dem-deck my_silo.toml --out deck/ --friction 0.5\n  cd deck && mpirun -np 2 liggghts -in settle.in && mpirun -np 2 liggghts -in discharge.in\n  siloflow validate my_silo.toml --dem deck/liggghts_mu0.5_Do6mm.txt"
     )]

@@ -207,6 +207,22 @@ fn agree(source: &str, masses: &[f64], from_discharged: &[f64]) -> Result<(), Fi
     }
 }
 
+/// Check a forced run's `applied_pressure` at line `i` (0-based) of `source`: >= 0 and the
+/// same on every row (the deck prints the scene's P_t); the first row's is kept in `first`.
+fn forced(source: &str, i: usize, pressure: f64, first: &mut Option<f64>) -> Result<(), FitError> {
+    let kept = *first.get_or_insert(pressure);
+    if pressure < 0.0 || pressure != kept {
+        return Err(bad(format!(
+            "{source}: line {}, column `applied_pressure`: {} Pa where the first row has {} Pa: \
+             a forced run's lid bears a constant pressure >= 0",
+            i + 1,
+            siloflow_check::number(pressure),
+            siloflow_check::number(kept)
+        )));
+    }
+    Ok(())
+}
+
 /// A LIGGGHTS discharge: columns t, grains_inside, base_force_z, ke_trans, ke_rot, pe_grav
 /// (`tests/data/dem/README.md`, a copy of the shared runs).
 #[derive(Debug, Clone, PartialEq)]
@@ -221,6 +237,11 @@ pub struct DemRun {
     pub base_force: Vec<f64>,
     /// rho_b of the settled column (kg/m^3): M/(A_s H) with H = 2 pe/(M g) from the first row.
     pub bulk_density: f64,
+    /// A forced run's top pressure P_t (Pa), its `applied_pressure` column; `None` for a free
+    /// discharge.
+    pub applied_pressure: Option<f64>,
+    /// A forced run's lid height (m, its centre above the base) at each row; empty without a lid.
+    pub lid_height: Vec<f64>,
 }
 
 impl DemRun {
@@ -248,6 +269,7 @@ impl DemRun {
         let source = path.display().to_string();
         let (mut times, mut masses, mut base_force) = (Vec::new(), Vec::new(), Vec::new());
         let (mut first_pe, mut first_count) = (None, None);
+        let (mut applied_pressure, mut lid_height) = (None, Vec::new());
         for item in data_lines(&source, text) {
             let (i, line) = item?;
             let fields: Vec<f64> = line
@@ -260,11 +282,26 @@ impl DemRun {
                         i + 1
                     ))
                 })?;
-            if fields.len() < 6 {
+            if !(fields.len() == 6 || fields.len() == 8) {
                 return Err(bad(format!(
-                    "{source}: line {}: {} columns, expected 6 (t, grains_inside, base_force_z, ke_trans, ke_rot, pe_grav)",
+                    "{source}: line {}: {} columns, expected 6 (t, grains_inside, base_force_z, \
+                     ke_trans, ke_rot, pe_grav) or, for a forced run, 8 (and applied_pressure, \
+                     lid_z)",
                     i + 1,
                     fields.len()
+                )));
+            }
+            if fields.len() == 8 {
+                forced(&source, i, fields[6], &mut applied_pressure)?;
+                lid_height.push(fields[7]);
+            }
+            if !lid_height.is_empty() && lid_height.len() != times.len() + 1 {
+                return Err(bad(format!(
+                    "{source}: line {}: {} columns where the rows before have {}: a series keeps \
+                     its columns",
+                    i + 1,
+                    fields.len(),
+                    if fields.len() == 6 { 8 } else { 6 }
                 )));
             }
             first_pe.get_or_insert(fields[5]);
@@ -324,6 +361,8 @@ impl DemRun {
             masses,
             base_force,
             bulk_density,
+            applied_pressure,
+            lid_height,
         })
     }
 
@@ -366,6 +405,7 @@ impl DemRun {
         })?;
         let grain_mass = std::f64::consts::PI * d * d * d / 6.0 * rho;
         let run = Self::from_print(path, &text, grain_mass, silo_area, scene.material.gravity)?;
+        run.same_load_as(scene, silo_area)?;
         if run.bulk_density > rho {
             return Err(bad(format!(
                 "{}: read in the scene's silo (cross-section {} m^2), the settled column would \
@@ -378,6 +418,45 @@ impl DemRun {
             )));
         }
         Ok(run)
+    }
+
+    /// An error unless the run was loaded as `scene` (of cross-section `silo_area`, m^2) is: a
+    /// free run for a scene without `[load]`, a forced run at the scene's top pressure (within
+    /// 1e-9, the deck printing it to the last digit) for one with it.
+    fn same_load_as(&self, scene: &Scene, silo_area: f64) -> Result<(), FitError> {
+        let expected = match scene.load.as_deref() {
+            Some(load) => Some(
+                load.top_pressure(silo_area, scene.material.gravity)
+                    .map_err(|e| {
+                        bad(format!("{}: the scene: {}", self.source, e.within("load")))
+                    })?,
+            ),
+            None => None,
+        };
+        let run = match self.applied_pressure {
+            Some(p) => format!(
+                "under a top pressure of {} Pa (its applied_pressure column)",
+                siloflow_check::number(p)
+            ),
+            None => "without a load (it has no applied_pressure column)".to_owned(),
+        };
+        let scene_load = match expected {
+            Some(p) => format!("a top pressure of {} Pa", siloflow_check::number(p)),
+            None => "no load".to_owned(),
+        };
+        let same = match (expected, self.applied_pressure) {
+            (Some(a), Some(b)) => (a - b).abs() <= 1e-9 * a.abs().max(b.abs()),
+            (None, None) => true,
+            _ => false,
+        };
+        if same {
+            return Ok(());
+        }
+        Err(bad(format!(
+            "{}: the run was made {run}, the scene's `load` gives {scene_load}: give the scene of \
+             the run",
+            self.source,
+        )))
     }
 
     /// A `fix massflow/mesh` series (`text` of `path`): t (s), the mass crossed (kg), the count,
@@ -441,6 +520,8 @@ impl DemRun {
             base_force: Vec::new(),
             bulk_density: scene.material.bulk_density,
             masses,
+            applied_pressure: None,
+            lid_height: Vec::new(),
         })
     }
 
@@ -585,5 +666,45 @@ impl DemRun {
                 self.source
             ))),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A forced run's series (8 columns): three rows under 1 kPa, the lid sinking.
+    const FORCED: &str = "# t[s] grains_inside base_force_z[N] ke_trans_inside[J] ke_rot_inside[J] \
+        pe_grav_inside[J] applied_pressure[Pa] lid_z[m]\n\
+        0.5 1000 -0.04 1e-7 1e-8 8e-5 1000 0.0129\n\
+        0.505 990 -0.04 1e-7 1e-8 7.9e-5 1000 0.0128\n\
+        0.51 980 -0.04 1e-7 1e-8 7.8e-5 1000 0.0127\n";
+
+    /// The applied pressure and the lid's heights are read as printed; a free series has none.
+    #[test]
+    fn a_forced_series_gives_its_pressure_and_lid() {
+        let run = DemRun::from_print(Path::new("forced"), FORCED, 1e-6, 1e-4, 9.81).unwrap();
+        assert_eq!(run.applied_pressure, Some(1000.0));
+        assert_eq!(run.lid_height, vec![0.0129, 0.0128, 0.0127]);
+        assert_eq!(run.masses, vec![1000e-6, 990e-6, 980e-6]);
+        let free: String = FORCED
+            .lines()
+            .skip(1)
+            .map(|l| l.split_whitespace().take(6).collect::<Vec<_>>().join(" ") + "\n")
+            .collect();
+        let run = DemRun::from_print(Path::new("free"), &free, 1e-6, 1e-4, 9.81).unwrap();
+        assert_eq!(run.applied_pressure, None);
+        assert!(run.lid_height.is_empty());
+    }
+
+    /// Seven columns are neither series; a negative pressure is no lid's.
+    #[test]
+    fn a_forced_series_keeps_its_shape() {
+        let seven = FORCED.replace(" 0.0128\n", "\n");
+        let error = DemRun::from_print(Path::new("x"), &seven, 1e-6, 1e-4, 9.81).unwrap_err();
+        assert!(error.to_string().contains("line 3: 7 columns"), "{error}");
+        let negative = FORCED.replace(" 1000 0.0129", " -5 0.0129");
+        let error = DemRun::from_print(Path::new("x"), &negative, 1e-6, 1e-4, 9.81).unwrap_err();
+        assert!(error.to_string().contains("applied_pressure"), "{error}");
     }
 }

@@ -19,8 +19,11 @@ use siloflow_core::{Model, Scene};
 
 use crate::run_name;
 
+mod lid;
 mod mesh;
 mod walls;
+
+pub use lid::{HOLD_TIME, Lid, RAMP_TIME};
 
 pub use mesh::{HOLE_SEGMENTS, plate_stl};
 use walls::{Geometry, Walls};
@@ -67,7 +70,12 @@ pub fn packing_seeds(replicate: Option<u32>) -> [u64; 3] {
 
 /// The smallest prime above `n`, by trial division (n below 1.1e9: at most 3.3e4 divisions).
 fn next_prime(n: u64) -> u64 {
-    let is_prime = |m: u64| m >= 2 && (2..).take_while(|p| p * p <= m).all(|p| !m.is_multiple_of(p));
+    let is_prime = |m: u64| {
+        m >= 2
+            && (2..)
+                .take_while(|p| p * p <= m)
+                .all(|p| !m.is_multiple_of(p))
+    };
     (n + 1..).find(|&m| is_prime(m)).unwrap_or(n)
 }
 
@@ -132,7 +140,8 @@ pub fn dem_deck(scene: &Scene, options: &DemOptions) -> Result<DemDeck, FieldErr
     let Grains {
         density: rho_p,
         count,
-    } = grains(scene, &model)?;
+    } = grains(&model)?;
+    let lid = Lid::of(scene, &model)?;
     let d = model.grain_diameter;
     let hole = hole_of(scene, &model.section)?;
     // Periodic by the option or by the scene's own `silo.periodic_depth`.
@@ -179,7 +188,15 @@ pub fn dem_deck(scene: &Scene, options: &DemOptions) -> Result<DemDeck, FieldErr
     let files = vec![
         (
             "settle.in".to_owned(),
-            settle_deck(&geometry, options, rho_p, time_step, count, model.gravity),
+            settle_deck(
+                &geometry,
+                options,
+                rho_p,
+                time_step,
+                count,
+                model.gravity,
+                lid,
+            ),
         ),
         (
             "discharge.in".to_owned(),
@@ -190,6 +207,7 @@ pub fn dem_deck(scene: &Scene, options: &DemOptions) -> Result<DemDeck, FieldErr
                 model.gravity,
                 &output,
                 drain_estimate,
+                lid.map(|lid| (lid, PI * d * d * d / 6.0 * rho_p)),
             ),
         ),
         (
@@ -202,7 +220,7 @@ pub fn dem_deck(scene: &Scene, options: &DemOptions) -> Result<DemDeck, FieldErr
         ),
         (
             "README.txt".to_owned(),
-            readme(&output, count as u64, time_step, options, hole),
+            readme(&output, count as u64, time_step, options, hole, lid),
         ),
     ];
     Ok(DemDeck {
@@ -220,16 +238,9 @@ struct Grains {
     count: f64,
 }
 
-/// The grains of `scene` (resolved as `model`), or the field that keeps it from a deck: a load,
-/// no particle density, or a fill outside [`MIN_GRAINS`, `MAX_GRAINS`].
-fn grains(scene: &Scene, model: &Model) -> Result<Grains, FieldError> {
-    if scene.load.is_some() {
-        return Err(FieldError::not_allowed(
-            "load",
-            "given",
-            "no load: the deck does not set up an overweight or an applied pressure",
-        ));
-    }
+/// The grains of a scene resolved as `model`, or the field that keeps it from a deck: no
+/// particle density, or a fill outside [`MIN_GRAINS`, `MAX_GRAINS`].
+fn grains(model: &Model) -> Result<Grains, FieldError> {
     let density = model.particle_density.ok_or_else(|| {
         FieldError::missing(
             "material.particle_density",
@@ -396,8 +407,15 @@ fn box_settings(g: &Geometry, options: &DemOptions) -> String {
     )
 }
 
-/// The lines both decks share after the box: materials, contacts, gravity and the silo's walls.
-fn contacts(g: &Geometry, options: &DemOptions, time_step: f64, gravity: f64) -> String {
+/// The lines both decks share after the box: materials, contacts, gravity and the silo's walls,
+/// which act on the atoms of `wall_group` (the grains, not a lid's atoms).
+fn contacts(
+    g: &Geometry,
+    options: &DemOptions,
+    time_step: f64,
+    gravity: f64,
+    wall_group: &str,
+) -> String {
     let n = check::number;
     let mut out = format!(
         "fix m1 all property/global youngsModulus peratomtype {}\n\
@@ -413,7 +431,7 @@ fn contacts(g: &Geometry, options: &DemOptions, time_step: f64, gravity: f64) ->
         n(time_step),
         n(gravity),
     );
-    out.push_str(&g.wall_fixes());
+    out.push_str(&g.wall_fixes(wall_group));
     out
 }
 
@@ -424,6 +442,7 @@ fn settle_deck(
     time_step: f64,
     count: f64,
     gravity: f64,
+    lid: Option<Lid>,
 ) -> String {
     let n = check::number;
     let seeds = packing_seeds(options.replicate);
@@ -445,7 +464,7 @@ fn settle_deck(
         n(g.top),
         n(0.4 * g.grain_radius)
     );
-    out.push_str(&contacts(g, options, time_step, gravity));
+    out.push_str(&contacts(g, options, time_step, gravity, "all"));
     let steps = (g.settle_time / time_step).ceil();
     let _ = writeln!(
         out,
@@ -457,7 +476,7 @@ fn settle_deck(
          fix             ins all insert/pack seed {} distributiontemplate pdd maxattempt 200 insert_every once overlapcheck yes all_in yes vel constant 0. 0. -0.5 particles_in_region {} region pour\n\
          fix             integr all nve/sphere\n\
          thermo_style    custom step atoms ke\nthermo          5000\nthermo_modify   lost ignore norm no\n\
-         run             1\nunfix           ins\nrun             {}\nwrite_restart   settled.restart",
+         run             1\nunfix           ins\nrun             {}",
         seeds[0],
         n(density),
         n(g.grain_radius),
@@ -467,6 +486,14 @@ fn settle_deck(
         count as u64,
         steps as u64
     );
+    if lid.is_some() {
+        out.push_str(&Lid::settle_lines(
+            &g.lid_region("zlid", 0.4 * g.grain_radius),
+            2.0 * g.grain_radius,
+            density,
+        ));
+    }
+    out.push_str("write_restart   settled.restart\n");
     out
 }
 
@@ -477,6 +504,7 @@ fn discharge_deck(
     gravity: f64,
     output: &str,
     drain_estimate: f64,
+    lid: Option<(Lid, f64)>,
 ) -> String {
     let n = check::number;
     let mut out = String::from(
@@ -489,7 +517,29 @@ fn discharge_deck(
         "read_restart    settled.restart\nneighbor        {} bin\nneigh_modify    delay 0",
         n(0.4 * g.grain_radius)
     );
-    out.push_str(&contacts(g, options, time_step, gravity));
+    // A lid's atoms move with it, not with the grains: the walls and the counts take the grains.
+    let grains = if lid.is_some() { "grains" } else { "all" };
+    out.push_str(&contacts(g, options, time_step, gravity, grains));
+    let (integrate, lid_value, lid_title) = match lid {
+        Some((lid, grain_mass)) => {
+            out.push_str(&lid.press_lines(grain_mass, gravity, time_step));
+            (
+                String::new(),
+                format!(" {} ${{zl}}", n(lid.top_pressure)),
+                " applied_pressure[Pa] lid_z[m]",
+            )
+        }
+        None => (
+            "fix             integr all nve/sphere\n".to_owned(),
+            String::new(),
+            "",
+        ),
+    };
+    let lid_height = if lid.is_some() {
+        "variable        zl equal xcm(lid,z)\n"
+    } else {
+        ""
+    };
     // The open base's fix takes another ID than the closed one's: a restart brings back the
     // mesh of a fix of the same ID, which would close the orifice again.
     // Report every 5 ms; loops of 0.1 s until the silo holds no grain, the count has not changed
@@ -503,14 +553,15 @@ fn discharge_deck(
         out,
         "fix             base all mesh/surface/stress file open_base.stl type 1\n\
          fix             floor all wall/gran model hertz tangential history mesh n_meshes 1 meshes base\n\
-         fix             integr all nve/sphere\n\
+         {integrate}\
          {}\n\
-         compute         keat all ke/atom\ncompute         rkeat all erotate/sphere/atom\n\
+         compute         keat {grains} ke/atom\ncompute         rkeat {grains} erotate/sphere/atom\n\
          variable        peat atom mass*{}*z\n\
-         compute         kein all reduce/region above sum c_keat c_rkeat v_peat\n\
-         variable        t equal step*dt\nvariable        nin equal count(all,above)\n\
+         compute         kein {grains} reduce/region above sum c_keat c_rkeat v_peat\n\
+         variable        t equal step*dt\nvariable        nin equal count({grains},above)\n\
          variable        fzb equal f_base[3]\n\
-         fix             rec all print {print_every} \"${{t}} ${{nin}} ${{fzb}} $(c_kein[1]) $(c_kein[2]) $(c_kein[3])\" file {output} screen no title \"# t[s] grains_inside base_force_z[N] ke_trans_inside[J] ke_rot_inside[J] pe_grav_inside[J]\"\n\
+         {lid_height}\
+         fix             rec all print {print_every} \"${{t}} ${{nin}} ${{fzb}} $(c_kein[1]) $(c_kein[2]) $(c_kein[3]){lid_value}\" file {output} screen no title \"# t[s] grains_inside base_force_z[N] ke_trans_inside[J] ke_rot_inside[J] pe_grav_inside[J]{lid_title}\"\n\
          thermo_style    custom step atoms v_nin v_fzb\nthermo          {loop_steps}\nthermo_modify   lost ignore norm no\n\
          variable        last5 equal ${{nin}}\n\
          variable        i loop {loops}\nlabel           loop\nrun             {loop_steps}\n\
@@ -524,7 +575,14 @@ fn discharge_deck(
     out
 }
 
-fn readme(output: &str, grains: u64, time_step: f64, options: &DemOptions, hole: Hole) -> String {
+fn readme(
+    output: &str,
+    grains: u64,
+    time_step: f64,
+    options: &DemOptions,
+    hole: Hole,
+    lid: Option<Lid>,
+) -> String {
     let n = check::number;
     let validate = match hole {
         Hole::Circle(_) | Hole::Slot { .. } => {
@@ -543,7 +601,7 @@ fn readme(output: &str, grains: u64, time_step: f64, options: &DemOptions, hole:
          \x20 mpirun -np {r} liggghts -in settle.in\n\
          \x20 mpirun -np {r} liggghts -in discharge.in\n\n\
          The discharge is written to {output} (t, grains_inside, base_force_z, ke_trans,\n\
-         ke_rot, pe_grav); then compare it with the model:\n\n{validate}",
+         ke_rot, pe_grav{forced}); then compare it with the model:\n\n{validate}",
         n(time_step),
         n(options.rayleigh_fraction),
         n(options.friction),
@@ -551,6 +609,16 @@ fn readme(output: &str, grains: u64, time_step: f64, options: &DemOptions, hole:
         n(options.poisson_ratio),
         n(options.restitution),
         r = options.ranks,
+        forced = match lid {
+            Some(lid) => format!(
+                ", applied_pressure, lid_z: a lid bearing {} Pa on the settled column,\n\
+                 ramped up over {} s and held {} s on the closed base before the orifice opens",
+                n(lid.top_pressure),
+                n(RAMP_TIME),
+                n(HOLD_TIME)
+            ),
+            None => String::new(),
+        },
     )
 }
 
@@ -581,6 +649,8 @@ mod tests {
                 masses: Vec::new(),
                 base_force: Vec::new(),
                 bulk_density: 1.0,
+                applied_pressure: None,
+                lid_height: Vec::new(),
             };
             prop_assert_eq!(run.orifice_size(100.0).unwrap(), size);
             prop_assert_eq!(run.particle_friction().unwrap(), Some(friction));
@@ -851,6 +921,79 @@ mod tests {
         assert!((total / (4.0 * 0.016 * 0.003) - 1.0).abs() < 1e-12);
     }
 
+    /// The number after `key` on the line of `text` that holds `key`.
+    fn number_after(text: &str, key: &str) -> f64 {
+        let at = text.find(key).unwrap_or_else(|| panic!("{key} in {text}")) + key.len();
+        let digits: String = text[at..]
+            .chars()
+            .take_while(|c| c.is_ascii_digit() || ".e-+".contains(*c))
+            .collect();
+        digits.parse().unwrap()
+    }
+
+    /// A pressure's deck is the free deck with a lid: the same pour, the lid laid on the settled
+    /// column before the restart, pushed with F = P_a pi R_s^2 (1 kPa on the 16 mm silo:
+    /// 0.2010619 N) on the closed base, the walls and counts on the grains alone, and the
+    /// pressure and the lid's height in the series.
+    #[test]
+    fn a_pressure_deck_lays_a_pushed_lid_on_the_settled_column() {
+        let unloaded = include_str!("../../../../examples/scenes/dem_16mm.toml");
+        let text = format!("{unloaded}\n[load]\ntype = \"pressure\"\npressure = 1000.0\n");
+        let options = DemOptions::default();
+        let free = dem_deck(&dem_scene(), &options).unwrap();
+        let forced = dem_deck(&Scene::from_toml(&text).unwrap(), &options).unwrap();
+        let (settle_free, settle) = (file(&free, "settle.in"), file(&forced, "settle.in"));
+        let pour = settle_free
+            .strip_suffix("write_restart   settled.restart\n")
+            .unwrap();
+        let lid = settle
+            .strip_prefix(pour)
+            .expect("the free deck's pour, unchanged");
+        assert!(lid.contains("create_atoms    1 region lidslab"), "{lid}");
+        assert!(lid.contains("cylinder z 0. 0. 0.0075 "), "R_s - d/2: {lid}");
+        assert!(lid.ends_with("write_restart   settled.restart\n"));
+        let discharge = file(&forced, "discharge.in");
+        let force = number_after(discharge, "${wlid}-");
+        assert!(
+            (force / (1000.0 * PI * 0.008 * 0.008) - 1.0).abs() < 1e-15,
+            "{force}"
+        );
+        assert!((force - 0.2010619).abs() < 1e-7);
+        for line in [
+            "fix             cyl grains wall/gran",
+            "fix             piston lid rigid single force * off off on torque * off off off",
+            "variable        nin equal count(grains,above)",
+            "1000 ${zl}\" file",
+            "applied_pressure[Pa] lid_z[m]\"",
+            &format!(
+                "run             {}\nvariable        fpush delete",
+                (0.1f64 / forced.time_step).round()
+            ),
+        ] {
+            assert!(discharge.contains(line), "{line}");
+        }
+        // The press happens on the closed base, which is then removed for the open one.
+        let closed = discharge.find("meshes closed").unwrap();
+        let removed = discharge.find("unfix           closed").unwrap();
+        let open = discharge.find("meshes base").unwrap();
+        assert!(closed < removed && removed < open);
+        assert_eq!(file(&free, "open_base.stl"), file(&forced, "open_base.stl"));
+    }
+
+    /// An overweight's deck lays a free lid of mass m_w: its atoms share m_w, and the push, from
+    /// holding the lid's weight up to F = m_w g, ends at nothing (0.1 kg: 0.981 N).
+    #[test]
+    fn an_overweight_deck_lays_a_free_lid_of_its_mass() {
+        let text = include_str!("../../../../examples/scenes/overweight.toml");
+        let scene = Scene::from_toml(text).unwrap();
+        let deck = dem_deck(&scene, &DemOptions::default()).unwrap();
+        let discharge = file(&deck, "discharge.in");
+        assert!(discharge.contains("variable        mlid equal 0.1/count(lid)"));
+        let force = number_after(discharge, "${wlid}-");
+        assert!((force - 0.1 * 9.81).abs() < 1e-15, "{force}");
+        assert!(discharge.contains("variable        fpush equal ${wlid}-"));
+    }
+
     /// A replicate pours with other seeds and changes nothing else: replicate 1's are the three
     /// primes after 10^5 (100003, 100019, 100043, from a table of primes); without one, the
     /// project's seeds.
@@ -904,10 +1047,10 @@ mod tests {
         let error = dem_deck(&scene, &options).unwrap_err();
         assert_eq!(error.field, "silo.fill_height", "{error}");
         assert!(error.to_string().contains("grains"), "{error}");
-        let text = include_str!("../../../../examples/scenes/overweight.toml");
-        let mut loaded = Scene::from_toml(text).unwrap();
-        loaded.material.particle_density = Some(2500.0);
-        assert_eq!(dem_deck(&loaded, &options).unwrap_err().field, "load");
+        let unloaded = include_str!("../../../../examples/scenes/dem_16mm.toml");
+        let text = format!("{unloaded}\n[load]\ntype = \"pressure\"\npressure = 0.0\n");
+        let error = dem_deck(&Scene::from_toml(&text).unwrap(), &options).unwrap_err();
+        assert_eq!(error.field, "load", "{error}");
         for (field, bad) in [
             (
                 "friction",

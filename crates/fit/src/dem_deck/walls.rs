@@ -98,12 +98,13 @@ impl Geometry {
         }
     }
 
-    /// The granular walls: a z cylinder, or the planes of the box (x only when periodic in y).
-    pub fn wall_fixes(&self) -> String {
+    /// The granular walls acting on the atoms of `group`: a z cylinder, or the planes of the box
+    /// (x only when periodic in y).
+    pub fn wall_fixes(&self, group: &str) -> String {
         let n = check::number;
         let wall = |id: &str, primitive: &str| {
             format!(
-                "fix             {id} all wall/gran model hertz tangential history primitive type 1 {primitive}\n"
+                "fix             {id} {group} wall/gran model hertz tangential history primitive type 1 {primitive}\n"
             )
         };
         match self.walls {
@@ -124,15 +125,14 @@ impl Geometry {
         }
     }
 
-    /// The region `name` inside the walls, less `inset` (m), from `bottom` to `top` (m).
-    fn inside(&self, name: &str, inset: f64, bottom: f64, top: f64) -> String {
+    /// The region `name` inside the walls, less `inset` (m), from `bottom` to `top` (m, as the
+    /// deck writes them: numbers or LIGGGHTS expressions).
+    fn inside(&self, name: &str, inset: f64, bottom: &str, top: &str) -> String {
         let n = check::number;
         match self.walls {
             Walls::Cylinder { radius } => format!(
-                "region          {name} cylinder z 0. 0. {} {} {} units box",
+                "region          {name} cylinder z 0. 0. {} {bottom} {top} units box",
                 n(radius - inset),
-                n(bottom),
-                n(top)
             ),
             Walls::Box {
                 half_width,
@@ -147,13 +147,11 @@ impl Geometry {
                     half_depth - inset
                 };
                 format!(
-                    "region          {name} block {} {} {} {} {} {} units box",
+                    "region          {name} block {} {} {} {} {bottom} {top} units box",
                     n(inset - half_width),
                     n(half_width - inset),
                     n(-y),
                     n(y),
-                    n(bottom),
-                    n(top)
                 )
             }
         }
@@ -161,12 +159,32 @@ impl Geometry {
 
     /// Where the grains are poured.
     pub fn pour_region(&self) -> String {
-        self.inside("pour", self.pour_inset, self.pour_bottom, self.pour_top)
+        let n = check::number;
+        self.inside(
+            "pour",
+            self.pour_inset,
+            &n(self.pour_bottom),
+            &n(self.pour_top),
+        )
     }
 
     /// Where grains count as inside the silo: above the base, out to a grain radius beyond the
     /// walls.
     pub fn above_region(&self) -> String {
-        self.inside("above", -1.2 * self.grain_radius, 0.0, self.top)
+        let n = check::number;
+        self.inside("above", -1.2 * self.grain_radius, &n(0.0), &n(self.top))
+    }
+
+    /// The slab the lid's atoms are created in: inside the walls less a grain radius (a lid
+    /// sphere's surface reaches the wall, no grain passes its edge), `half_thickness` (m) about
+    /// the LIGGGHTS variable `height` (m).
+    pub fn lid_region(&self, height: &str, half_thickness: f64) -> String {
+        let n = check::number;
+        self.inside(
+            "lidslab",
+            self.grain_radius,
+            &format!("$(v_{height}-{})", n(half_thickness)),
+            &format!("$(v_{height}+{})", n(half_thickness)),
+        )
     }
 }
