@@ -147,7 +147,7 @@ proptest! {
     fn inertial_scenes_give_finite_outputs(text in mutated_scene(), overweight in prop::sample::select(vec![0.0, 0.05, 10.0])) {
         if let Ok((mut scene, _)) = Scene::load(&text) {
             scene.balance.inertia = true;
-            scene.load = Some(Box::new(siloflow::core::Overweight { mass: overweight }));
+            scene.load = Some(Box::new(siloflow::core::Overweight::new(overweight)));
             check_outputs(&scene, SolverOptions { method: Method::Auto, tolerance: 1e-4 })?;
         }
     }

@@ -153,7 +153,7 @@ fn inertia_stops_an_arrest_with_the_grains_at_rest() {
 fn overweight_raises_the_end_of_discharge_flow_rate() {
     let free = Scene::paper().resolve().unwrap();
     let mut loaded = Scene::paper();
-    loaded.load = Some(Box::new(Overweight { mass: 0.1 }));
+    loaded.load = Some(Box::new(Overweight::new(0.1)));
     let loaded = loaded.resolve().unwrap();
     let m = 0.02 * free.initial_mass();
     assert!(loaded.flow_rate(m) > free.flow_rate(m));
@@ -173,7 +173,7 @@ fn tall_column_overweight_head_cancels_its_wall_dissipation_when_mu_kw_equals_b(
     });
     scene.silo.fill_height = Some(6.0); // x = 4 B z/D_s = 200
     let free = scene.resolve().unwrap();
-    scene.load = Some(Box::new(Overweight { mass: 1.0 }));
+    scene.load = Some(Box::new(Overweight::new(1.0)));
     let loaded = scene.resolve().unwrap();
     let m0 = free.initial_mass();
     assert!(rel(loaded.flow_rate(m0), free.flow_rate(m0)) < 1e-10);
@@ -185,7 +185,7 @@ fn tall_column_overweight_head_cancels_its_wall_dissipation_when_mu_kw_equals_b(
 fn end_flow_rate_scales_as_the_square_root_of_the_applied_pressure() {
     let end_rate = |pressure: f64| {
         let mut scene = Scene::paper();
-        scene.load = Some(Box::new(AppliedPressure { pressure }));
+        scene.load = Some(Box::new(AppliedPressure::new(pressure)));
         scene.resolve().unwrap().flow_rate(0.0)
     };
     assert!(rel(end_rate(400.0), 2.0 * end_rate(100.0)) < 1e-14);

@@ -205,7 +205,7 @@ fn energy_budget_closes_for_every_law() {
         assert_budget_closes(&Scene::load(text).unwrap().1);
     }
     let mut loaded = Scene::paper();
-    loaded.load = Some(Box::new(siloflow::core::Overweight { mass: 0.05 }));
+    loaded.load = Some(Box::new(siloflow::core::Overweight::new(0.05)));
     assert_budget_closes(&loaded.resolve().unwrap());
 }
 
@@ -295,9 +295,7 @@ fn mu_i_budget_of_the_empty_silo_under_a_load_is_finite() {
     let mut scene = Scene::load(include_str!("../examples/scenes/mu_i.toml"))
         .unwrap()
         .0;
-    scene.load = Some(Box::new(siloflow::core::AppliedPressure {
-        pressure: 500.0,
-    }));
+    scene.load = Some(Box::new(siloflow::core::AppliedPressure::new(500.0)));
     let model = scene.resolve().unwrap();
     let budget = PowerBudget::at(&model, 0.0);
     let q = model.flow_rate(0.0);

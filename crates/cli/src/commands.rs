@@ -124,6 +124,10 @@ fn completions(shell: clap_complete::Shell) -> Result<(), Failure> {
     output::text(&script)
 }
 
+/// The load's share of the work on the grains above which `run` says that the paper's balance
+/// misses a forced discharge's end (docs/model.md §19).
+const DOMINANT_LOAD: f64 = 0.5;
+
 fn run_summary(
     scene: &SceneArg,
     solver: &SolverArgs,
@@ -145,6 +149,20 @@ fn run_summary(
     }
     // The summary first: its evaluation count is the solve's, before any M(t) question.
     let summary = Summary::new(&discharge);
+    let model = discharge.model();
+    let whole_load = model.stresses.top_pressure == model.load_pressure;
+    if let (Some(share), true) = (summary.load_energy_share, whole_load) {
+        if share > DOMINANT_LOAD {
+            let _ = writeln!(
+                std::io::stderr(),
+                "siloflow: note: the load does {:.0} % of the work on the grains; under a \
+                 dominant load the paper's balance misses the DEM's end-of-discharge rate \
+                 (Q_end ~ sqrt(rho_b P) D_o^3/D_s, docs/model.md §19): `[load] transmission = \
+                 \"footprint\"` is the closure that carries it",
+                100.0 * share
+            );
+        }
+    }
     let times: Vec<FractionTime> = fractions
         .iter()
         .map(|&fraction| FractionTime {

@@ -156,6 +156,12 @@ pub fn summary_text(name: &str, s: &Summary, times: &[FractionTime]) -> Result<(
         format!("discharge time:             {:.6e} s", s.discharge_time),
         format!("residual mass:              {:.6e} kg", s.residual_mass),
     ];
+    if let (Some(end), Some(share)) = (s.end_flow_rate, s.load_energy_share) {
+        lines.push(format!("end flow rate (load):       {end:.6e} kg/s"));
+        lines.push(format!(
+            "load's share of the work:   {share:.6} (of the load's and gravity's, M0 to the end)"
+        ));
+    }
     for t in times {
         let label = format!(
             "time to {} % discharged:",

@@ -34,6 +34,10 @@ pub struct PowerBudget {
     /// g M_h v, the outflow's fall from the heap's false floor to the orifice, which drives
     /// nothing (W, docs/model.md §15): 0 without a heap.
     pub dissipated_below_floor: f64,
+    /// (1 - A_o/A_s) P_t A_s v, the load's work off the orifice's footprint, carried off in the
+    /// grains beside the flow (W, docs/model.md §19): 0 unless `[load] transmission =
+    /// "footprint"`.
+    pub dissipated_off_footprint: f64,
     /// dK/dt with K = M v^2/2 along the quasi-static solution (W).
     pub kinetic_power: f64,
     /// gravity_power/Q = g (z + z_h), z_h = M_h/(rho_b A_s) the false floor's height (J/kg).
@@ -52,6 +56,8 @@ pub struct PowerBudget {
     pub dissipated_above_reach_per_flow_rate: f64,
     /// dissipated_below_floor/Q = g z_h (J/kg).
     pub dissipated_below_floor_per_flow_rate: f64,
+    /// dissipated_off_footprint/Q = (1 - A_o/A_s) P_t/rho_b (J/kg).
+    pub dissipated_off_footprint_per_flow_rate: f64,
     /// kinetic_power/Q (J/kg).
     pub kinetic_power_per_flow_rate: f64,
 }
@@ -83,8 +89,10 @@ impl PowerBudget {
         let above = weight * (z - z_head);
         // g M_h v: the heap's false floor stands z_h = M_h/(rho_b A_s) above the orifice (§15).
         let below = model.gravity * model.stagnant_mass;
-        let dissipated = upper + converging + above + below;
-        let load = model.stresses.top_pressure * model.silo_area;
+        // The load's surcharge P_t, and the part the column does not feel (§19).
+        let load = model.load_pressure * model.silo_area;
+        let off_footprint = (model.load_pressure - model.stresses.top_pressure) * model.silo_area;
+        let dissipated = upper + converging + above + below + off_footprint;
         let k = model.balance.flow_scale;
         let outflow_per_q = if k > 0.0 {
             model.gravity * (q / k) * (q / k)
@@ -104,6 +112,7 @@ impl PowerBudget {
             dissipated_converging: converging * v,
             dissipated_above_reach: above * v,
             dissipated_below_floor: below * v,
+            dissipated_off_footprint: off_footprint * v,
             kinetic_power: kinetic_per_q * q,
             gravity_power_per_flow_rate: model.gravity * z + below / column,
             load_power_per_flow_rate: load / column,
@@ -113,6 +122,7 @@ impl PowerBudget {
             dissipated_converging_per_flow_rate: converging / column,
             dissipated_above_reach_per_flow_rate: above / column,
             dissipated_below_floor_per_flow_rate: below / column,
+            dissipated_off_footprint_per_flow_rate: off_footprint / column,
             kinetic_power_per_flow_rate: kinetic_per_q,
         }
     }

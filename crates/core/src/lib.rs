@@ -55,7 +55,7 @@ pub use endpoint::{ASYMPTOTIC_RESIDUAL_FRACTION, EndPoint, Outcome};
 pub use error::{Location, SceneError, SolveError};
 pub use geometry::ConvergingZoneKind;
 pub use inertia::{BalanceOptions, KineticEnergy};
-pub use load::{AppliedPressure, Load, Overweight};
+pub use load::{AppliedPressure, Load, Overweight, Transmission};
 pub use locate::locate;
 pub use material_preset::{MaterialPreset, WallSurface};
 pub use model::Model;

@@ -14,6 +14,53 @@ pub trait Load:
 
     /// m_w, the mass that moves with the column (kg): the overweight's, 0 for a pressure.
     fn moving_mass(&self) -> f64;
+
+    /// How much of the surcharge reaches the flowing column (docs/model.md §19).
+    fn transmission(&self) -> Transmission;
+}
+
+/// How much of a top load's surcharge, and of its work, reaches the flowing column
+/// (`[load] transmission = ...`, docs/model.md §19).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Transmission {
+    /// All of it: the paper's balance (Appendix B), P_t on the whole free surface.
+    #[default]
+    Full,
+    /// The share over the orifice's footprint, A_o/A_s (A_o the effective orifice area): the
+    /// rest of the load's work is carried off in the grains beside the flow.
+    Footprint,
+}
+
+impl<'de> Deserialize<'de> for Transmission {
+    /// `"full"` or `"footprint"`; anything else is refused naming the field, which serde's
+    /// message for an internally tagged table would not.
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(deserializer)?;
+        match name.as_str() {
+            "full" => Ok(Self::Full),
+            "footprint" => Ok(Self::Footprint),
+            _ => Err(serde::de::Error::custom(format!(
+                "transmission = {name:?} is not a transmission: it must be \"full\" (the paper's \
+                 balance) or \"footprint\" (docs/model.md §19)"
+            ))),
+        }
+    }
+}
+
+impl Transmission {
+    /// The share of the surcharge the flowing column feels, for an effective orifice of area
+    /// `orifice_area` in a silo of cross-section `silo_area` (m^2): 1, or A_o/A_s.
+    pub fn share(self, orifice_area: f64, silo_area: f64) -> f64 {
+        match self {
+            Self::Full => 1.0,
+            Self::Footprint => orifice_area / silo_area,
+        }
+    }
+
+    fn is_full(&self) -> bool {
+        *self == Self::Full
+    }
 }
 
 dyn_clone::clone_trait_object!(Load);
@@ -24,6 +71,19 @@ dyn_clone::clone_trait_object!(Load);
 pub struct Overweight {
     /// m_w (kg), >= 0.
     pub mass: f64,
+    /// How much of its weight reaches the flowing column; the paper's balance by default.
+    #[serde(default, skip_serializing_if = "Transmission::is_full")]
+    pub transmission: Transmission,
+}
+
+impl Overweight {
+    /// A free overweight of mass `mass` (kg), all of whose weight reaches the column.
+    pub fn new(mass: f64) -> Self {
+        Self {
+            mass,
+            transmission: Transmission::Full,
+        }
+    }
 }
 
 siloflow_check::numeric_fields!(Overweight { mass });
@@ -55,6 +115,10 @@ impl Load for Overweight {
     fn moving_mass(&self) -> f64 {
         self.mass
     }
+
+    fn transmission(&self) -> Transmission {
+        self.transmission
+    }
 }
 
 /// A constant pressure P_a applied to the free surface: P_t = P_a (docs/model.md §5).
@@ -63,6 +127,19 @@ impl Load for Overweight {
 pub struct AppliedPressure {
     /// P_a (Pa), >= 0.
     pub pressure: f64,
+    /// How much of it reaches the flowing column; the paper's balance by default.
+    #[serde(default, skip_serializing_if = "Transmission::is_full")]
+    pub transmission: Transmission,
+}
+
+impl AppliedPressure {
+    /// A constant pressure `pressure` (Pa) on the free surface, all of which reaches the column.
+    pub fn new(pressure: f64) -> Self {
+        Self {
+            pressure,
+            transmission: Transmission::Full,
+        }
+    }
 }
 
 #[typetag::serde(name = "pressure")]
@@ -74,6 +151,10 @@ impl Load for AppliedPressure {
     fn moving_mass(&self) -> f64 {
         0.0
     }
+
+    fn transmission(&self) -> Transmission {
+        self.transmission
+    }
 }
 
 #[cfg(test)]
@@ -82,20 +163,20 @@ mod tests {
 
     #[test]
     fn surcharges() {
-        assert_eq!(Overweight { mass: 2.0 }.top_pressure(0.5, 10.0), Ok(40.0));
+        assert_eq!(Overweight::new(2.0).top_pressure(0.5, 10.0), Ok(40.0));
         assert_eq!(
-            AppliedPressure { pressure: 300.0 }.top_pressure(0.5, 10.0),
+            AppliedPressure::new(300.0).top_pressure(0.5, 10.0),
             Ok(300.0)
         );
         assert_eq!(
-            Overweight { mass: -1.0 }
+            Overweight::new(-1.0)
                 .top_pressure(0.5, 10.0)
                 .unwrap_err()
                 .field,
             "mass"
         );
         assert_eq!(
-            AppliedPressure { pressure: f64::NAN }
+            AppliedPressure::new(f64::NAN)
                 .top_pressure(0.5, 10.0)
                 .unwrap_err()
                 .field,

@@ -50,6 +50,9 @@ pub struct Model {
     pub reach_height: f64,
     /// m_w, the mass of a free overweight moving with the column (kg); 0 without one.
     pub overweight_mass: f64,
+    /// P_t, the load's whole surcharge (Pa, docs/model.md §5); `stresses.top_pressure` is the
+    /// share of it the flowing column feels (§19), all of it unless `[load] transmission` says.
+    pub load_pressure: f64,
     /// The inertial balance (docs/model.md §7), when `[balance] inertia = true`.
     pub inertia: Option<Inertia>,
     /// The energy balance in plain coefficients (docs/model.md §6).

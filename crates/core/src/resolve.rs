@@ -57,11 +57,12 @@ impl Scene {
             ));
         }
         let silo_area = section.area();
-        let (top_pressure, overweight_mass) = match &scene.load {
-            None => (0.0, 0.0),
+        let (load_pressure, transmitted, overweight_mass) = match &scene.load {
+            None => (0.0, 1.0, 0.0),
             Some(load) => (
                 load.top_pressure(silo_area, gravity)
                     .map_err(|e| e.within("load"))?,
+                load.transmission().share(orifice.area, silo_area),
                 load.moving_mass(),
             ),
         };
@@ -69,7 +70,8 @@ impl Scene {
             coefficients,
             hydraulic_diameter: section.hydraulic_diameter(),
             unit_weight: bulk_density * gravity,
-            top_pressure,
+            // The surcharge the flowing column feels (docs/model.md §19): P_t, or its footprint's.
+            top_pressure: transmitted * load_pressure,
         };
         let converging_zone = match scene.balance.converging_zone {
             ConvergingZoneKind::Silo => section
@@ -123,6 +125,7 @@ impl Scene {
             stagnant_mass,
             reach_height,
             overweight_mass,
+            load_pressure,
             inertia: scene
                 .balance
                 .inertia

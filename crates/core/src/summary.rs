@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use crate::{Discharge, Method, Model, Outcome};
+use crate::{Discharge, Method, Model, Outcome, PowerBudget};
 
 /// One value of a summary, typed for table writers.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -91,6 +91,15 @@ pub struct Summary {
     pub arrested: bool,
     /// `emptied`, `arrested`, `no_flow`, `blocked`, `asymptotic` or `heaped`.
     pub outcome: Outcome,
+    /// Under a load, Q at the end of the discharge (kg/s): Q(0) > 0 when it empties
+    /// (docs/model.md §6, §19).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub end_flow_rate: Option<f64>,
+    /// Under a load, its share of the work done on the grains over the discharge (1): the load
+    /// per kilogram, P_t/rho_b, over that plus gravity's g (z + z_h) averaged between M0 and
+    /// the end (docs/model.md §19).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub load_energy_share: Option<f64>,
     /// The largest flow rate reached (kg/s), with `[balance] inertia = true`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub peak_flow_rate: Option<f64>,
@@ -105,7 +114,7 @@ pub struct Summary {
 
 impl Summary {
     /// The number of fields.
-    pub const COUNT: usize = 23;
+    pub const COUNT: usize = 25;
 
     /// Every field name, in output order (optional fields included).
     pub const FIELDS: [&'static str; Self::COUNT] = [
@@ -128,6 +137,8 @@ impl Summary {
         "residual_mass",
         "arrested",
         "outcome",
+        "end_flow_rate",
+        "load_energy_share",
         "peak_flow_rate",
         "startup_time",
         "method",
@@ -138,7 +149,7 @@ impl Summary {
     /// or a flag).
     pub const UNITS: [&'static str; Self::COUNT] = [
         "kg", "m", "m", "m^2", "1", "1", "1", "1", "kg/s", "kg/s", "1", "kg/s", "kg/s", "kg/s",
-        "1", "s", "kg", "-", "-", "kg/s", "s", "-", "1",
+        "1", "s", "kg", "-", "-", "kg/s", "1", "kg/s", "s", "-", "1",
     ];
 
     /// The kind of each field of [`Summary::FIELDS`].
@@ -146,8 +157,8 @@ impl Summary {
         use CellKind::{Count, Flag, Name, Number};
         [
             Number, Number, Number, Number, Number, Number, Number, Number, Number, Number, Number,
-            Number, Number, Number, Number, Number, Number, Flag, Name, Number, Number, Name,
-            Count,
+            Number, Number, Number, Number, Number, Number, Flag, Name, Number, Number, Number,
+            Number, Name, Count,
         ]
     };
 
@@ -175,6 +186,8 @@ impl Summary {
             number(self.residual_mass),
             Cell::Flag(self.arrested),
             Cell::Name(self.outcome.into()),
+            optional(self.end_flow_rate),
+            optional(self.load_energy_share),
             optional(self.peak_flow_rate),
             optional(self.startup_time),
             Cell::Name(self.method.into()),
@@ -187,6 +200,8 @@ impl Summary {
         let model: &Model = discharge.model();
         let coefficients = model.stresses.coefficients;
         let outcome = discharge.outcome();
+        let loaded = model.load_pressure > 0.0;
+        let residual = discharge.residual_mass();
         Self {
             initial_mass: model.initial_silo_mass(),
             fill_height: model.fill_height,
@@ -207,12 +222,25 @@ impl Summary {
             residual_mass: discharge.residual_mass(),
             arrested: outcome.is_arrested(),
             outcome,
+            end_flow_rate: loaded.then(|| model.silo_flow_rate(residual)),
+            load_energy_share: loaded.then(|| load_energy_share(model, residual)),
             peak_flow_rate: discharge.peak_flow_rate(),
             startup_time: discharge.startup_time(),
             method: discharge.method(),
             evaluations: discharge.evaluations(),
         }
     }
+}
+
+/// The load's share of the work done on the grains between M0 and `end` (kg) (docs/model.md
+/// §19): per kilogram discharged the load gives P_t/rho_b and gravity g (z + z_h), linear in M,
+/// so its mean is that of the two ends.
+fn load_energy_share(model: &Model, end: f64) -> f64 {
+    let start = PowerBudget::at(model, model.initial_silo_mass());
+    let last = PowerBudget::at(model, end);
+    let load = start.load_power_per_flow_rate;
+    let gravity = 0.5 * (start.gravity_power_per_flow_rate + last.gravity_power_per_flow_rate);
+    load / (load + gravity)
 }
 
 #[cfg(test)]
@@ -225,6 +253,8 @@ mod tests {
         let mut scene = Scene::paper();
         scene.balance.inertia = true;
         scene.solver.tolerance = 1e-6;
+        // Under a load, so that its fields are written too.
+        scene.load = Some(Box::new(crate::AppliedPressure::new(100.0)));
         let discharge = Discharge::solve_with(&scene.resolve().unwrap(), scene.solver).unwrap();
         let value = serde_json::to_value(Summary::new(&discharge)).unwrap();
         let keys: Vec<&str> = value
