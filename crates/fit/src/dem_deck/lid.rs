@@ -56,7 +56,7 @@ impl Lid {
     /// The lines that lay the lid on the settled column, before the settled restart is written:
     /// `lattice` points `d/2` apart, in a slab one spacing thick whose centres stand 1.1 d above
     /// the highest grain, inside the walls less a grain radius (`region`, from
-    /// [`super::walls::Geometry::lid_region`]); grain diameter `d` and density `density`.
+    /// the deck's `Geometry::lid_region`); grain diameter `d` and density `density`.
     pub fn settle_lines(region: &str, d: f64, density: f64) -> String {
         let n = check::number;
         let spacing = d / 2.0;
