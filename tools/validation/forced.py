@@ -1,0 +1,127 @@
+"""The forced-discharge LIGGGHTS runs (tests/data/dem/forced, committed ones only) against the
+paper's balance and the footprint closure (docs/model.md §19).
+
+Each run's folder holds its scene (the silo, the orifice, the `[load]`) and the series the deck
+wrote (t, grains, ..., applied_pressure, lid_z). Measured on the series: Q_ini, the slope of M(t)
+between 90 % and 70 % of M0 (after the opening's transient), and Q_end, the slope between 30 % and
+10 % of M0 (the rate the load drives once the column is short, before the lid meets the heap).
+Predicted by `siloflow discharge` on the run's scene (the paper's model and values; the chosen
+closure's reach refuses a load, docs/model.md §16) under each transmission, the same windows on
+the model's M(t).
+Prints a markdown table, then the exponents of Q_end in P, D_o and D_s fitted by least squares
+on log Q_end over the runs, for the DEM and each model. Uses the release binary.
+
+Run: python3 tools/validation/forced.py [--all] (--all: the runs on disk, committed or not)
+"""
+import math
+import pathlib
+import re
+import tempfile
+
+from leave_one_run_out import ROOT, committed, siloflow
+
+GRAIN = math.pi * 1e-3**3 / 6 * 2500.0
+
+
+def series(path):
+    """(t from the opening, M in kg) of a deck's series."""
+    rows = [line.split() for line in path.read_text().splitlines() if line and line[0] != "#"]
+    t0 = float(rows[0][0])
+    return [float(r[0]) - t0 for r in rows], [float(r[1]) * GRAIN for r in rows]
+
+
+def slope(times, masses, high, low):
+    """-dM/dt (kg/s) by least squares between `high` and `low` shares of the first mass."""
+    m0 = masses[0]
+    pts = [(t, m) for t, m in zip(times, masses) if low * m0 <= m <= high * m0]
+    n = len(pts)
+    if n < 3:
+        return None
+    mt = sum(t for t, _ in pts) / n
+    mm = sum(m for _, m in pts) / n
+    return -sum((t - mt) * (m - mm) for t, m in pts) / sum((t - mt) ** 2 for t, _ in pts)
+
+
+def model_scene(text, transmission):
+    """The run's scene (the paper's values: mu = 0.2, alpha = 2.5, k = 1.72, the silo's band)
+    with the load's `transmission`."""
+    return re.sub(r"(?m)^(pressure = .*)$", rf'\1\ntransmission = "{transmission}"', text)
+
+
+def modelled(scene_text, transmission, work):
+    """Q_ini and Q_end of the model on its own M(t), the windows of the runs."""
+    path = pathlib.Path(work) / f"{transmission}.toml"
+    path.write_text(model_scene(scene_text, transmission))
+    table = siloflow("discharge", path, "--points", "2000")
+    rows = [line.split(",") for line in table.splitlines()[1:] if line]
+    times, masses = [float(r[0]) for r in rows], [float(r[1]) for r in rows]
+    return slope(times, masses, 0.9, 0.7), slope(times, masses, 0.3, 0.1)
+
+
+def field(text, name):
+    return float(re.search(rf"(?m)^{name} = ([0-9.e+-]+)", text).group(1))
+
+
+def exponents(rows, column):
+    """Least-squares exponents of log Q on log P, log D_o and log D_s, with an intercept (the
+    normal equations, solved by Gaussian elimination with partial pivoting); a size the runs do
+    not vary is left out and its exponent reported as None."""
+    names = [n for n in ("P", "Do", "Ds") if len({r[n] for r in rows}) > 1]
+    a = [[1.0] + [math.log(r[n]) for n in names] for r in rows]
+    b = [math.log(r[column]) for r in rows]
+    k = len(names) + 1
+    m = [[sum(x[i] * x[j] for x in a) for j in range(k)] + [sum(x[i] * y for x, y in zip(a, b))]
+         for i in range(k)]
+    for c in range(k):
+        pivot = max(range(c, k), key=lambda r: abs(m[r][c]))
+        m[c], m[pivot] = m[pivot], m[c]
+        for r in range(k):
+            if r != c:
+                f = m[r][c] / m[c][c]
+                m[r] = [u - f * v for u, v in zip(m[r], m[c])]
+    solved = {n: m[i + 1][k] / m[i + 1][i + 1] for i, n in enumerate(names)}
+    return [solved.get(n) for n in ("P", "Do", "Ds")]
+
+
+def runs():
+    """The committed forced runs, or with --all every finished one on disk."""
+    import sys
+    pattern = "tests/data/dem/forced/*/*/liggghts_mu*_Do*mm.txt"
+    if "--all" in sys.argv:
+        return sorted(ROOT.glob(pattern))
+    return committed(pattern)
+
+
+def main():
+    rows = []
+    with tempfile.TemporaryDirectory() as work:
+        for run in runs():
+            text = (run.parent / "scene.toml").read_text()
+            times, masses = series(run)
+            row = {"run": f"{run.parent.parent.name}/{run.parent.name}",
+                   "P": field(text, "pressure"), "Ds": field(text, "diameter"),
+                   "Do": float(re.search(r"(?s)\[orifice\][^\[]*?diameter = ([0-9.e+-]+)",
+                                         text).group(1)),
+                   "ini": slope(times, masses, 0.9, 0.7), "end": slope(times, masses, 0.3, 0.1)}
+            if row["ini"] is None or row["end"] is None:
+                continue  # a run still being simulated
+            for transmission in ("full", "footprint"):
+                row[transmission] = modelled(text, transmission, work)
+            rows.append(row)
+    print("| run | P (kPa) | DEM Q_ini / Q_end (g/s) | paper's balance Q_ini / Q_end | footprint Q_ini / Q_end |")
+    print("|---|---|---|---|---|")
+    pct = lambda m, d: f"{100 * (m - d) / d:+.1f} %"
+    for r in rows:
+        print(f"| {r['run']} | {r['P'] / 1e3:g} | {1e3 * r['ini']:.3f} / {1e3 * r['end']:.3f} | "
+              f"{pct(r['full'][0], r['ini'])} / {pct(r['full'][1], r['end'])} | "
+              f"{pct(r['footprint'][0], r['ini'])} / {pct(r['footprint'][1], r['end'])} |")
+    if len(rows) >= 3:
+        for name, key in (("DEM", "end"), ("paper's balance", "full"), ("footprint", "footprint")):
+            data = [dict(r, value=r[key] if key == "end" else r[key][1]) for r in rows]
+            shown = ", ".join(f"{n} {'not varied' if e is None else f'{e:.2f}'}" for n, e in
+                              zip(("P", "D_o", "D_s"), exponents(data, "value")))
+            print(f"\nQ_end exponents, {name}: {shown}")
+
+
+if __name__ == "__main__":
+    main()
