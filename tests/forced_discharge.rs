@@ -40,7 +40,7 @@ fn summary(scene: &Scene) -> Summary {
     Summary::new(&Discharge::solve(&model, DEFAULT_TOLERANCE).unwrap())
 }
 
-/// Q_end of §6 under a pressure p felt as `share` p by the flowing column:
+/// Q_end of §6 under a pressure p felt as `share` p by the flowing column (docs/model.md §19):
 /// sqrt(2) r rho_b A_o sqrt(share p (1 - q)/rho_b), A_o = pi h^2/4, h = D_o - k d, and
 /// q = 2 mu alpha (1 - h/D_s) in the silo's band or 2 mu alpha in the orifice's funnel (§4).
 fn end_rate(diameter: f64, orifice: f64, k: f64, zone: &str, p: f64, share: f64) -> f64 {
@@ -58,7 +58,7 @@ fn end_rate(diameter: f64, orifice: f64, k: f64, zone: &str, p: f64, share: f64)
 }
 
 /// Both transmissions empty the silo under a load with Q(0) at its closed form: all of P for
-/// the paper's balance, P A_o/A_s = P (h/D_s)^2 for the footprint's.
+/// the paper's balance, P A_f/A_s = P (D_o/D_s)^2 for the footprint's (the nominal hole).
 #[test]
 fn the_end_rate_is_the_closed_form_of_each_transmission() {
     for (diameter, orifice, k, zone) in [
@@ -67,8 +67,9 @@ fn the_end_rate_is_the_closed_form_of_each_transmission() {
         (0.05, 0.01, 0.0, "orifice"),
     ] {
         for p in [300.0, 3e3, 3e4] {
-            let h = orifice - k * 0.001;
-            for (transmission, share) in [("full", 1.0), ("footprint", (h / diameter).powi(2))] {
+            for (transmission, share) in
+                [("full", 1.0), ("footprint", (orifice / diameter).powi(2))]
+            {
                 let s = summary(&scene(
                     diameter,
                     orifice,
@@ -171,7 +172,7 @@ fn the_default_transmission_is_the_papers() {
 }
 
 /// The budget closes with the footprint's term, which is the load's work off the footprint,
-/// (1 - A_o/A_s) P A_s v, and the load's whole work is booked: P A_s v.
+/// (1 - A_f/A_s) P A_s v, and the load's whole work is booked: P A_s v.
 #[test]
 fn the_footprint_budget_books_the_whole_load_and_closes() {
     let (diameter, orifice, k, p) = (0.03, 0.008, 1.72, 5e3);
@@ -179,7 +180,7 @@ fn the_footprint_budget_books_the_whole_load_and_closes() {
         .resolve()
         .unwrap();
     let area = PI * diameter * diameter / 4.0;
-    let share = ((orifice - k * 0.001) / diameter).powi(2);
+    let share = (orifice / diameter).powi(2);
     for mass in [model.initial_mass(), 0.5 * model.initial_mass(), 1e-4] {
         let b = PowerBudget::at(&model, mass);
         let v = b.flow_rate / (RHO_B * area);

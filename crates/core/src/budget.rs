@@ -34,7 +34,7 @@ pub struct PowerBudget {
     /// g M_h v, the outflow's fall from the heap's false floor to the orifice, which drives
     /// nothing (W, docs/model.md §15): 0 without a heap.
     pub dissipated_below_floor: f64,
-    /// (1 - A_o/A_s) P_t A_s v, the load's work off the orifice's footprint, carried off in the
+    /// (1 - A_f/A_s) P_t A_s v, the load's work off the orifice's footprint, carried off in the
     /// grains beside the flow (W, docs/model.md §19): 0 unless `[load] transmission =
     /// "footprint"`.
     pub dissipated_off_footprint: f64,
@@ -56,7 +56,7 @@ pub struct PowerBudget {
     pub dissipated_above_reach_per_flow_rate: f64,
     /// dissipated_below_floor/Q = g z_h (J/kg).
     pub dissipated_below_floor_per_flow_rate: f64,
-    /// dissipated_off_footprint/Q = (1 - A_o/A_s) P_t/rho_b (J/kg).
+    /// dissipated_off_footprint/Q = (1 - A_f/A_s) P_t/rho_b (J/kg).
     pub dissipated_off_footprint_per_flow_rate: f64,
     /// kinetic_power/Q (J/kg).
     pub kinetic_power_per_flow_rate: f64,

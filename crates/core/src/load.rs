@@ -27,8 +27,8 @@ pub enum Transmission {
     /// All of it: the paper's balance (Appendix B), P_t on the whole free surface.
     #[default]
     Full,
-    /// The share over the orifice's footprint, A_o/A_s (A_o the effective orifice area): the
-    /// rest of the load's work is carried off in the grains beside the flow.
+    /// The share over the orifice's footprint, A_f/A_s (A_f the nominal orifice area, no
+    /// boundary layer): the rest of the load's work is carried off in the grains beside the flow.
     Footprint,
 }
 
@@ -49,12 +49,12 @@ impl<'de> Deserialize<'de> for Transmission {
 }
 
 impl Transmission {
-    /// The share of the surcharge the flowing column feels, for an effective orifice of area
-    /// `orifice_area` in a silo of cross-section `silo_area` (m^2): 1, or A_o/A_s.
-    pub fn share(self, orifice_area: f64, silo_area: f64) -> f64 {
+    /// The share of the surcharge the flowing column feels, for an orifice of nominal area
+    /// `footprint` in a silo of cross-section `silo_area` (m^2): 1, or A_f/A_s.
+    pub fn share(self, footprint: f64, silo_area: f64) -> f64 {
         match self {
             Self::Full => 1.0,
-            Self::Footprint => orifice_area / silo_area,
+            Self::Footprint => footprint / silo_area,
         }
     }
 

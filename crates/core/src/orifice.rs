@@ -93,6 +93,10 @@ pub trait Orifice:
     /// The nominal hole in the base of `section`, where a stagnant heap's foot lies
     /// (docs/model.md §15).
     fn opening(&self, section: &Section) -> Opening;
+
+    /// The nominal hole's area in the base of `section` (m^2), without the boundary layer k d:
+    /// the footprint a load bears on (docs/model.md §19).
+    fn nominal_area(&self, section: &Section) -> f64;
 }
 
 dyn_clone::clone_trait_object!(Orifice);
@@ -174,6 +178,10 @@ impl Orifice for Circle {
         Opening::Circle {
             diameter: self.diameter,
         }
+    }
+
+    fn nominal_area(&self, _: &Section) -> f64 {
+        crate::geometry::circle_area(self.diameter)
     }
 }
 
@@ -257,6 +265,10 @@ impl Orifice for Square {
 
     fn opening(&self, _: &Section) -> Opening {
         Opening::Square { side: self.side }
+    }
+
+    fn nominal_area(&self, _: &Section) -> f64 {
+        self.side * self.side
     }
 }
 
@@ -402,6 +414,14 @@ impl Orifice for Slot {
             width: self.width,
             spans_depth,
         }
+    }
+
+    fn nominal_area(&self, section: &Section) -> f64 {
+        let depth = match section {
+            Section::Rectangle { depth, .. } => *depth,
+            Section::Circle { .. } => 0.0,
+        };
+        self.width * self.length.unwrap_or(depth)
     }
 }
 

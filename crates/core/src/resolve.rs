@@ -62,7 +62,8 @@ impl Scene {
             Some(load) => (
                 load.top_pressure(silo_area, gravity)
                     .map_err(|e| e.within("load"))?,
-                load.transmission().share(orifice.area, silo_area),
+                load.transmission()
+                    .share(scene.orifice.nominal_area(&section), silo_area),
                 load.moving_mass(),
             ),
         };
