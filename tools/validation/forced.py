@@ -18,7 +18,7 @@ import pathlib
 import re
 import tempfile
 
-from leave_one_run_out import ROOT, committed, siloflow
+from leave_one_run_out import ROOT, committed, errors, siloflow
 
 GRAIN = math.pi * 1e-3**3 / 6 * 2500.0
 
@@ -48,14 +48,16 @@ def model_scene(text, transmission):
     return re.sub(r"(?m)^(pressure = .*)$", rf'\1\ntransmission = "{transmission}"', text)
 
 
-def modelled(scene_text, transmission, work):
-    """Q_ini and Q_end of the model on its own M(t), the windows of the runs."""
+def modelled(scene_text, transmission, work, run):
+    """Q_ini and Q_end of the model on its own M(t), the windows of the runs, and its t95's
+    error against `run` (validate's, %)."""
     path = pathlib.Path(work) / f"{transmission}.toml"
     path.write_text(model_scene(scene_text, transmission))
     table = siloflow("discharge", path, "--points", "2000")
     rows = [line.split(",") for line in table.splitlines()[1:] if line]
     times, masses = [float(r[0]) for r in rows], [float(r[1]) for r in rows]
-    return slope(times, masses, 0.9, 0.7), slope(times, masses, 0.3, 0.1)
+    return (slope(times, masses, 0.9, 0.7), slope(times, masses, 0.3, 0.1),
+            errors(path, run)[2])
 
 
 def field(text, name):
@@ -106,15 +108,18 @@ def main():
             if row["ini"] is None or row["end"] is None:
                 continue  # a run still being simulated
             for transmission in ("full", "footprint"):
-                row[transmission] = modelled(text, transmission, work)
+                row[transmission] = modelled(text, transmission, work, run)
             rows.append(row)
-    print("| run | P (kPa) | DEM Q_ini / Q_end (g/s) | paper's balance Q_ini / Q_end | footprint Q_ini / Q_end |")
+    print("| run | P (kPa) | DEM Q_ini / Q_end (g/s) | paper's balance Q_ini / Q_end / t95 | "
+          "footprint Q_ini / Q_end / t95 |")
     print("|---|---|---|---|---|")
     pct = lambda m, d: f"{100 * (m - d) / d:+.1f} %"
+    shown = lambda e: "not reached" if e is None else f"{e:+.1f} %"
+    model = lambda r, t: (f"{pct(r[t][0], r['ini'])} / {pct(r[t][1], r['end'])} / "
+                          f"{shown(r[t][2])}")
     for r in rows:
         print(f"| {r['run']} | {r['P'] / 1e3:g} | {1e3 * r['ini']:.3f} / {1e3 * r['end']:.3f} | "
-              f"{pct(r['full'][0], r['ini'])} / {pct(r['full'][1], r['end'])} | "
-              f"{pct(r['footprint'][0], r['ini'])} / {pct(r['footprint'][1], r['end'])} |")
+              f"{model(r, 'full')} | {model(r, 'footprint')} |")
     if len(rows) >= 3:
         for name, key in (("DEM", "end"), ("paper's balance", "full"), ("footprint", "footprint")):
             data = [dict(r, value=r[key] if key == "end" else r[key][1]) for r in rows]

@@ -19,7 +19,7 @@ mod common;
 use common::{Dir, run_for_a_minute, siloflow};
 
 /// The scenes a case starts from: every shipped example.
-const SCENES: [&str; 18] = [
+const SCENES: [&str; 19] = [
     "applied_pressure",
     "cylinder_of_the_cell",
     "dem_16mm",
@@ -27,6 +27,7 @@ const SCENES: [&str; 18] = [
     "dem_16mm_heap",
     "dem_16mm_orifice_zone",
     "dem_16mm_reach",
+    "forced_discharge",
     "friction_table",
     "inviscid",
     "janssen",
