@@ -95,6 +95,32 @@ def test_a_head_bounded_by_a_reach_gives_a_plateau_then_torricelli():
     assert budget["dissipated_above_reach_per_flow_rate"] == pytest.approx([g * (0.9 * z0 - z_r), 0.0], rel=1e-13)
 
 
+def test_a_forced_discharge_through_the_footprint_ends_at_its_closed_form():
+    # docs/model.md §19 without dissipation (q = 0): only P A_f/A_s reaches the flow, so the
+    # silo empties with Q_end = sqrt(2) r rho_b A_o sqrt((D_o/D_s)^2 P/rho_b); the budget books
+    # the rest of the load's work, (1 - A_f/A_s) P A_s v, beside the flow.
+    p, rho, d_s, d_o = 3000.0, 1450.0, 0.016, 0.006
+    tables = {
+        "silo": {"diameter": d_s, "fill_height": 0.049},
+        "material": {"grain_diameter": 0.001, "bulk_density": rho},
+        "orifice": {"type": "circle", "diameter": d_o},
+        "pressure": {"type": "walters", "tan_delta": 0.204, "wall_friction": 0.5},
+        "dissipation": {"type": "none"},
+        "load": {"type": "pressure", "pressure": p, "transmission": "footprint"},
+    }
+    scene = siloflow.Scene.from_dict(tables)
+    h = d_o - 1.72 * 0.001
+    area = math.pi * h * h / 4
+    end = math.sqrt(2) * 0.5 * rho * area * math.sqrt((d_o / d_s) ** 2 * p / rho)
+    summary = scene.solve().summary()
+    assert summary["outcome"] == "emptied"
+    assert summary["end_flow_rate"] == pytest.approx(end, rel=1e-12)
+    budget = scene.model().budget(np.array([0.005]))
+    v = budget["flow_rate"][0] / (rho * math.pi * d_s * d_s / 4)
+    off = (1 - (d_o / d_s) ** 2) * p * math.pi * d_s * d_s / 4 * v
+    assert budget["dissipated_off_footprint"][0] == pytest.approx(off, rel=1e-12)
+
+
 def test_inviscid_discharge_is_torricelli():
     # No dissipation: beta(z) = z, Q = K sqrt(z) with K = sqrt(2 g) r rho_b A_o and
     # A_o = pi (D_o - k d)^2/4; sqrt(z) falls linearly in time: z(t) = (sqrt(z0) - K t/(2 C))^2,
