@@ -206,6 +206,28 @@ fn the_energy_budget_closes_above_the_reach() {
     );
 }
 
+/// Under mu(I) too: above the reach the friction coefficient is the column z_r tall's at the
+/// plateau's rate, so the budget closes with the friction taken at z_r (taken at the free
+/// surface's height it would miss by about 1e-4).
+#[test]
+fn the_energy_budget_closes_above_the_reach_under_mu_i() {
+    let model = cylinder(0.049, MU_I, "", "head_reach = 2.0")
+        .resolve()
+        .unwrap();
+    let m_r = RHO_B * silo_area() * 2.0 * H;
+    let at_reach = PowerBudget::at(&model, m_r);
+    for mass in [0.9, 0.5, 0.3].map(|f| f * model.initial_mass()) {
+        let b = PowerBudget::at(&model, mass);
+        let balance = b.outflow_power + b.dissipated_power;
+        assert!(
+            rel(b.gravity_power, balance) < 1e-12,
+            "{mass}: {}",
+            rel(b.gravity_power, balance)
+        );
+        assert!(rel(b.dissipated_upper, at_reach.dissipated_upper) < 1e-12);
+    }
+}
+
 /// With a stagnant heap the reach counts from the false floor z_f (§15): Q = K sqrt(min(z_f,
 /// z_r)) without dissipation, and the heap stays.
 #[test]
