@@ -227,3 +227,64 @@ fn shared_dem_runs_give_plausible_parameters() {
         mu.stderr
     );
 }
+
+/// The friction table's uncertainty between two nodes of one joint fit is that of a linear
+/// combination of correlated parameters, c^T Sigma c with c = (1 - w, w) and
+/// Sigma_ij = rho_ij s_i s_j from the fit's correlation matrix (written here as the quadratic
+/// form, not as the library's expanded sum): at mu_p = 0.4, halfway between 0.3 and 0.5.
+#[test]
+fn the_friction_tables_uncertainty_is_the_quadratic_form_of_the_joint_fit() {
+    let scene = Scene::load(include_str!("../examples/scenes/dem_16mm.toml"))
+        .unwrap()
+        .0;
+    let area = std::f64::consts::PI * 0.016f64.powi(2) / 4.0;
+    let grain = std::f64::consts::PI * 1e-9 / 6.0 * 2500.0;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/dem");
+    let files = [
+        ("liggghts_mu0.3_Do6mm.txt", 0.3),
+        ("liggghts_mu0.5_Do6mm.txt", 0.5),
+        ("liggghts_mu0.5_Do8mm.txt", 0.5),
+    ];
+    let curves: Vec<Curve> = files
+        .iter()
+        .map(|(f, _)| {
+            let run = DemRun::read(&dir.join(f), grain, area, 9.81).unwrap();
+            Curve {
+                name: run.source.clone(),
+                scene: run.scene(&scene).unwrap(),
+                times: run.times.clone(),
+                masses: run.masses.clone(),
+            }
+        })
+        .collect();
+    let frictions: Vec<f64> = files.iter().map(|(_, mu_p)| *mu_p).collect();
+    let groups = siloflow::fit::friction_groups::fit_friction_groups(
+        &curves,
+        &frictions,
+        (0.95, 0.05),
+        &["k"],
+    )
+    .unwrap();
+    let fit = &groups.fits[0];
+    let index = |name: &str| fit.parameters.iter().position(|(n, _)| n == name).unwrap();
+    let (i, j) = (index("mu[0.3]"), index("mu[0.5]"));
+    let s = [fit.parameters[i].1.stderr, fit.parameters[j].1.stderr];
+    let sigma = [
+        [s[0] * s[0], fit.correlation[i][j] * s[0] * s[1]],
+        [fit.correlation[j][i] * s[1] * s[0], s[1] * s[1]],
+    ];
+    let c = [0.5, 0.5];
+    let variance: f64 = (0..2)
+        .map(|a| (0..2).map(|b| c[a] * sigma[a][b] * c[b]).sum::<f64>())
+        .sum();
+    assert!(
+        fit.correlation[i][j].abs() > 0.05,
+        "a joint fit correlates its nodes"
+    );
+    let (_, stderr) = groups.predict(0.4).unwrap();
+    assert!(
+        (stderr / variance.sqrt() - 1.0).abs() < 1e-12,
+        "{stderr} {}",
+        variance.sqrt()
+    );
+}
