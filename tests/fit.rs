@@ -288,3 +288,23 @@ fn the_friction_tables_uncertainty_is_the_quadratic_form_of_the_joint_fit() {
         variance.sqrt()
     );
 }
+
+/// A slot short of the plates loses k d along its length too: exact rates of Beverloo's slot law
+/// C rho_b sqrt(g) (w - k d)^{3/2} (L - k d) (docs/model.md §8) return k and C (with k -> 0 in
+/// the length the fit would find another k).
+#[test]
+fn a_short_slots_orifice_fit_returns_k_from_its_width_and_length() {
+    let text = "[silo]\ntype = \"rectangular\"\nwidth = 0.1\ndepth = 0.05\nfill_height = 0.2\n\
+        [material]\ngrain_diameter = 0.001\nbulk_density = 1475.0\n[orifice]\ntype = \"slot\"\n\
+        width = 0.006\nlength = 0.02\n[pressure]\ntype = \"walters\"\ntan_delta = 0.204\n\
+        wall_friction = 0.5\n[dissipation]\ntype = \"quasi_static\"\nmu = 0.2\nalpha = 2.5\n";
+    let scene = Scene::from_toml(text).unwrap();
+    let (c, k, d, length) = (0.6, 1.5, 0.001, 0.02);
+    let rates: Vec<f64> = SIZES
+        .iter()
+        .map(|&w| c * 1475.0 * 9.81f64.sqrt() * (w - k * d).powf(1.5) * (length - k * d))
+        .collect();
+    let fit = fit_orifice(&scene, &SIZES, &rates, OrificeModel::Beverloo, true).unwrap();
+    assert!((fit.parameter("k").unwrap().value - k).abs() < 1e-8);
+    assert!((fit.parameter("C").unwrap().value - c).abs() < 1e-8);
+}
