@@ -86,13 +86,6 @@ impl Inertia {
             },
         }
     }
-
-    /// The relative shift of the fixed point above the quasi-static Q, exactly
-    /// (1 - 2 c r^2 (A_o/A_s)^2)^{-1/2} - 1 (docs/model.md §7: about r^2 (A_o/A_s)^2/2).
-    pub fn fixed_point_factor(&self, model: &Model) -> f64 {
-        let ratio = model.orifice.density_ratio * model.orifice.area / model.silo_area;
-        1.0 / (1.0 - 2.0 * self.momentum_factor * ratio * ratio).sqrt()
-    }
 }
 
 /// The two-state system y = (M, Q) for the integrators, counting its evaluations.

@@ -52,13 +52,6 @@ pub enum Method {
     Radau,
 }
 
-impl Method {
-    /// Whether the method integrates the inertial balance only.
-    pub fn is_inertial_only(self) -> bool {
-        matches!(self, Self::Rosenbrock | Self::Radau)
-    }
-}
-
 fn default_tolerance() -> f64 {
     DEFAULT_TOLERANCE
 }
