@@ -33,11 +33,12 @@ pub struct Scene {
     pub silo: Silo,
     /// The granular material.
     pub material: Material,
-    /// The orifice shape (`[orifice] type = "circle" | "square"`).
+    /// The orifice shape (`[orifice] type = "circle" | "square" | "slot"`).
     pub orifice: Box<dyn Orifice>,
-    /// The pressure law (`[pressure] type = "walters"`).
+    /// The pressure law (`[pressure] type = "walters" | "walker" | "janssen"`).
     pub pressure: Box<dyn PressureLaw>,
-    /// The dissipation law (`[dissipation] type = "quasi_static" | "none"`).
+    /// The dissipation law (`[dissipation] type = "quasi_static" | "mu_i" | "friction_table" |
+    /// "friction_law" | "none"`).
     pub dissipation: Box<dyn DissipationLaw>,
     /// An optional top load (`[load] type = "overweight" | "pressure"`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
