@@ -3,8 +3,9 @@ paper's balance and the footprint closure (docs/model.md §19).
 
 Each run's folder holds its scene (the silo, the orifice, the `[load]`) and the series the deck
 wrote (t, grains, ..., applied_pressure, lid_z). Measured on the series: Q_ini, the slope of M(t)
-between 90 % and 70 % of M0 (after the opening's transient), and Q_end, the slope between 30 % and
-10 % of M0 (the rate the load drives once the column is short, before the lid meets the heap).
+between 90 % and 70 % of M0 (after the opening's transient), and Q_end, the largest slope over windows a tenth of M0 wide
+from 50-40 % down to 15-5 % of M0 (the rate the load drives once the column is short, before the
+lid meets the heap).
 Predicted by `siloflow discharge` on the run's scene (the paper's model and values; the chosen
 closure's reach refuses a load, docs/model.md §16) under each transmission, the same windows on
 the model's M(t).
@@ -42,6 +43,15 @@ def slope(times, masses, high, low):
     return -sum((t - mt) * (m - mm) for t, m in pts) / sum((t - mt) ** 2 for t, _ in pts)
 
 
+def end_rate(times, masses):
+    """Q_end (kg/s): the largest slope of M(t) over windows a tenth of M0 wide, from 50-40 % down
+    to 15-5 % of M0 (the rate a forced discharge reaches before the lid meets the heap)."""
+    windows = [(hi / 100, (hi - 10) / 100) for hi in range(50, 10, -5)]
+    rates = [slope(times, masses, hi, lo) for hi, lo in windows]
+    rates = [r for r in rates if r is not None]
+    return max(rates) if rates else None
+
+
 def model_scene(text, transmission):
     """The run's scene (the paper's values: mu = 0.2, alpha = 2.5, k = 1.72, the silo's band)
     with the load's `transmission`."""
@@ -56,8 +66,7 @@ def modelled(scene_text, transmission, work, run):
     table = siloflow("discharge", path, "--points", "2000")
     rows = [line.split(",") for line in table.splitlines()[1:] if line]
     times, masses = [float(r[0]) for r in rows], [float(r[1]) for r in rows]
-    return (slope(times, masses, 0.9, 0.7), slope(times, masses, 0.3, 0.1),
-            errors(path, run)[2])
+    return slope(times, masses, 0.9, 0.7), end_rate(times, masses), errors(path, run)[2]
 
 
 def field(text, name):
@@ -104,7 +113,7 @@ def main():
                    "P": field(text, "pressure"), "Ds": field(text, "diameter"),
                    "Do": float(re.search(r"(?s)\[orifice\][^\[]*?diameter = ([0-9.e+-]+)",
                                          text).group(1)),
-                   "ini": slope(times, masses, 0.9, 0.7), "end": slope(times, masses, 0.3, 0.1)}
+                   "ini": slope(times, masses, 0.9, 0.7), "end": end_rate(times, masses)}
             if row["ini"] is None or row["end"] is None:
                 continue  # a run still being simulated
             for transmission in ("full", "footprint"):
