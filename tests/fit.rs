@@ -166,6 +166,34 @@ fn discharge_fit_recovers_noisy_friction_within_three_standard_errors() {
     );
 }
 
+/// The scene of the shared 16 mm LIGGGHTS runs.
+fn dem_scene() -> Scene {
+    Scene::load(include_str!("../examples/scenes/dem_16mm.toml"))
+        .unwrap()
+        .0
+}
+
+/// The shared 16 mm runs `files` of tests/data/dem (grains of 1 mm and 2500 kg/m^3).
+fn dem_runs(files: &[&str]) -> Vec<DemRun> {
+    let area = std::f64::consts::PI * 0.016f64.powi(2) / 4.0;
+    let grain = std::f64::consts::PI * 1e-9 / 6.0 * 2500.0;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/dem");
+    files
+        .iter()
+        .map(|f| DemRun::read(&dir.join(f), grain, area, 9.81).unwrap())
+        .collect()
+}
+
+/// A run as a discharge curve in its own silo (fill and bulk density from the run).
+fn curve(run: &DemRun, scene: &Scene) -> Curve {
+    Curve {
+        name: run.source.clone(),
+        scene: run.scene(scene).unwrap(),
+        times: run.times.clone(),
+        masses: run.masses.clone(),
+    }
+}
+
 #[test]
 fn shared_dem_runs_give_plausible_parameters() {
     // Stated before fitting. These runs use a narrow silo (D_s = 16 d) and soft grains
@@ -173,16 +201,8 @@ fn shared_dem_runs_give_plausible_parameters() {
     // (the paper's wide silo gives 1.72; the literature's 1.4 to 3 comes with C = 0.58), and a
     // silo's effective friction mu_eff in [0.05, 0.4] (the paper's 0.2; plane-shear 0.38 is an
     // upper bound for these frictional grains).
-    let scene = Scene::load(include_str!("../examples/scenes/dem_16mm.toml"))
-        .unwrap()
-        .0;
-    let area = std::f64::consts::PI * 0.016f64.powi(2) / 4.0;
-    let grain = std::f64::consts::PI * 1e-9 / 6.0 * 2500.0;
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/dem");
-    let runs: Vec<DemRun> = ["liggghts_mu0.5_Do6mm.txt", "liggghts_mu0.5_Do8mm.txt"]
-        .iter()
-        .map(|f| DemRun::read(&dir.join(f), grain, area, 9.81).unwrap())
-        .collect();
+    let scene = dem_scene();
+    let runs = dem_runs(&["liggghts_mu0.5_Do6mm.txt", "liggghts_mu0.5_Do8mm.txt"]);
     for run in &runs {
         // The README: rho_b about 1450 kg/m^3.
         assert!(
@@ -207,15 +227,7 @@ fn shared_dem_runs_give_plausible_parameters() {
         k.value,
         k.stderr
     );
-    let curves: Vec<Curve> = runs
-        .iter()
-        .map(|run| Curve {
-            name: run.source.clone(),
-            scene: run.scene(&scene).unwrap(),
-            times: run.times.clone(),
-            masses: run.masses.clone(),
-        })
-        .collect();
+    let curves: Vec<Curve> = runs.iter().map(|run| curve(run, &scene)).collect();
     let mu = fit_discharge(&curves, &["mu"], (0.95, 0.05))
         .unwrap()
         .parameter("mu")
@@ -234,30 +246,14 @@ fn shared_dem_runs_give_plausible_parameters() {
 /// form, not as the library's expanded sum): at mu_p = 0.4, halfway between 0.3 and 0.5.
 #[test]
 fn the_friction_tables_uncertainty_is_the_quadratic_form_of_the_joint_fit() {
-    let scene = Scene::load(include_str!("../examples/scenes/dem_16mm.toml"))
-        .unwrap()
-        .0;
-    let area = std::f64::consts::PI * 0.016f64.powi(2) / 4.0;
-    let grain = std::f64::consts::PI * 1e-9 / 6.0 * 2500.0;
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/dem");
-    let files = [
-        ("liggghts_mu0.3_Do6mm.txt", 0.3),
-        ("liggghts_mu0.5_Do6mm.txt", 0.5),
-        ("liggghts_mu0.5_Do8mm.txt", 0.5),
-    ];
-    let curves: Vec<Curve> = files
-        .iter()
-        .map(|(f, _)| {
-            let run = DemRun::read(&dir.join(f), grain, area, 9.81).unwrap();
-            Curve {
-                name: run.source.clone(),
-                scene: run.scene(&scene).unwrap(),
-                times: run.times.clone(),
-                masses: run.masses.clone(),
-            }
-        })
-        .collect();
-    let frictions: Vec<f64> = files.iter().map(|(_, mu_p)| *mu_p).collect();
+    let scene = dem_scene();
+    let runs = dem_runs(&[
+        "liggghts_mu0.3_Do6mm.txt",
+        "liggghts_mu0.5_Do6mm.txt",
+        "liggghts_mu0.5_Do8mm.txt",
+    ]);
+    let curves: Vec<Curve> = runs.iter().map(|run| curve(run, &scene)).collect();
+    let frictions = [0.3, 0.5, 0.5];
     let groups = siloflow::fit::friction_groups::fit_friction_groups(
         &curves,
         &frictions,

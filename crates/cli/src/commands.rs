@@ -149,8 +149,7 @@ fn run_summary(
     }
     // The summary first: its evaluation count is the solve's, before any M(t) question.
     let summary = Summary::new(&discharge);
-    let model = discharge.model();
-    let whole_load = model.stresses.top_pressure == model.load_pressure;
+    let whole_load = discharge.model().load_off_footprint() == 0.0;
     if let (Some(share), true) = (summary.load_energy_share, whole_load) {
         if share > DOMINANT_LOAD {
             let _ = writeln!(

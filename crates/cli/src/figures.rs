@@ -149,7 +149,7 @@ fn budget(m: &siloflow::core::Model, name: impl Fn(&str) -> String) -> Vec<Serie
             pick(|b| b.dissipated_below_floor_per_flow_rate),
         ));
     }
-    if m.load_pressure > m.stresses.top_pressure {
+    if m.load_off_footprint() > 0.0 {
         lines.push(line(
             name("dissipated, load off the orifice's footprint"),
             pick(|b| b.dissipated_off_footprint_per_flow_rate),

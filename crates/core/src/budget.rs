@@ -91,7 +91,7 @@ impl PowerBudget {
         let below = model.gravity * model.stagnant_mass;
         // The load's surcharge P_t, and the part the column does not feel (§19).
         let load = model.load_pressure * model.silo_area;
-        let off_footprint = (model.load_pressure - model.stresses.top_pressure) * model.silo_area;
+        let off_footprint = model.load_off_footprint() * model.silo_area;
         let dissipated = upper + converging + above + below + off_footprint;
         let k = model.balance.flow_scale;
         let outflow_per_q = if k > 0.0 {

@@ -62,6 +62,12 @@ pub struct Model {
 }
 
 impl Model {
+    /// The part of the load's surcharge P_t the flowing column does not feel (Pa,
+    /// docs/model.md §19): 0 under the paper's transmission, (1 - A_f/A_s) P_t over a footprint.
+    pub fn load_off_footprint(&self) -> f64 {
+        self.load_pressure - self.stresses.top_pressure
+    }
+
     /// D(z), the head a unit of effective friction removes (docs/model.md §4).
     pub fn friction_head(&self) -> FrictionHead {
         FrictionHead::new(
