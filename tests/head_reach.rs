@@ -312,12 +312,13 @@ fn the_fit_recovers_the_reach() {
 }
 
 #[test]
-fn a_reach_is_refused_with_inertia_a_load_or_out_of_range() {
-    let refused = |scene: Scene| {
+fn a_reach_is_refused_with_inertia_a_bare_load_or_out_of_range() {
+    let refused_as = |scene: Scene, field: &str| {
         let error = scene.resolve().unwrap_err().to_string();
-        assert!(error.contains("balance.head_reach"), "{error}");
+        assert!(error.contains(field), "{error}");
         error
     };
+    let refused = |scene: Scene| refused_as(scene, "balance.head_reach");
     let inertia = refused(cylinder(
         0.049,
         PAPER_FRICTION,
@@ -327,7 +328,9 @@ fn a_reach_is_refused_with_inertia_a_load_or_out_of_range() {
     assert!(inertia.contains("inertia"), "{inertia}");
     let loaded = text(0.049, PAPER_FRICTION, "", "head_reach = 2.0")
         + "[load]\ntype = \"overweight\"\nmass = 0.1\n";
-    assert!(refused(parse(&loaded)).contains("[load]"));
+    // A load passes a reach only as docs/model.md §20 says, with its reference pressure.
+    let bare = refused_as(parse(&loaded), "load.reach_reference_pressure");
+    assert!(bare.contains("§20"), "{bare}");
     for value in ["0.0", "-1.0", "1e5", "nan"] {
         refused(cylinder(
             0.049,

@@ -87,8 +87,8 @@ pub enum Command {
     /// The energy budget (Appendix B) at given masses: every power (W) and each power per unit
     /// flow rate (J/kg): columns mass [kg], flow_rate [kg/s], gravity_power, load_power,
     /// outflow_power, dissipated_power, dissipated_upper, dissipated_converging,
-    /// dissipated_above_reach, dissipated_below_floor, dissipated_off_footprint, kinetic_power
-    /// [W],
+    /// dissipated_above_reach, dissipated_below_floor, dissipated_off_footprint,
+    /// dissipated_screened_load, kinetic_power [W],
     /// and the same names + `_per_flow_rate` [J/kg].
     #[command(
         after_help = "Examples:\n  siloflow budget --points 20\n  siloflow budget my_silo.toml --masses 0.3,0.1 --format json"

@@ -149,6 +149,12 @@ fn budget(m: &siloflow::core::Model, name: impl Fn(&str) -> String) -> Vec<Serie
             pick(|b| b.dissipated_below_floor_per_flow_rate),
         ));
     }
+    if m.reach_load.is_some() {
+        lines.push(line(
+            name("dissipated, load the reach does not pass"),
+            pick(|b| b.dissipated_screened_load_per_flow_rate),
+        ));
+    }
     if m.load_off_footprint() > 0.0 {
         lines.push(line(
             name("dissipated, load off the orifice's footprint"),

@@ -108,11 +108,17 @@ impl Balance {
 
     /// beta(z), the driving head at column height `z` (m), docs/model.md §6.
     pub fn head(&self, z: f64) -> f64 {
+        self.head_under(z, self.load_head)
+    }
+
+    /// beta(z) of a column of height `z` (m) under the load head `load_head` = P/(rho_b g) (m)
+    /// instead of this balance's p: beta is linear in p (docs/model.md §6, §20).
+    pub fn head_under(&self, z: f64, load_head: f64) -> f64 {
         let x = self.decay_rate * z;
         if x <= 1.0 {
             let column = self.one_minus_q * z - self.kappa * z * z * phi2(x);
             let load = self.one_minus_q - self.kappa * z * phi1(x);
-            self.load_head * load + column
+            load_head * load + column
         } else {
             // For x > 1, e^{-x} < 0.37, so 1 - e^{-x} loses under one bit: one exp serves both.
             let (s, b) = (self.tall_column_slope, self.decay_rate);
@@ -120,7 +126,18 @@ impl Balance {
             let decay = (-x).exp();
             let column = s * z + excess / b * (1.0 - decay);
             let load = excess * decay + s;
-            self.load_head * load + column
+            load_head * load + column
+        }
+    }
+
+    /// d beta/dp at column height `z` (m): `(1 - q) - kappa z phi1(x)`, or for x > 1 the same
+    /// as `s + (kappa/b) e^{-x}`, the share of a load head the head keeps (docs/model.md §6).
+    pub fn load_factor(&self, z: f64) -> f64 {
+        let x = self.decay_rate * z;
+        if x <= 1.0 {
+            self.one_minus_q - self.kappa * z * phi1(x)
+        } else {
+            self.wall_excess() * (-x).exp() + self.tall_column_slope
         }
     }
 

@@ -38,6 +38,9 @@ pub struct PowerBudget {
     /// grains beside the flow (W, docs/model.md §19): 0 unless `[load] transmission =
     /// "footprint"`.
     pub dissipated_off_footprint: f64,
+    /// (P_f - P_r) A_s v, the footprint's load that the plug screens off or the reach column
+    /// does not take (W, docs/model.md §20): 0 unless a load passes a bounded head.
+    pub dissipated_screened_load: f64,
     /// dK/dt with K = M v^2/2 along the quasi-static solution (W).
     pub kinetic_power: f64,
     /// gravity_power/Q = g (z + z_h), z_h = M_h/(rho_b A_s) the false floor's height (J/kg).
@@ -58,6 +61,8 @@ pub struct PowerBudget {
     pub dissipated_below_floor_per_flow_rate: f64,
     /// dissipated_off_footprint/Q = (1 - A_f/A_s) P_t/rho_b (J/kg).
     pub dissipated_off_footprint_per_flow_rate: f64,
+    /// dissipated_screened_load/Q = (P_f - P_r)/rho_b (J/kg).
+    pub dissipated_screened_load_per_flow_rate: f64,
     /// kinetic_power/Q (J/kg).
     pub kinetic_power_per_flow_rate: f64,
 }
@@ -82,9 +87,10 @@ impl PowerBudget {
         let column = model.bulk_density * model.silo_area;
         let v = q / column;
         let mu = model.effective_friction(z_head, q);
-        // F_d = mu_eff rho_b g A_s D (docs/model.md §4).
+        // F_d = mu_eff rho_b g A_s D (docs/model.md §4), under the load the column feels (§20).
         let weight = column * model.gravity;
-        let parts = model.friction_head().parts(z_head);
+        let load_head = model.load_head_at(z);
+        let parts = model.friction_head_under(load_head).parts(z_head);
         let (upper, converging) = (mu * weight * parts.upper, mu * weight * parts.converging);
         let above = weight * (z - z_head);
         // g M_h v: the heap's false floor stands z_h = M_h/(rho_b A_s) above the orifice (§15).
@@ -92,7 +98,13 @@ impl PowerBudget {
         // The load's surcharge P_t, and the part the column does not feel (§19).
         let load = model.load_pressure * model.silo_area;
         let off_footprint = model.load_off_footprint() * model.silo_area;
-        let dissipated = upper + converging + above + below + off_footprint;
+        // P_f - P_r: what a bounded head does not pass of the footprint's load (§20).
+        let screened = if model.reach_load.is_some() {
+            (model.stresses.top_pressure - load_head * model.stresses.unit_weight) * model.silo_area
+        } else {
+            0.0
+        };
+        let dissipated = upper + converging + above + below + off_footprint + screened;
         let k = model.balance.flow_scale;
         let outflow_per_q = if k > 0.0 {
             model.gravity * (q / k) * (q / k)
@@ -113,6 +125,7 @@ impl PowerBudget {
             dissipated_above_reach: above * v,
             dissipated_below_floor: below * v,
             dissipated_off_footprint: off_footprint * v,
+            dissipated_screened_load: screened * v,
             kinetic_power: kinetic_per_q * q,
             gravity_power_per_flow_rate: model.gravity * z + below / column,
             load_power_per_flow_rate: load / column,
@@ -123,6 +136,7 @@ impl PowerBudget {
             dissipated_above_reach_per_flow_rate: above / column,
             dissipated_below_floor_per_flow_rate: below / column,
             dissipated_off_footprint_per_flow_rate: off_footprint / column,
+            dissipated_screened_load_per_flow_rate: screened / column,
             kinetic_power_per_flow_rate: kinetic_per_q,
         }
     }
@@ -140,9 +154,18 @@ impl Model {
     /// dQ/dz (kg/s/m) of the quasi-static flow rate: K beta'/(2 sqrt(beta)) for a constant friction;
     /// for mu(I), a difference of step h = 1e-6 max(z, h_o), central where z > h and forward
     /// below, so that the empty silo (z = 0) has a finite slope (0 where nothing flows, and at
-    /// and above a reach, docs/model.md §16).
+    /// and above a reach, docs/model.md §16, unless a load passes it, §20).
     pub fn flow_rate_slope(&self, z: f64) -> f64 {
         let balance = &self.balance;
+        if self.reach_load.is_some() && z > self.reach_height {
+            // Above a loaded reach (§20): K beta'/(2 sqrt(beta)) with the screened load's slope.
+            let q = self.flow_rate(self.mass_at_height(z));
+            return if q > 0.0 {
+                balance.flow_scale * balance.flow_scale * self.driving_head_slope(z) / (2.0 * q)
+            } else {
+                0.0
+            };
+        }
         let q = balance.flow_rate(z);
         if q <= 0.0 || z >= self.reach_height {
             return 0.0;

@@ -65,16 +65,27 @@ pub struct EndPoint {
 
 impl EndPoint {
     /// Classify the discharge of `model` from its initial height (docs/model.md §6); where a
-    /// reach bounds the head (§16), beta is the paper's below z_r and beta(z_r) above.
+    /// reach bounds the head (§16), beta is the paper's below z_r and beta(z_r) above, under the
+    /// load the plug passes (§20).
     pub fn of(model: &Model) -> Self {
         let balance = &model.balance;
         let end = |outcome, height| Self { outcome, height };
         if model.orifice.is_blocked() {
             return end(Outcome::Blocked, model.initial_height);
         }
-        let z0 = model.head_height(model.initial_height);
-        if balance.head(z0) <= 0.0 {
+        if model.driving_head(model.initial_height) <= 0.0 {
             return end(Outcome::NoFlow, model.initial_height);
+        }
+        let z0 = model.head_height(model.initial_height);
+        if model.reach_bounds_head() && balance.head(z0) <= 0.0 {
+            // A load that lowers the head, passed through the reach (§20): beta rises with the
+            // plug above z_r, so the flow stops at its root above the reach.
+            let root = bracket::solve(
+                |z| (model.driving_head(z), model.driving_head_slope(z)),
+                z0,
+                model.initial_height,
+            );
+            return end(Outcome::Arrested, root);
         }
         let base = balance.head_at_base();
         if base > 0.0 {

@@ -49,7 +49,7 @@ pub fn field_unit(field: &str) -> Option<&'static str> {
         "initial_mass" | "mass" => "kg",
         "bulk_density" | "particle_density" => "kg/m^3",
         "gravity" => "m/s^2",
-        "pressure" => "Pa",
+        "pressure" | "reach_reference_pressure" | "reach_threshold_pressure" => "Pa",
         "k" | "density_ratio" | "mu" | "alpha" | "i0" | "mu_s" | "mu_2" | "particle_friction"
         | "tan_delta" | "tan_repose" | "head_reach" | "wall_friction" | "plate_friction"
         | "lateral_ratio" | "tolerance" | "mu_frictionless" | "mu_saturated" | "k_frictionless"

@@ -58,6 +58,11 @@ impl FrictionHead {
         }
     }
 
+    /// This D under the load head `load_head` = P/(rho_b g) (m) on the column's top instead.
+    pub fn under(self, load_head: f64) -> Self {
+        Self { load_head, ..self }
+    }
+
     /// Both terms at column height `z` (m).
     pub fn parts(&self, z: f64) -> FrictionHeadParts {
         let x = self.decay_rate * z;

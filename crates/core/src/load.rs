@@ -17,6 +17,21 @@ pub trait Load:
 
     /// How much of the surcharge reaches the flowing column (docs/model.md §19).
     fn transmission(&self) -> Transmission;
+
+    /// How the footprint's share reaches the orifice through a bounded head (docs/model.md
+    /// §20): the two pressures as the scene gives them, field paths relative to `[load]`.
+    fn through_reach(&self) -> ThroughReach;
+}
+
+/// `[load] reach_reference_pressure` and `reach_threshold_pressure` as a scene gives them
+/// (docs/model.md §20): both absent unless the head is bounded by a reach (§16).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ThroughReach {
+    /// P_ref (Pa): the footprint stress in excess of P_c that doubles the weight of the column
+    /// the orifice feels.
+    pub reference_pressure: Option<f64>,
+    /// P_c (Pa): the footprint stress that column bears before the load adds to it; 0 if absent.
+    pub threshold_pressure: Option<f64>,
 }
 
 /// How much of a top load's surcharge, and of its work, reaches the flowing column
@@ -74,6 +89,12 @@ pub struct Overweight {
     /// How much of its weight reaches the flowing column; the paper's balance by default.
     #[serde(default, skip_serializing_if = "Transmission::is_full")]
     pub transmission: Transmission,
+    /// P_ref (Pa) of the load through a bounded head (docs/model.md §20).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reach_reference_pressure: Option<f64>,
+    /// P_c (Pa) of the load through a bounded head (docs/model.md §20).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reach_threshold_pressure: Option<f64>,
 }
 
 impl Overweight {
@@ -82,12 +103,20 @@ impl Overweight {
         Self {
             mass,
             transmission: Transmission::Full,
+            reach_reference_pressure: None,
+            reach_threshold_pressure: None,
         }
     }
 }
 
-siloflow_check::numeric_fields!(Overweight { mass });
-siloflow_check::numeric_fields!(AppliedPressure { pressure });
+siloflow_check::numeric_fields!(Overweight { mass } optional {
+    reach_reference_pressure,
+    reach_threshold_pressure,
+});
+siloflow_check::numeric_fields!(AppliedPressure { pressure } optional {
+    reach_reference_pressure,
+    reach_threshold_pressure,
+});
 
 /// The largest surcharge a load may put on the free surface (Pa): an applied pressure's range,
 /// and the bound on an overweight's m_w g/A_s.
@@ -119,6 +148,13 @@ impl Load for Overweight {
     fn transmission(&self) -> Transmission {
         self.transmission
     }
+
+    fn through_reach(&self) -> ThroughReach {
+        ThroughReach {
+            reference_pressure: self.reach_reference_pressure,
+            threshold_pressure: self.reach_threshold_pressure,
+        }
+    }
 }
 
 /// A constant pressure P_a applied to the free surface: P_t = P_a (docs/model.md §5).
@@ -130,6 +166,12 @@ pub struct AppliedPressure {
     /// How much of it reaches the flowing column; the paper's balance by default.
     #[serde(default, skip_serializing_if = "Transmission::is_full")]
     pub transmission: Transmission,
+    /// P_ref (Pa) of the load through a bounded head (docs/model.md §20).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reach_reference_pressure: Option<f64>,
+    /// P_c (Pa) of the load through a bounded head (docs/model.md §20).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reach_threshold_pressure: Option<f64>,
 }
 
 impl AppliedPressure {
@@ -138,6 +180,8 @@ impl AppliedPressure {
         Self {
             pressure,
             transmission: Transmission::Full,
+            reach_reference_pressure: None,
+            reach_threshold_pressure: None,
         }
     }
 }
@@ -154,6 +198,13 @@ impl Load for AppliedPressure {
 
     fn transmission(&self) -> Transmission {
         self.transmission
+    }
+
+    fn through_reach(&self) -> ThroughReach {
+        ThroughReach {
+            reference_pressure: self.reach_reference_pressure,
+            threshold_pressure: self.reach_threshold_pressure,
+        }
     }
 }
 

@@ -9,6 +9,7 @@ use crate::friction_head::FrictionHead;
 use crate::geometry::{ConvergingZone, Section};
 use crate::inertia::Inertia;
 use crate::orifice::EffectiveOrifice;
+use crate::reach_load::ReachLoad;
 use crate::walls::WallShares;
 
 /// The numbers the balance and the solvers need, in SI units. Heights and masses are those of
@@ -48,6 +49,9 @@ pub struct Model {
     /// z_r = lambda D_o,h, the tallest flowing column whose head the orifice feels (m, docs/model.md
     /// §16): infinite without `balance.head_reach`.
     pub reach_height: f64,
+    /// How a load reaches the orifice through the bounded head (docs/model.md §20), when both
+    /// are given; the balance's load head is then that of the reach column, P_r(0)/(rho_b g).
+    pub reach_load: Option<ReachLoad>,
     /// m_w, the mass of a free overweight moving with the column (kg); 0 without one.
     pub overweight_mass: f64,
     /// P_t, the load's whole surcharge (Pa, docs/model.md §5); `stresses.top_pressure` is the
@@ -68,14 +72,21 @@ impl Model {
         self.load_pressure - self.stresses.top_pressure
     }
 
-    /// D(z), the head a unit of effective friction removes (docs/model.md §4).
+    /// D(z), the head a unit of effective friction removes (docs/model.md §4), under the load
+    /// head of the balance.
     pub fn friction_head(&self) -> FrictionHead {
+        self.friction_head_under(self.balance.load_head)
+    }
+
+    /// D(z) under the load head `load_head` (m) on the flowing column's top (§4, §20).
+    pub fn friction_head_under(&self, load_head: f64) -> FrictionHead {
         FrictionHead::new(
             &self.stresses,
             self.friction.alpha,
             &self.converging_zone,
             &self.wall_shares,
         )
+        .under(load_head)
     }
 
     /// The largest mass a question about this model may name (kg): that of the tallest column a
@@ -132,10 +143,49 @@ impl Model {
     }
 
     /// Q(M), the quasi-static flow rate with mass `mass` in the flowing column (kg/s), Eq. (8)
-    /// at the height the orifice feels (§16).
+    /// at the height the orifice feels (§16), under the load that reaches it (§20).
     pub fn flow_rate(&self, mass: f64) -> f64 {
+        let z = self.height_of_mass(mass);
         self.balance
-            .flow_rate(self.head_height(self.height_of_mass(mass)))
+            .flow_rate_at(self.head_height(z), self.driving_head(z))
+    }
+
+    /// beta at flowing-column height `height` (m): the paper's at min(z, z_r) (§6, §16), under
+    /// the load head P_r(z - z_r)/(rho_b g) above a reach a load passes (§20).
+    pub fn driving_head(&self, height: f64) -> f64 {
+        match self.reach_load_above(height) {
+            Some(load_head) => self.balance.head_under(self.reach_height, load_head),
+            None => self.balance.head(self.head_height(height)),
+        }
+    }
+
+    /// d beta/dz at flowing-column height `height` (dimensionless): 0 above an unloaded reach,
+    /// the load's dP_r/dz d beta/dp/(rho_b g) above a loaded one (§20).
+    pub fn driving_head_slope(&self, height: f64) -> f64 {
+        match (&self.reach_load, height > self.reach_height) {
+            (_, false) => self.balance.head_slope(height),
+            (None, true) => 0.0,
+            (Some(load), true) => {
+                let above = height - self.reach_height;
+                load.pressure_slope(above) / self.stresses.unit_weight
+                    * self.balance.load_factor(self.reach_height)
+            }
+        }
+    }
+
+    /// P_r(z - z_r)/(rho_b g), the load head on the reach column when the flowing column is
+    /// `height` tall above the reach (m, §20); `None` at or below it, or without a passed load.
+    pub fn reach_load_above(&self, height: f64) -> Option<f64> {
+        let load = self.reach_load.as_ref()?;
+        (height > self.reach_height)
+            .then(|| load.pressure(height - self.reach_height) / self.stresses.unit_weight)
+    }
+
+    /// The load head the flowing column's balance feels at height `height` (m): the balance's,
+    /// or above a loaded reach P_r(z - z_r)/(rho_b g) (§20).
+    pub fn load_head_at(&self, height: f64) -> f64 {
+        self.reach_load_above(height)
+            .unwrap_or(self.balance.load_head)
     }
 
     /// min(z, z_r), the height of the column whose head drives the orifice when the flowing

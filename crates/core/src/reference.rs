@@ -39,13 +39,21 @@ impl Model {
 
     /// The tall-column limit of Eq. (8) at height `height`, Eq. (17) (kg/s):
     /// beta -> (1 - mu K_w/B) z + (mu K_w/B - q)/b + p (1 - mu K_w/B) (docs/model.md §6); under a
-    /// reach the head stops at z_r, so the limit is Q(z_r) at any height (§16).
+    /// reach the head stops at z_r, so the limit is Q(z_r) at any height (§16), without the load
+    /// the plug screens off (§20).
     /// `None` without a reach for a frictionless wall (B = 0), where the stresses never saturate,
     /// and where B is so small that the limit overflows.
     pub fn tall_column_flow_rate(&self, height: f64) -> Option<f64> {
         let balance = &self.balance;
         if self.reach_height.is_finite() {
-            return Some(balance.flow_rate(self.reach_height));
+            // A load through the reach is screened off in a tall column (§20).
+            let load_head = if self.reach_load.is_some() {
+                0.0
+            } else {
+                balance.load_head
+            };
+            let head = balance.head_under(self.reach_height, load_head);
+            return Some(balance.flow_rate_at(self.reach_height, head));
         }
         let b = balance.decay_rate;
         if b <= 0.0 {

@@ -9,6 +9,7 @@ use crate::discharge::Plan;
 use crate::friction_head::FrictionHead;
 use crate::geometry::{ConvergingZone, ConvergingZoneKind, Section};
 use crate::inertia::Inertia;
+use crate::reach_load::ReachLoad;
 use crate::rheology::RateDependence;
 use crate::walls::WallShares;
 use crate::{Balance, Model, Scene, SceneError, SolveError, heap, locate};
@@ -92,6 +93,11 @@ impl Scene {
             &converging_zone,
             &wall_shares,
         );
+        let reach_load = reach_load(scene, &stresses, reach_height)?;
+        if let Some(load) = &reach_load {
+            // The reach column's top pressure P_r(0) is the load head below the reach (§20).
+            balance.load_head = load.pressure(0.0) / (bulk_density * gravity);
+        }
         if friction.rheology.is_some() {
             let particle_density = particle_density.ok_or_else(|| {
                 FieldError::missing(
@@ -125,6 +131,7 @@ impl Scene {
             fill_height,
             stagnant_mass,
             reach_height,
+            reach_load,
             overweight_mass,
             load_pressure,
             inertia: scene
@@ -320,7 +327,7 @@ fn stagnant_heap(
 
 /// z_r = lambda D_o,h (m) for `balance.head_reach` (or the friction law's) lambda and the
 /// orifice's hydraulic size `hydraulic_size` (docs/model.md §16): infinite without it. Derived
-/// for the quasi-static balance of an unloaded column only.
+/// for the quasi-static balance only; a load passes it as §20 says ([`reach_load`]).
 fn reach_height(scene: &Scene, hydraulic_size: f64) -> Result<f64, FieldError> {
     // The friction law's lambda replaces the scene's (docs/model.md §18).
     let (field, reach) = match (scene.dissipation.head_reach(), scene.balance.head_reach) {
@@ -336,13 +343,57 @@ fn reach_height(scene: &Scene, hydraulic_size: f64) -> Result<f64, FieldError> {
              quasi-static balance only (docs/model.md §16)",
         ));
     }
-    if scene.load.is_some() {
-        return Err(refused(
-            "absent under a `[load]`: the bounded head is derived for an unloaded column only \
-             (docs/model.md §16)",
+    Ok(reach * hydraulic_size.max(0.0))
+}
+
+/// How a load passes a bounded head (docs/model.md §20): `None` without a load or without a
+/// reach; refused where either is given without the other's terms, and with mu(I), whose
+/// inertial number is derived for the paper's load.
+fn reach_load(
+    scene: &Scene,
+    stresses: &SliceSolution,
+    reach_height: f64,
+) -> Result<Option<ReachLoad>, FieldError> {
+    let Some(load) = &scene.load else {
+        return Ok(None);
+    };
+    let through = load.through_reach();
+    if reach_height.is_infinite() {
+        let given = [
+            ("load.reach_reference_pressure", through.reference_pressure),
+            ("load.reach_threshold_pressure", through.threshold_pressure),
+        ];
+        return match given.into_iter().find_map(|(f, v)| v.map(|v| (f, v))) {
+            Some((field, value)) => Err(FieldError::not_allowed(
+                field,
+                check::number(value),
+                "absent without `balance.head_reach`: it says how a load passes a bounded head \
+                 (docs/model.md §20)",
+            )),
+            None => Ok(None),
+        };
+    }
+    if scene
+        .dissipation
+        .friction()
+        .is_ok_and(|f| f.rheology.is_some())
+    {
+        return Err(FieldError::not_allowed(
+            "balance.head_reach",
+            check::number(scene.balance.head_reach.unwrap_or(f64::NAN)),
+            "absent under a `[load]` with a rate-dependent dissipation (mu_i): the load through \
+             a bounded head is derived for a constant friction (docs/model.md §20)",
         ));
     }
-    Ok(reach * hydraulic_size.max(0.0))
+    let load = ReachLoad::new(
+        through,
+        stresses.top_pressure,
+        stresses.decay_rate(),
+        reach_height,
+        stresses.unit_weight,
+    )
+    .map_err(|e| e.within("load"))?;
+    Ok(Some(load))
 }
 
 /// z(0) (m), at least one grain deep.

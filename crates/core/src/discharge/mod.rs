@@ -19,6 +19,7 @@ mod options;
 mod plan;
 mod quadrature;
 mod reach;
+mod reach_load;
 pub mod regularisation;
 mod running_time;
 pub mod squared_flow;
@@ -31,6 +32,7 @@ use inertial_quadrature::{InertialQuadrature, Unavailable};
 pub use options::{DEFAULT_TOLERANCE, Method, SolverOptions, TOLERANCE_RANGE};
 pub use plan::{InertialMethod, Plan, QuasiStaticMethod};
 use reach::BoundedHead;
+use reach_load::{LoadedReach, ScreenedHead};
 use regularisation::{Regularisation, Variable};
 
 use crate::{EndPoint, Model, Outcome, SolveError};
@@ -175,6 +177,9 @@ impl Discharge {
                 reason: "a head bounded by balance.head_reach is quasi-static: no inertia",
             });
         }
+        if let Some(load) = model.reach_load.filter(|load| load.pressure(0.0) > 0.0) {
+            return Self::solve_loaded_reach(model, &load, options);
+        }
         let below = Self::solve_with(&model.below_reach(), options)?;
         let z_r = model.reach_height;
         let plateau_flow_rate = model.flow_rate(model.mass_at_height(z_r));
@@ -192,6 +197,55 @@ impl Discharge {
             end: EndPoint::of(model),
             map: below.map,
             method: below.method,
+            trajectory,
+        })
+    }
+
+    /// The discharge of a column taller than its reach under a load the plug passes
+    /// (docs/model.md §20): the free reach's plateau down to the load's onset, the screened
+    /// rise in closed form down to z_r (or to an arrest above it), then the paper's loaded
+    /// column filled to z_r.
+    fn solve_loaded_reach(
+        model: &Model,
+        load: &crate::reach_load::ReachLoad,
+        options: SolverOptions,
+    ) -> Result<Self, SolveError> {
+        let end = EndPoint::of(model);
+        let z_r = model.reach_height;
+        let balance = &model.balance;
+        let unit_weight = model.stresses.unit_weight;
+        // beta = c + a e^{-b u}: the free reach's head, the threshold's share taken off.
+        let factor = balance.load_factor(z_r);
+        let to_head = load.share / unit_weight * factor;
+        let head = ScreenedHead {
+            constant: (-to_head).mul_add(load.threshold, balance.head_under(z_r, 0.0)),
+            amplitude: to_head * load.footprint_pressure,
+            decay_rate: load.decay_rate,
+        };
+        let (below, map, method) = if end.outcome == Outcome::Arrested && end.height > z_r {
+            let plan = Plan::resolve(options.method, model)?;
+            (None, Regularisation::of(model, &end), plan.method())
+        } else {
+            let below = Self::solve_with(&model.below_reach(), options)?;
+            (below.trajectory, below.map, below.method)
+        };
+        let rise_end = (end.height - z_r).max(0.0);
+        let flows = !matches!(end.outcome, Outcome::NoFlow | Outcome::Blocked);
+        let trajectory = flows.then(|| {
+            Arc::new(LoadedReach::new(
+                (model.initial_height, z_r),
+                load.onset(),
+                head,
+                (model.bulk_density * model.silo_area, balance.flow_scale),
+                rise_end,
+                below,
+            )) as Arc<dyn Trajectory>
+        });
+        Ok(Self {
+            model: model.clone(),
+            end,
+            map,
+            method,
             trajectory,
         })
     }
