@@ -121,6 +121,36 @@ def test_a_forced_discharge_through_the_footprint_ends_at_its_closed_form():
     assert budget["dissipated_off_footprint"][0] == pytest.approx(off, rel=1e-12)
 
 
+def test_a_load_through_the_reach_ends_at_its_closed_form():
+    # docs/model.md §20 without dissipation (q = 0, beta = z + p): the reach column z_r = lambda h
+    # takes P_r = rho_b g z_r (P_f - P_c)/P_ref of the footprint's P_f = (D_o/D_s)^2 P, so
+    # Q_end = sqrt(2 g) r rho_b A_o sqrt(z_r (P_f - P_c)/P_ref); the plug above the reach screens
+    # the rest, (P_f - P_r) A_s v, which the budget books.
+    p, rho, d_s, d_o, lam, ref, thr = 4000.0, 1450.0, 0.016, 0.008, 1.43, 341.0, 90.0
+    tables = {
+        "silo": {"diameter": d_s, "fill_height": 0.049},
+        "material": {"grain_diameter": 0.001, "bulk_density": rho},
+        "orifice": {"type": "circle", "diameter": d_o, "k": 1.4},
+        "pressure": {"type": "walters", "tan_delta": 0.204, "wall_friction": 0.5},
+        "balance": {"head_reach": lam},
+        "dissipation": {"type": "none"},
+        "load": {"type": "pressure", "pressure": p, "transmission": "footprint",
+                 "reach_reference_pressure": ref, "reach_threshold_pressure": thr},
+    }
+    scene = siloflow.Scene.from_dict(tables)
+    h = d_o - 1.4 * 0.001
+    z_r, footprint = lam * h, (d_o / d_s) ** 2 * p
+    end = math.sqrt(2 * 9.81) * 0.5 * rho * math.pi * h * h / 4 * math.sqrt(z_r * (footprint - thr) / ref)
+    summary = scene.solve().summary()
+    assert summary["outcome"] == "emptied"
+    assert summary["end_flow_rate"] == pytest.approx(end, rel=1e-12)
+    budget = scene.model().budget(np.array([0.001]))
+    v = budget["flow_rate"][0] / (rho * math.pi * d_s * d_s / 4)
+    passed = rho * 9.81 * z_r * (footprint - thr) / ref
+    screened = (footprint - passed) * math.pi * d_s * d_s / 4 * v
+    assert budget["dissipated_screened_load"][0] == pytest.approx(screened, rel=1e-12)
+
+
 def test_inviscid_discharge_is_torricelli():
     # No dissipation: beta(z) = z, Q = K sqrt(z) with K = sqrt(2 g) r rho_b A_o and
     # A_o = pi (D_o - k d)^2/4; sqrt(z) falls linearly in time: z(t) = (sqrt(z0) - K t/(2 C))^2,

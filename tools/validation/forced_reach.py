@@ -1,0 +1,149 @@
+"""The load through the bounded head (docs/model.md §20) on the forced-discharge LIGGGHTS runs
+(tests/data/dem/forced, committed ones only): calibration of P_ref and P_c, and a
+leave-one-run-out table of Q_ini, Q_end and t95.
+
+Each run is predicted from its own scene (silo, orifice, load) with the chosen closure of the
+free runs (examples/scenes/dem_16mm_orifice_zone.toml: k, lambda, the orifice's converging zone,
+mu_eff and alpha at particle friction 0.5, nothing refitted) and `transmission = "footprint"`;
+Q_ini and Q_end are measured on the model's M(t) with the windows of forced.py, t95 is
+`siloflow validate`'s. P_ref and P_c minimise the RMS of the three relative errors over the
+calibration runs (Nelder-Mead on log P_ref and sqrt P_c, pure Python). Uses the release binary.
+
+Run: python3 tools/validation/forced_reach.py [--all] [--fixed P_REF,P_C] [--except FOLDER,...]
+(--fixed: predict every run with these values instead of calibrating; --except: calibrate
+without these runs, e.g. runs held back to check a prediction, and predict them; --all: the
+runs on disk, committed or not)
+"""
+import argparse
+import math
+import pathlib
+import re
+import sys
+import tempfile
+
+from forced import end_rate, field, runs, series, slope
+from leave_one_run_out import ROOT, errors, siloflow
+
+CHOSEN = ROOT / "examples" / "scenes" / "dem_16mm_orifice_zone.toml"
+
+
+def closure_scene(run_scene, reference, threshold):
+    """The chosen closure's scene for a run: its silo, fill, orifice diameter and load, the
+    closure's orifice, pressure, balance and dissipation tables, the load passed through the
+    reach with P_ref and P_c."""
+    chosen = CHOSEN.read_text()
+    for key in ("diameter", "fill_height"):
+        value = re.search(rf"(?s)\[silo\][^\[]*?^{key} = ([0-9.e+-]+)", run_scene, re.M).group(1)
+        chosen = re.sub(rf"(?s)(\[silo\][^\[]*?^{key} = )[0-9.e+-]+", rf"\g<1>{value}", chosen,
+                        flags=re.M)
+    orifice = re.search(r"(?s)\[orifice\][^\[]*?diameter = ([0-9.e+-]+)", run_scene).group(1)
+    chosen = re.sub(r"(?s)(\[orifice\][^\[]*?diameter = )[0-9.e+-]+", rf"\g<1>{orifice}", chosen)
+    load = re.search(r"(?s)(\[load\].*)$", run_scene).group(1).strip()
+    return (f"{chosen}\n{load}\ntransmission = \"footprint\"\n"
+            f"reach_reference_pressure = {reference!r}\nreach_threshold_pressure = {threshold!r}\n")
+
+
+class Run:
+    """A forced run: its scene, its measured Q_ini and Q_end (kg/s)."""
+
+    def __init__(self, path):
+        self.path = path
+        self.name = f"{path.parent.parent.name}/{path.parent.name}"
+        self.scene = (path.parent / "scene.toml").read_text()
+        times, masses = series(path)
+        self.ini, self.end = slope(times, masses, 0.9, 0.7), end_rate(times, masses)
+
+    def errors(self, reference, threshold, work):
+        """Relative errors (%) of Q_ini, Q_end and t95 of the closure with P_ref, P_c."""
+        scene = pathlib.Path(work) / "closure.toml"
+        scene.write_text(closure_scene(self.scene, reference, threshold))
+        table = siloflow("discharge", scene, "--points", "2000")
+        rows = [line.split(",") for line in table.splitlines()[1:] if line]
+        times, masses = [float(r[0]) for r in rows], [float(r[1]) for r in rows]
+        ini, end = slope(times, masses, 0.9, 0.7), end_rate(times, masses)
+        return (100 * (ini - self.ini) / self.ini, 100 * (end - self.end) / self.end,
+                errors(scene, self.path)[2])
+
+
+def nelder_mead(f, x0, iterations=80):
+    """A minimum of f near x0 (the simplex method, steps of a quarter of each coordinate)."""
+    n = len(x0)
+    points = [list(x0)] + [[x + (0.25 * abs(x) or 0.5) * (i == j) for j, x in enumerate(x0)]
+                           for i in range(n)]
+    values = [f(p) for p in points]
+    for _ in range(iterations):
+        order = sorted(range(n + 1), key=values.__getitem__)
+        points, values = [points[i] for i in order], [values[i] for i in order]
+        centre = [sum(p[j] for p in points[:-1]) / n for j in range(n)]
+        trial = lambda t: [c + t * (c - w) for c, w in zip(centre, points[-1])]
+        reflected = trial(1.0)
+        fr = f(reflected)
+        if fr < values[0]:
+            expanded = trial(2.0)
+            fe = f(expanded)
+            points[-1], values[-1] = (expanded, fe) if fe < fr else (reflected, fr)
+        elif fr < values[-2]:
+            points[-1], values[-1] = reflected, fr
+        else:
+            contracted = trial(-0.5)
+            fc = f(contracted)
+            if fc < values[-1]:
+                points[-1], values[-1] = contracted, fc
+            else:
+                points = [points[0]] + [[b + 0.5 * (p - b) for b, p in zip(points[0], q)]
+                                        for q in points[1:]]
+                values = [values[0]] + [f(p) for p in points[1:]]
+    best = min(range(n + 1), key=values.__getitem__)
+    return points[best], values[best]
+
+
+def calibrate(calibration, work, start=(341.0, 90.0)):
+    """(P_ref, P_c) minimising the RMS of the relative errors over `calibration`."""
+    def cost(x):
+        reference, threshold = math.exp(x[0]), x[1] * x[1]
+        e = [v for r in calibration for v in r.errors(reference, threshold, work)]
+        return math.sqrt(sum(v * v for v in e) / len(e))
+    x, _ = nelder_mead(cost, [math.log(start[0]), math.sqrt(start[1])])
+    return math.exp(x[0]), x[1] * x[1]
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--all", action="store_true", help="the runs on disk, committed or not")
+    parser.add_argument("--fixed", help="P_REF,P_C (Pa): predict with these, no calibration")
+    parser.add_argument("--except", dest="held", default="",
+                        help="FOLDER,...: calibrate without these runs and predict them")
+    options = parser.parse_args()
+    every = [Run(p) for p in runs()]
+    every = [r for r in every if r.ini is not None and r.end is not None]
+    held = [r for r in every if r.name in options.held.split(",")]
+    pct = lambda e: "not reached" if e is None else f"{e:+.1f} %"
+    with tempfile.TemporaryDirectory() as work:
+        if options.fixed:
+            fitted = tuple(float(v) for v in options.fixed.split(","))
+        else:
+            fitted = calibrate([r for r in every if r not in held], work)
+        print(f"P_ref = {fitted[0]:.1f} Pa, P_c = {fitted[1]:.1f} Pa "
+              f"({'given' if options.fixed else 'calibrated on every run but the held-back'})\n")
+        print("| run | DEM Q_ini / Q_end (g/s) | calibrated: Q_ini / Q_end / t95 | "
+              "left out: Q_ini / Q_end / t95 |")
+        print("|---|---|---|---|")
+        worst = [[0.0] * 3, [0.0] * 3]
+        for r in every:
+            fit = r.errors(*fitted, work)
+            if options.fixed or r in held:
+                out = fit
+            else:
+                others = [o for o in every if o is not r and o not in held]
+                out = r.errors(*calibrate(others, work, fitted), work)
+            for row, e in zip(worst, (fit, out)):
+                row[:] = [max(w, abs(v or 0.0)) for w, v in zip(row, e)]
+            mark = " (held back)" if r in held else ""
+            print(f"| {r.name}{mark} | {1e3 * r.ini:.3f} / {1e3 * r.end:.3f} | "
+                  f"{' / '.join(map(pct, fit))} | {' / '.join(map(pct, out))} |")
+        print(f"\nworst: calibrated {' / '.join(f'{w:.1f} %' for w in worst[0])}, "
+              f"left out {' / '.join(f'{w:.1f} %' for w in worst[1])}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
