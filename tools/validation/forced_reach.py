@@ -21,27 +21,8 @@ import re
 import sys
 import tempfile
 
-from forced import end_rate, field, runs, series, slope
-from leave_one_run_out import ROOT, errors, siloflow
-
-CHOSEN = ROOT / "examples" / "scenes" / "dem_16mm_orifice_zone.toml"
-
-
-def closure_scene(run_scene, reference, threshold):
-    """The chosen closure's scene for a run: its silo, fill, orifice diameter and load, the
-    closure's orifice, pressure, balance and dissipation tables, the load passed through the
-    reach with P_ref and P_c."""
-    chosen = CHOSEN.read_text()
-    for key in ("diameter", "fill_height"):
-        value = re.search(rf"(?s)\[silo\][^\[]*?^{key} = ([0-9.e+-]+)", run_scene, re.M).group(1)
-        chosen = re.sub(rf"(?s)(\[silo\][^\[]*?^{key} = )[0-9.e+-]+", rf"\g<1>{value}", chosen,
-                        flags=re.M)
-    orifice = re.search(r"(?s)\[orifice\][^\[]*?diameter = ([0-9.e+-]+)", run_scene).group(1)
-    chosen = re.sub(r"(?s)(\[orifice\][^\[]*?diameter = )[0-9.e+-]+", rf"\g<1>{orifice}", chosen)
-    load = re.search(r"(?s)(\[load\].*)$", run_scene).group(1).strip()
-    return (f"{chosen}\n{load}\ntransmission = \"footprint\"\n"
-            f"reach_reference_pressure = {reference!r}\nreach_threshold_pressure = {threshold!r}\n")
-
+from forced import closure_scene, end_rate, runs, series, slope
+from leave_one_run_out import errors, siloflow
 
 class Run:
     """A forced run: its scene, its measured Q_ini and Q_end (kg/s)."""
