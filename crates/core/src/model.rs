@@ -12,6 +12,9 @@ use crate::orifice::EffectiveOrifice;
 use crate::reach_load::ReachLoad;
 use crate::walls::WallShares;
 
+/// The fill heights a scene may have (m): from well below a grain to far above any silo.
+pub const FILL_HEIGHT_RANGE: (f64, f64) = (1e-12, 1e5);
+
 /// The numbers the balance and the solvers need, in SI units. Heights and masses are those of
 /// the flowing column; with a stagnant heap (docs/model.md §15) it stands on a false floor, and
 /// the `silo_*` methods count the heap in.
@@ -90,9 +93,9 @@ impl Model {
     }
 
     /// The largest mass a question about this model may name (kg): that of the tallest column a
-    /// scene may hold, [`crate::FILL_HEIGHT_RANGE`]'s upper end.
+    /// scene may hold, [`FILL_HEIGHT_RANGE`]'s upper end.
     pub fn largest_mass(&self) -> f64 {
-        self.silo_mass(crate::FILL_HEIGHT_RANGE.1)
+        self.silo_mass(FILL_HEIGHT_RANGE.1)
     }
 
     /// M(0) = rho_b A_s z(0) of the flowing column (kg).

@@ -5,18 +5,15 @@ use siloflow_check::{self as check, FieldError};
 use siloflow_dissipation::{DissipationLaw, QuasiStatic};
 use siloflow_pressure::{PressureLaw, Walters};
 
+use crate::SolverOptions;
 use crate::geometry::Section;
 use crate::inertia::BalanceOptions;
 use crate::load::Load;
+use crate::model::FILL_HEIGHT_RANGE;
 use crate::orifice::{Circle, Orifice};
-use crate::{SceneError, SolverOptions};
-use crate::{explain, preset_fill};
 
 /// The embedded default scene: the paper's silo (Sections III and VII), as commented TOML.
 pub const DEFAULT_SCENE: &str = include_str!("../scenes/default.toml");
-
-/// The fill heights a scene may have (m): from well below a grain to far above any silo.
-pub const FILL_HEIGHT_RANGE: (f64, f64) = (1e-12, 1e5);
 
 /// Default gravity (m/s^2).
 pub const DEFAULT_GRAVITY: f64 = 9.81;
@@ -274,20 +271,5 @@ impl Scene {
             solver: SolverOptions::default(),
             balance: BalanceOptions::default(),
         }
-    }
-
-    /// Parse a scene from TOML text (shape only: ranges are checked by [`Scene::resolve`]); a
-    /// `[material] preset` fills the fields the text leaves out (docs/model.md §17).
-    pub fn from_toml(text: &str) -> Result<Self, SceneError> {
-        if let Some(explained) = explain::array_of_tables(text) {
-            return Err(explained.into_error(text));
-        }
-        if let Some(scene) = preset_fill::scene_with_preset(text) {
-            return scene;
-        }
-        toml::from_str(text).map_err(|error| {
-            let start = error.span().map(|span| span.start);
-            explain::explain(text, error.message().trim_end(), start).into_error(text)
-        })
     }
 }

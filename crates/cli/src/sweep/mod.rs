@@ -6,6 +6,7 @@
 //! and a shard computes only its own points.
 
 mod format;
+mod grid_order;
 mod merge;
 mod parquet_merge;
 mod parquet_rows;

@@ -14,7 +14,7 @@ use parquet::file::properties::WriterProperties;
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::file::writer::SerializedFileWriter;
 
-use super::merge::{GridOrder, Position};
+use super::grid_order::{GridOrder, Position};
 use super::parquet_rows::{ROW_GROUP, SWEEP_KEY, write_failure};
 use crate::failure::Failure;
 use crate::files;

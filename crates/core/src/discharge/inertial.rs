@@ -13,7 +13,8 @@
 use nalgebra::Vector2;
 
 use super::Trajectory;
-use crate::inertia::{Inertia, InertialSystem};
+use super::inertial_system::InertialSystem;
+use crate::inertia::Inertia;
 use crate::ode::radau::{self, Controls};
 use crate::ode::stepping::{self, DenseStep, Event, Integration};
 use crate::{ASYMPTOTIC_RESIDUAL_FRACTION, EndPoint, Method, Model, Outcome, SolveError, bracket};

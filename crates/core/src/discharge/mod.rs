@@ -14,8 +14,8 @@
 mod affine;
 pub mod inertial;
 mod inertial_quadrature;
+pub mod inertial_system;
 mod negligible_inertia;
-mod options;
 mod plan;
 mod quadrature;
 mod reach;
@@ -27,9 +27,9 @@ mod stepped;
 
 use std::sync::Arc;
 
+pub use crate::solver_options::{DEFAULT_TOLERANCE, Method, SolverOptions, TOLERANCE_RANGE};
 use inertial::InertialIntegration;
 use inertial_quadrature::{InertialQuadrature, Unavailable};
-pub use options::{DEFAULT_TOLERANCE, Method, SolverOptions, TOLERANCE_RANGE};
 pub use plan::{InertialMethod, Plan, QuasiStaticMethod};
 use reach::BoundedHead;
 use reach_load::{LoadedReach, ScreenedHead};

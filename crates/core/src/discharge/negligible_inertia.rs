@@ -11,11 +11,12 @@
 //! balance's drive, a quadrature.
 
 use super::Trajectory;
+use super::inertial_system::InertialSystem;
 use super::quadrature::Quadrature;
 use super::regularisation::Regularisation;
 use super::squared_flow::STARTUP_FRACTION;
 use crate::chebyshev::PiecewiseIntegral;
-use crate::inertia::{Inertia, InertialSystem};
+use crate::inertia::Inertia;
 use crate::{Model, SolveError};
 use nalgebra::Vector2;
 
