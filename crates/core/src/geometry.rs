@@ -12,6 +12,12 @@ pub fn circle_area(diameter: f64) -> f64 {
     PI * diameter * diameter / 4.0
 }
 
+/// pi d^3 rho/6 (kg), the mass of a sphere of diameter `diameter` (m) and density `density`
+/// (kg/m^3): a DEM grain's, from d and rho_p (docs/model.md §1, §14).
+pub fn sphere_mass(diameter: f64, density: f64) -> f64 {
+    PI * diameter * diameter * diameter / 6.0 * density
+}
+
 /// A silo's horizontal cross-section (docs/model.md §1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Section {

@@ -403,7 +403,7 @@ impl DemRun {
                 path.display()
             ))
         })?;
-        let grain_mass = std::f64::consts::PI * d * d * d / 6.0 * rho;
+        let grain_mass = siloflow_core::geometry::sphere_mass(d, rho);
         let run = Self::from_print(path, &text, grain_mass, silo_area, scene.material.gravity)?;
         run.same_load_as(scene, silo_area)?;
         if run.bulk_density > rho {

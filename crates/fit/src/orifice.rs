@@ -2,6 +2,7 @@
 
 use siloflow_core::Scene;
 use siloflow_core::geometry::Section;
+use siloflow_core::heap::Opening;
 use siloflow_core::orifice::slot_effective_length;
 
 use crate::least_squares::{ModelError, Parameter, Transform, fit};
@@ -45,13 +46,13 @@ impl OrificeRates {
             .silo
             .section()
             .map_err(|e| FitError::Model(e.to_string()))?;
-        let is_slot = base.check_field("orifice.width").is_ok();
-        let size_field = if base.check_field("orifice.side").is_ok() {
-            "orifice.side"
-        } else if is_slot {
-            "orifice.width"
-        } else {
-            "orifice.diameter"
+        // The nominal size field of the scene's shape, from the shape itself (its opening).
+        let opening = base.orifice.opening(&section);
+        let is_slot = matches!(opening, Opening::Slot { .. });
+        let size_field = match opening {
+            Opening::Circle { .. } => "orifice.diameter",
+            Opening::Square { .. } => "orifice.side",
+            Opening::Slot { .. } => "orifice.width",
         };
         let reference = base
             .with_fields(&["orifice.k"], &[0.0])

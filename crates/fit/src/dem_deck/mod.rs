@@ -14,7 +14,7 @@ use std::f64::consts::PI;
 use std::fmt::Write as _;
 
 use siloflow_check::{self as check, FieldError};
-use siloflow_core::geometry::Section;
+use siloflow_core::geometry::{Section, sphere_mass};
 use siloflow_core::{Model, Scene};
 
 use crate::run_name;
@@ -207,7 +207,7 @@ pub fn dem_deck(scene: &Scene, options: &DemOptions) -> Result<DemDeck, FieldErr
                 model.gravity,
                 &output,
                 drain_estimate,
-                lid.map(|lid| (lid, PI * d * d * d / 6.0 * rho_p)),
+                lid.map(|lid| (lid, sphere_mass(d, rho_p))),
             ),
         ),
         (
@@ -248,7 +248,7 @@ fn grains(model: &Model) -> Result<Grains, FieldError> {
         )
     })?;
     let d = model.grain_diameter;
-    let count = (model.initial_silo_mass() / (PI * d * d * d / 6.0 * density)).round();
+    let count = (model.initial_silo_mass() / sphere_mass(d, density)).round();
     if !(MIN_GRAINS..=MAX_GRAINS).contains(&count) {
         return Err(FieldError::new(
             "silo.fill_height",
