@@ -3,6 +3,7 @@
 use siloflow_check::FieldError;
 
 use crate::Method;
+use crate::ode::OdeError;
 
 /// A 1-based line and column in a scene file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -139,6 +140,22 @@ pub enum SolveError {
 }
 
 impl SolveError {
+    /// The stop of an integration by `method`, as a solve error that names it.
+    pub fn from_ode(error: OdeError, method: Method) -> Self {
+        match error {
+            OdeError::StepLimit { steps, time } => Self::StepLimit {
+                method,
+                steps,
+                time,
+            },
+            OdeError::StepSizeUnderflow { step, time } => {
+                Self::StepSizeUnderflow { method, step, time }
+            }
+            OdeError::SpuriousFixedPoint { time } => Self::SpuriousFixedPoint { method, time },
+            OdeError::Singular { what } => Self::Singular { what },
+        }
+    }
+
     /// The method that stopped, for the errors a chosen method's own limits cause.
     pub fn stopped_method(&self) -> Option<Method> {
         match self {

@@ -290,7 +290,8 @@ impl InertialIntegration {
                 max_steps: MAX_INERTIAL_STEPS,
                 resolved_end: &resolved_end,
             };
-            return radau::radau5(system, y0, &controls, &event);
+            return radau::radau5(system, y0, &controls, &event)
+                .map_err(|e| SolveError::from_ode(e, Method::Radau));
         }
         let local = INERTIAL_LOCAL_FRACTION * tolerance;
         let error_ratio = move |y0: Vector2<f64>, y1: Vector2<f64>, e: Vector2<f64>| {
@@ -299,16 +300,11 @@ impl InertialIntegration {
             mass.max(flow)
         };
         if method == Method::DormandPrince {
-            stepping::dormand_prince(
-                Method::DormandPrince,
-                |y| system.velocity(y),
-                y0,
-                error_ratio,
-                h0,
-                &event,
-            )
+            stepping::dormand_prince(|y| system.velocity(y), y0, error_ratio, h0, &event)
+                .map_err(|e| SolveError::from_ode(e, Method::DormandPrince))
         } else {
             stepping::rosenbrock(system, y0, error_ratio, h0, &event)
+                .map_err(|e| SolveError::from_ode(e, Method::Rosenbrock))
         }
     }
 

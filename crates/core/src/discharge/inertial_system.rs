@@ -16,10 +16,11 @@
 
 use nalgebra::{Matrix2, Vector2};
 
+use crate::Model;
 use crate::inertia::Inertia;
+use crate::ode::OdeError;
 use crate::ode::radau::ImplicitSystem;
 use crate::ode::stepping::StiffSystem;
-use crate::{Model, SolveError};
 
 /// The two-state system y = (M, Q) for the integrators, counting its evaluations.
 pub struct InertialSystem<'a> {
@@ -162,9 +163,9 @@ impl StiffSystem<Vector2<f64>> for InertialSystem<'_> {
         self.velocity(y)
     }
 
-    fn factor(&mut self, y: Vector2<f64>, gamma_h: f64) -> Result<(), SolveError> {
+    fn factor(&mut self, y: Vector2<f64>, gamma_h: f64) -> Result<(), OdeError> {
         let w = Matrix2::identity() - self.jacobian(y) * gamma_h;
-        self.inverse = w.try_inverse().ok_or(SolveError::Singular {
+        self.inverse = w.try_inverse().ok_or(OdeError::Singular {
             what: "I - gamma h J of the inertial balance",
         })?;
         Ok(())

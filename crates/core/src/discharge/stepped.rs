@@ -104,7 +104,6 @@ pub fn quasi_static(
             let span = (map.end() - map.start()).abs();
             let h0 = 1e-2 * span * map.time_density(map.start());
             let integration = stepping::dormand_prince(
-                Method::Regularised,
                 |v| map.rate(v),
                 map.start(),
                 |y0, y1, e| {
@@ -112,7 +111,8 @@ pub fn quasi_static(
                 },
                 h0,
                 &event,
-            )?;
+            )
+            .map_err(|e| SolveError::from_ode(e, Method::Regularised))?;
             Arc::new(Stepped {
                 bounds: integration.monotone_bounds(),
                 integration,
@@ -129,16 +129,17 @@ pub fn quasi_static(
             let drain_time = (m0 - m_end) / model.flow_rate(m0);
             let integration = if method == QuasiStaticMethod::FixedStep {
                 let steps = 4.0 * tolerance.powf(-0.25).ceil();
-                stepping::fixed_rk4(rate, m0, drain_time / steps, &event)?
+                stepping::fixed_rk4(rate, m0, drain_time / steps, &event)
+                    .map_err(|e| SolveError::from_ode(e, Method::FixedStep))?
             } else {
                 stepping::dormand_prince(
-                    Method::DormandPrince,
                     rate,
                     m0,
                     |y0, y1, e| ErrorNorm::Mixed { scale: m0 }.ratio(tolerance, y0, y1, e),
                     1e-3 * drain_time,
                     &event,
-                )?
+                )
+                .map_err(|e| SolveError::from_ode(e, Method::DormandPrince))?
             };
             Arc::new(Stepped {
                 bounds: integration.monotone_bounds(),

@@ -1,6 +1,9 @@
 //! General ODE integrators, with nothing of silos in them: explicit Runge-Kutta pairs and the
 //! Rosenbrock pair ([`stepping`]), and Radau IIA of order 5 ([`radau`]). The discharge solvers and
-//! the inertial system use them; they use neither.
+//! the inertial system use them; they use neither, and report their stops as [`OdeError`].
 
+mod error;
 pub mod radau;
 pub mod stepping;
+
+pub use error::OdeError;

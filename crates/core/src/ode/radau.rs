@@ -15,8 +15,8 @@
 
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 
+use super::OdeError;
 use super::stepping::{DenseStep, Event, Integration};
-use crate::{Method, SolveError};
 
 const SQRT_6: f64 = 2.449_489_742_783_178;
 
@@ -251,7 +251,7 @@ pub fn radau5<S: ImplicitSystem>(
     y0: Vector2<f64>,
     controls: &Controls,
     event: &Event<Vector2<f64>>,
-) -> Result<Integration<Vector2<f64>>, SolveError> {
+) -> Result<Integration<Vector2<f64>>, OdeError> {
     let mut steps = Vec::new();
     let (mut t, mut y) = (0.0_f64, y0);
     let mut h = controls.initial_step.min((controls.max_step)(y));
@@ -264,11 +264,7 @@ pub fn radau5<S: ImplicitSystem>(
             if !steps.is_empty() && (controls.resolved_end)(t, y) {
                 return Ok(Integration::ended(steps, t, evaluations));
             }
-            return Err(SolveError::StepSizeUnderflow {
-                method: Method::Radau,
-                step: h,
-                time: t,
-            });
+            return Err(OdeError::StepSizeUnderflow { step: h, time: t });
         }
         let jacobian = system.jacobian(y);
         evaluations += 2;
@@ -321,8 +317,7 @@ pub fn radau5<S: ImplicitSystem>(
             rejected = true;
         }
     }
-    Err(SolveError::StepLimit {
-        method: Method::Radau,
+    Err(OdeError::StepLimit {
         steps: steps.len(),
         time: t,
     })

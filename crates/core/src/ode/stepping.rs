@@ -10,7 +10,8 @@
 
 use std::ops::{Add, Mul, Sub};
 
-use crate::{Method, SolveError, bracket};
+use super::OdeError;
+use crate::bracket;
 
 /// Steps one integration may take before it gives up: with two states and dense output, at most
 /// about 50 MB.
@@ -275,7 +276,7 @@ pub fn fixed_rk4<T: State, F: FnMut(T) -> T>(
     y0: T,
     h: f64,
     event: &Event<T>,
-) -> Result<Integration<T>, SolveError> {
+) -> Result<Integration<T>, OdeError> {
     let mut steps = Vec::new();
     let (mut t, mut y) = (0.0, y0);
     let mut f0 = f(y);
@@ -294,8 +295,7 @@ pub fn fixed_rk4<T: State, F: FnMut(T) -> T>(
         steps.push(step);
         (t, y, f0) = (t + h, y1, f1);
     }
-    Err(SolveError::StepLimit {
-        method: Method::FixedStep,
+    Err(OdeError::StepLimit {
         steps: MAX_STEPS,
         time: t,
     })
@@ -378,16 +378,14 @@ impl ErrorNorm {
 }
 
 /// Adaptive Dormand-Prince 5(4) from y(0) = `y0` until `event`, initial step `h0`;
-/// `error_ratio(y0, y1, local_error)` <= 1 accepts a step; `method` is the name its stop reasons
-/// report (`dormand_prince`, or `regularised` when it integrates the regularised variable).
+/// `error_ratio(y0, y1, local_error)` <= 1 accepts a step.
 pub fn dormand_prince<T: State, F: FnMut(T) -> T, R: Fn(T, T, T) -> f64>(
-    method: Method,
     mut f: F,
     y0: T,
     error_ratio: R,
     h0: f64,
     event: &Event<T>,
-) -> Result<Integration<T>, SolveError> {
+) -> Result<Integration<T>, OdeError> {
     let mut steps = Vec::new();
     let (mut t, mut y, mut h) = (0.0, y0, h0);
     let mut k = [y0 * 0.0; 7];
@@ -408,7 +406,7 @@ pub fn dormand_prince<T: State, F: FnMut(T) -> T, R: Fn(T, T, T) -> f64>(
             if error_ratio(y, y1, ydiff) == 0.0 && error_ratio(y, y1, k[0]) != 0.0 {
                 // A spurious fixed point of the discrete map: the stages straddle a kink of the
                 // right-hand side (Q = 0 past the end) and their weighted sum cancels.
-                return Err(SolveError::SpuriousFixedPoint { method, time: t });
+                return Err(OdeError::SpuriousFixedPoint { time: t });
             }
             let bspl = k[0] * h - ydiff;
             let step = DenseStep {
@@ -430,15 +428,10 @@ pub fn dormand_prince<T: State, F: FnMut(T) -> T, R: Fn(T, T, T) -> f64>(
         };
         h *= factor;
         if h.is_nan() || h <= 1e-14 * t.abs().max(h0) {
-            return Err(SolveError::StepSizeUnderflow {
-                method,
-                step: h,
-                time: t,
-            });
+            return Err(OdeError::StepSizeUnderflow { step: h, time: t });
         }
     }
-    Err(SolveError::StepLimit {
-        method,
+    Err(OdeError::StepLimit {
         steps: MAX_STEPS,
         time: t,
     })
@@ -449,7 +442,7 @@ pub trait StiffSystem<T> {
     /// dy/dt.
     fn rate(&mut self, y: T) -> T;
     /// Prepare `W = I - gamma h J(y)` for [`Self::solve`].
-    fn factor(&mut self, y: T, gamma_h: f64) -> Result<(), SolveError>;
+    fn factor(&mut self, y: T, gamma_h: f64) -> Result<(), OdeError>;
     /// W^-1 b with the last factorisation.
     fn solve(&self, b: T) -> T;
 }
@@ -462,7 +455,7 @@ pub fn rosenbrock<T: State, S: StiffSystem<T>, R: Fn(T, T, T) -> f64>(
     error_ratio: R,
     h0: f64,
     event: &Event<T>,
-) -> Result<Integration<T>, SolveError> {
+) -> Result<Integration<T>, OdeError> {
     let d = 1.0 / (2.0 + std::f64::consts::SQRT_2);
     let e32 = 6.0 + std::f64::consts::SQRT_2;
     let mut steps = Vec::new();
@@ -504,15 +497,10 @@ pub fn rosenbrock<T: State, S: StiffSystem<T>, R: Fn(T, T, T) -> f64>(
         };
         h *= factor;
         if h.is_nan() || h <= 1e-14 * t.abs().max(h0) {
-            return Err(SolveError::StepSizeUnderflow {
-                method: Method::Rosenbrock,
-                step: h,
-                time: t,
-            });
+            return Err(OdeError::StepSizeUnderflow { step: h, time: t });
         }
     }
-    Err(SolveError::StepLimit {
-        method: Method::Rosenbrock,
+    Err(OdeError::StepLimit {
         steps: MAX_STEPS,
         time: t,
     })
@@ -530,7 +518,6 @@ mod tests {
     fn dormand_prince_solves_exponential_decay_and_locates_the_event() {
         // y' = -y, y(0) = 1: the event y = 1/e is at t = 1.
         let run = dormand_prince(
-            Method::DormandPrince,
             |y: f64| -y,
             1.0,
             mixed(1e-10),
@@ -549,7 +536,6 @@ mod tests {
         // y' = -1 - y^2 from y(0) = 1: y = tan(pi/4 - t), which reaches 0 at t = pi/4.
         let norm = |y0, y1, e| ErrorNorm::PerStep.ratio(1e-10, y0, y1, e);
         let run = dormand_prince(
-            Method::DormandPrince,
             |y: f64| -1.0 - y * y,
             1.0,
             norm,
@@ -581,7 +567,7 @@ mod tests {
         fn rate(&mut self, y: f64) -> f64 {
             -self.lambda * y
         }
-        fn factor(&mut self, _y: f64, gamma_h: f64) -> Result<(), SolveError> {
+        fn factor(&mut self, _y: f64, gamma_h: f64) -> Result<(), OdeError> {
             self.w = 1.0 + gamma_h * self.lambda;
             Ok(())
         }
