@@ -3,7 +3,6 @@
 //! that predicts any friction inside it (docs/model.md §12).
 
 use siloflow::core::Scene;
-use siloflow::dissipation::FrictionTable;
 use siloflow::fit::discharge::{Curve, field_of};
 use siloflow::fit::friction_groups::{FrictionGroups, fit_friction_groups};
 
@@ -79,9 +78,8 @@ pub fn fit(
     }
 }
 
-/// `scene` with a `friction_table` dissipation of the fitted nodes (its particle friction the
-/// table's first, to be set to the grains'), the shared parameters set, the fit as comments;
-/// read back before it is returned.
+/// The fitted table's scene ([`FrictionGroups::table_scene`]) as TOML, the fit as comments; read
+/// back before it is returned.
 fn table_scene(
     common: &Common,
     scene: &Scene,
@@ -89,37 +87,7 @@ fn table_scene(
     window: (f64, f64),
 ) -> Result<String, Failure> {
     let table = groups.table();
-    let shared = |name: &str| {
-        groups
-            .shared
-            .iter()
-            .find(|(n, _)| n == name)
-            .map(|(_, p)| p.value)
-    };
-    let alpha = match shared("alpha") {
-        Some(alpha) => alpha,
-        None => scene
-            .field_value("dissipation.alpha")
-            .ok()
-            .flatten()
-            .ok_or_else(|| {
-                Failure::BadInput("a friction table needs the scene's dissipation.alpha".into())
-            })?,
-    };
-    // The shared parameters but alpha, which the friction table below carries.
-    let mut fitted = scene.clone();
-    for (name, p) in groups.shared.iter().filter(|(n, _)| n != "alpha") {
-        let field = field_of(name)
-            .ok_or_else(|| Failure::Internal(format!("no scene field for `{name}`")))?;
-        fitted
-            .set_field(field, p.value)
-            .map_err(|e| Failure::Internal(format!("cannot set the fitted {name}: {e}")))?;
-    }
-    fitted.dissipation = Box::new(FrictionTable {
-        table: table.clone(),
-        particle_friction: table[0][0],
-        alpha,
-    });
+    let fitted = groups.table_scene(scene).map_err(failure)?;
     let body = toml::to_string(&fitted)
         .map_err(|e| Failure::Internal(format!("cannot write the fitted scene: {e}")))?;
     Scene::load(&body)

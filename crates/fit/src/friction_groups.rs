@@ -4,8 +4,11 @@
 //! to its own runs by [`fit_discharge`]; with parameters shared by every run (k, alpha), one joint
 //! fit finds the groups' mu_eff and the shared values together.
 
+use siloflow_core::Scene;
+use siloflow_dissipation::FrictionTable;
+
 use crate::discharge::{
-    Assignment, Curve, fields_of, fit_assigned, fit_discharge, start_values, windows,
+    Assignment, Curve, field_of, fields_of, fit_assigned, fit_discharge, start_values, windows,
 };
 use crate::{Fit, FitError, FittedParameter};
 
@@ -45,6 +48,45 @@ impl FrictionGroups {
             .iter()
             .map(|g| [g.particle_friction, g.mu.value])
             .collect()
+    }
+
+    /// `scene` with a `friction_table` dissipation of the fitted nodes (its particle friction the
+    /// table's first, to be set to the grains'), alpha the shared one or else the scene's, and
+    /// the other shared parameters set: the scene that predicts any friction inside the table
+    /// (docs/model.md §12).
+    pub fn table_scene(&self, scene: &Scene) -> Result<Scene, FitError> {
+        let table = self.table();
+        let shared = |name: &str| {
+            self.shared
+                .iter()
+                .find(|(n, _)| n == name)
+                .map(|(_, p)| p.value)
+        };
+        let alpha = match shared("alpha") {
+            Some(alpha) => alpha,
+            None => scene
+                .field_value("dissipation.alpha")
+                .ok()
+                .flatten()
+                .ok_or_else(|| {
+                    FitError::BadData("a friction table needs the scene's dissipation.alpha".into())
+                })?,
+        };
+        // The shared parameters but alpha, which the friction table carries.
+        let mut fitted = scene.clone();
+        for (name, p) in self.shared.iter().filter(|(n, _)| n != "alpha") {
+            let field = field_of(name)
+                .ok_or_else(|| FitError::Model(format!("no scene field for `{name}`")))?;
+            fitted
+                .set_field(field, p.value)
+                .map_err(|e| FitError::Model(format!("cannot set the fitted {name}: {e}")))?;
+        }
+        fitted.dissipation = Box::new(FrictionTable {
+            table: table.clone(),
+            particle_friction: table[0][0],
+            alpha,
+        });
+        Ok(fitted)
     }
 
     /// mu_eff at `particle_friction` by linear interpolation between the nodes, as the
