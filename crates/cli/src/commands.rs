@@ -149,15 +149,18 @@ fn run_summary(
     }
     // The summary first: its evaluation count is the solve's, before any M(t) question.
     let summary = Summary::new(&discharge);
-    let whole_load = discharge.model().load_off_footprint() == 0.0;
-    if let (Some(share), true) = (summary.load_energy_share, whole_load) {
+    // The paper's balance: the whole load on the whole column, through no reach (§19, §20).
+    let model = discharge.model();
+    let papers_balance = model.load_off_footprint() == 0.0 && model.reach_load.is_none();
+    if let (Some(share), true) = (summary.load_energy_share, papers_balance) {
         if share > DOMINANT_LOAD {
             let _ = writeln!(
                 std::io::stderr(),
                 "siloflow: note: the load does {:.0} % of the work on the grains; under a \
                  dominant load the paper's balance misses the DEM's end-of-discharge rate \
                  (Q_end ~ sqrt(rho_b P) D_o^3/D_s, docs/model.md §19): `[load] transmission = \
-                 \"footprint\"` is the closure that carries it",
+                 \"footprint\"` carries its exponents, and with a bounded head the load through \
+                 it (§20) its rates",
                 100.0 * share
             );
         }

@@ -877,3 +877,37 @@ fn plot_writes_png_or_svg_of_the_size_asked_for() {
     assert!(String::from_utf8_lossy(&output.stderr).contains(".svg or .png"));
     assert!(!jpg.exists());
 }
+
+/// `run` notes a dominant load under the paper's balance only (docs/model.md §19): the calibrated
+/// forced scene (4 kPa through the bounded head, §20, over the footprint or whole) and its
+/// footprint without a reach say nothing; the same load under the paper's balance is noted.
+#[test]
+fn a_dominant_load_is_noted_under_the_papers_balance_only() {
+    let example = include_str!("../../../examples/scenes/forced_discharge.toml");
+    let without_reach = example
+        .lines()
+        .filter(|l| !l.starts_with("head_reach") && !l.starts_with("reach_"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let papers = without_reach.replace("transmission = \"footprint\"", "");
+    let whole_through_reach = example.replace("transmission = \"footprint\"", "");
+    let dir = std::env::temp_dir().join(format!("siloflow-cli-note-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, text, noted) in [
+        ("through_the_reach", example.to_string(), false),
+        ("whole_load_through_the_reach", whole_through_reach, false),
+        ("footprint", without_reach, false),
+        ("papers", papers, true),
+    ] {
+        let path = dir.join(format!("{name}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let out = siloflow()
+            .args(["run", path.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{name}");
+        let stderr = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(stderr.contains("dominant load"), noted, "{name}: {stderr}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
