@@ -322,3 +322,73 @@ fn a_load_through_the_reach_is_refused_where_it_is_not_derived() {
     );
     assert_eq!(refused(&mu_i), "balance.head_reach");
 }
+
+/// The forced LIGGGHTS runs of tests/data/dem/forced: folder and series.
+const FORCED_RUNS: [(&str, &str); 9] = [
+    ("silo_16mm/P1kPa_Do6mm", "liggghts_mu0.5_Do6mm.txt"),
+    ("silo_16mm/P1kPa_Do8mm", "liggghts_mu0.5_Do8mm.txt"),
+    ("silo_16mm/P4kPa_Do6mm", "liggghts_mu0.5_Do6mm.txt"),
+    ("silo_16mm/P4kPa_Do8mm", "liggghts_mu0.5_Do8mm.txt"),
+    ("silo_16mm/W41g_Do8mm", "liggghts_mu0.5_Do8mm.txt"),
+    ("silo_24mm/P1kPa_Do6mm", "liggghts_mu0.5_Do6mm.txt"),
+    ("silo_24mm/P1kPa_Do8mm", "liggghts_mu0.5_Do8mm.txt"),
+    ("silo_24mm/P4kPa_Do6mm", "liggghts_mu0.5_Do6mm.txt"),
+    ("silo_24mm/P4kPa_Do8mm", "liggghts_mu0.5_Do8mm.txt"),
+];
+
+/// examples/scenes/forced_discharge.toml carried to the run whose scene is `run`: its silo, fill,
+/// orifice and load (type and size), the closure and its calibration kept.
+fn calibrated_for(run: &str) -> Scene {
+    let example = include_str!("../examples/scenes/forced_discharge.toml");
+    let (model_tables, calibrated_load) = example.split_once("[load]").unwrap();
+    let through: String = calibrated_load
+        .lines()
+        .filter(|l| l.starts_with("transmission") || l.starts_with("reach_"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let run_load = &run[run.find("[load]").unwrap()..];
+    let mut scene = Scene::from_toml(&format!("{model_tables}{run_load}\n{through}")).unwrap();
+    let given = Scene::from_toml(run).unwrap();
+    for field in ["silo.diameter", "silo.fill_height", "orifice.diameter"] {
+        let value = given.field_value(field).unwrap().unwrap();
+        scene.set_field(field, value).unwrap();
+    }
+    scene
+}
+
+/// The calibrated forced scene predicts each forced run (its plateau between 80 % and 40 % of
+/// M0, t50 and t95, validate's measures) within the accuracy the README states for it; the
+/// expected values are the runs' own.
+#[test]
+fn the_calibrated_forced_scene_predicts_the_forced_runs() {
+    use siloflow::fit::data::DemRun;
+    use siloflow::fit::validate::validate;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/dem/forced");
+    let mut worst = [0.0f64; 3];
+    for (folder, series) in FORCED_RUNS {
+        let run_scene = std::fs::read_to_string(dir.join(folder).join("scene.toml")).unwrap();
+        let scene = calibrated_for(&run_scene);
+        let run = DemRun::read_for(&dir.join(folder).join(series), &scene).unwrap();
+        // The run in its own silo: fill and bulk density from the run, as `validate` reads it.
+        let own = run.scene(&scene).unwrap();
+        let v = validate(folder, &own, &run.times, &run.masses).unwrap();
+        let errors = [
+            v.plateau_flow_rate.relative_error().unwrap(),
+            v.times_to_fractions[0].1.relative_error().unwrap(),
+            v.times_to_fractions[1].1.relative_error().unwrap(),
+        ];
+        eprintln!("{folder}: {errors:?}");
+        for (w, e) in worst.iter_mut().zip(errors) {
+            *w = w.max(e.abs());
+        }
+    }
+    assert!(
+        worst[0] < BOUNDS[0] && worst[1] < BOUNDS[1] && worst[2] < BOUNDS[2],
+        "{worst:?}"
+    );
+}
+
+/// The plateau, t50 and t95 bounds of the calibrated scene over the forced runs, as the README's
+/// "Forced discharge" states them (the plateau between 80 % and 40 % of M0 is where the 4 kPa
+/// runs' rate rises later than the closure's).
+const BOUNDS: [f64; 3] = [0.13, 0.07, 0.08];

@@ -25,6 +25,9 @@ from leave_one_run_out import ROOT, committed, errors, siloflow
 GRAIN = math.pi * 1e-3**3 / 6 * 2500.0
 CHOSEN = ROOT / "examples" / "scenes" / "dem_16mm_orifice_zone.toml"
 FORCED = ROOT / "examples" / "scenes" / "forced_discharge.toml"
+# The runs made after P_ref and P_c of examples/scenes/forced_discharge.toml were calibrated on
+# the others: predictions, not fits (docs/model.md §20).
+HELD_BACK = {"silo_24mm/P4kPa_Do6mm", "silo_24mm/P1kPa_Do6mm", "silo_16mm/W41g_Do8mm"}
 
 
 def series(path):
@@ -157,7 +160,8 @@ def main():
     model = lambda r, t: (f"{pct(r[t][0], r['ini'])} / {pct(r[t][1], r['end'])} / "
                           f"{shown(r[t][2])}")
     for r in rows:
-        print(f"| {r['run']} | {r['P'] / 1e3:g} | {1e3 * r['ini']:.3f} / {1e3 * r['end']:.3f} | "
+        held = " (held back)" if r["run"] in HELD_BACK else ""
+        print(f"| {r['run']}{held} | {r['P'] / 1e3:.3g} | {1e3 * r['ini']:.3f} / {1e3 * r['end']:.3f} | "
               f"{model(r, 'full')} | {model(r, 'footprint')} | {model(r, 'reach')} |")
     if len(rows) >= 3:
         for name, key in (("DEM", "end"), ("paper's balance", "full"), ("footprint", "footprint"),

@@ -104,8 +104,9 @@ def main():
             fitted = tuple(float(v) for v in options.fixed.split(","))
         else:
             fitted = calibrate([r for r in every if r not in held], work)
-        print(f"P_ref = {fitted[0]:.1f} Pa, P_c = {fitted[1]:.1f} Pa "
-              f"({'given' if options.fixed else 'calibrated on every run but the held-back'})\n")
+        how = ("given" if options.fixed else
+               "calibrated on every run but the held-back" if held else "calibrated on every run")
+        print(f"P_ref = {fitted[0]:.1f} Pa, P_c = {fitted[1]:.1f} Pa ({how})\n")
         print("| run | DEM Q_ini / Q_end (g/s) | calibrated: Q_ini / Q_end / t95 | "
               "left out: Q_ini / Q_end / t95 |")
         print("|---|---|---|---|")
