@@ -52,12 +52,26 @@ impl ReachLoad {
             MAX_PRESSURE,
             "Pa",
         )?;
-        Ok(Self {
+        let load = Self {
             footprint_pressure,
             decay_rate,
             share: unit_weight * reach_height / reference,
             threshold,
-        })
+        };
+        // The reach column's top pressure is a load like any other: at most MAX_TOP_PRESSURE.
+        if load.pressure(0.0) > MAX_PRESSURE {
+            let least =
+                unit_weight * reach_height * (footprint_pressure - threshold) / MAX_PRESSURE;
+            return Err(FieldError::new(
+                "reach_reference_pressure",
+                reference,
+                &format!(
+                    ">= {least:e} (Pa) under this load: the reach column's top pressure \
+                     rho_b g z_r (P_f - P_c)/P_ref must not exceed {MAX_PRESSURE:e} Pa"
+                ),
+            ));
+        }
+        Ok(load)
     }
 
     /// P_r, the pressure on the reach column's top when the free surface stands `above` (m)
@@ -167,5 +181,15 @@ mod tests {
             refused(Some(1.0), Some(f64::INFINITY)),
             "reach_threshold_pressure"
         );
+        // A reference so small that the reach column's top pressure leaves the loads' range:
+        // P_ref >= rho_b g z_r P_f/1e12 = 1.4e4 0.01 1e3/1e12 = 1.4e-7 Pa.
+        let through = ThroughReach {
+            reference_pressure: Some(1e-300),
+            threshold_pressure: None,
+        };
+        let error = ReachLoad::new(through, 1e3, 1.0, 0.01, 1.4e4).unwrap_err();
+        assert_eq!(error.field, "reach_reference_pressure");
+        assert!(error.to_string().contains(">= 1.4"), "{error}");
+        assert!(error.to_string().contains("e-7 (Pa)"), "{error}");
     }
 }
