@@ -2,6 +2,7 @@
 
 pub use siloflow_check as check;
 pub use siloflow_core as core;
+pub use siloflow_deck as deck;
 pub use siloflow_dissipation as dissipation;
 pub use siloflow_fit as fit;
 pub use siloflow_pressure as pressure;

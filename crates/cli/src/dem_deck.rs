@@ -1,6 +1,6 @@
-//! `siloflow dem-deck`: write the LIGGGHTS deck of a scene ([`siloflow::fit::dem_deck`]).
+//! `siloflow dem-deck`: write the LIGGGHTS deck of a scene ([`siloflow::deck`]).
 
-use siloflow::fit::dem_deck::{DemOptions, dem_deck};
+use siloflow::deck::{DemOptions, dem_deck};
 
 use crate::args::DemDeckArgs;
 use crate::failure::Failure;

@@ -11,11 +11,10 @@
 //! - [`friction_groups`]: mu_eff per particle friction, a friction table (Fig. 7b).
 //!
 //! [`data`] reads the CSV files and LIGGGHTS time series; [`validate`] compares the model with
-//! a measured discharge; [`dem_deck`] writes a LIGGGHTS deck that simulates a scene (free, or
-//! forced by a lid).
+//! a measured discharge; [`run_name`] holds the numbers in a run's file name, which the deck
+//! writer (the siloflow-deck crate) writes and these readers parse.
 
 pub mod data;
-pub mod dem_deck;
 pub mod discharge;
 pub mod friction_groups;
 pub mod least_squares;

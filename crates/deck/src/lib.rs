@@ -1,6 +1,6 @@
 //! A LIGGGHTS input deck that simulates a scene (docs/model.md §13): settle the grains on a
 //! closed base, open the orifice, and record the discharge in the `fix print` series that
-//! [`crate::data::DemRun`] reads, so that `siloflow validate SCENE --dem OUTPUT` compares the
+//! [`siloflow_fit::data::DemRun`] reads, so that `siloflow validate SCENE --dem OUTPUT` compares the
 //! model with the DEM run.
 //!
 //! The deck takes from the scene the silo diameter, the fill (as a grain count: the initial mass
@@ -17,7 +17,7 @@ use siloflow_check::{self as check, FieldError};
 use siloflow_core::geometry::{Section, sphere_mass};
 use siloflow_core::{Model, Scene};
 
-use crate::run_name;
+use siloflow_fit::run_name;
 
 mod lid;
 mod mesh;
@@ -629,7 +629,7 @@ mod tests {
     use proptest::prelude::*;
 
     use super::*;
-    use crate::data::DemRun;
+    use siloflow_fit::data::DemRun;
 
     proptest! {
         /// Whatever friction and orifice a deck is written for, the readers of its output's
@@ -659,7 +659,7 @@ mod tests {
 
     /// The silo of the project's LIGGGHTS runs (D_s = 16 mm, 1 mm grains of 2500 kg/m^3).
     fn dem_scene() -> Scene {
-        let text = include_str!("../../../../examples/scenes/dem_16mm.toml");
+        let text = include_str!("../../../examples/scenes/dem_16mm.toml");
         Scene::from_toml(text).unwrap()
     }
 
@@ -937,7 +937,7 @@ mod tests {
     /// pressure and the lid's height in the series.
     #[test]
     fn a_pressure_deck_lays_a_pushed_lid_on_the_settled_column() {
-        let unloaded = include_str!("../../../../examples/scenes/dem_16mm.toml");
+        let unloaded = include_str!("../../../examples/scenes/dem_16mm.toml");
         let text = format!("{unloaded}\n[load]\ntype = \"pressure\"\npressure = 1000.0\n");
         let options = DemOptions::default();
         let free = dem_deck(&dem_scene(), &options).unwrap();
@@ -984,7 +984,7 @@ mod tests {
     /// holding the lid's weight up to F = m_w g, ends at nothing (0.1 kg: 0.981 N).
     #[test]
     fn an_overweight_deck_lays_a_free_lid_of_its_mass() {
-        let text = include_str!("../../../../examples/scenes/overweight.toml");
+        let text = include_str!("../../../examples/scenes/overweight.toml");
         let scene = Scene::from_toml(text).unwrap();
         let deck = dem_deck(&scene, &DemOptions::default()).unwrap();
         let discharge = file(&deck, "discharge.in");
@@ -1047,7 +1047,7 @@ mod tests {
         let error = dem_deck(&scene, &options).unwrap_err();
         assert_eq!(error.field, "silo.fill_height", "{error}");
         assert!(error.to_string().contains("grains"), "{error}");
-        let unloaded = include_str!("../../../../examples/scenes/dem_16mm.toml");
+        let unloaded = include_str!("../../../examples/scenes/dem_16mm.toml");
         let text = format!("{unloaded}\n[load]\ntype = \"pressure\"\npressure = 0.0\n");
         let error = dem_deck(&Scene::from_toml(&text).unwrap(), &options).unwrap_err();
         assert_eq!(error.field, "load", "{error}");
