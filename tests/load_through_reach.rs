@@ -44,18 +44,17 @@ fn through(p: f64, reference: f64, threshold: f64) -> String {
     )
 }
 
+/// The 16 mm DEM silo (49 mm of grains, an 8 mm orifice) under the lines `load`.
+fn dem_text(load: &str) -> String {
+    text(0.016, 0.049, 0.008, (MU, ALPHA), load)
+}
+
 fn dem_silo(p: f64, reference: f64, threshold: f64) -> Model {
-    model(&text(
-        0.016,
-        0.049,
-        0.008,
-        (MU, ALPHA),
-        &through(p, reference, threshold),
-    ))
+    model(&dem_text(&through(p, reference, threshold)))
 }
 
 fn free_silo() -> Model {
-    model(&text(0.016, 0.049, 0.008, (MU, ALPHA), ""))
+    model(&dem_text(""))
 }
 
 fn solve(model: &Model) -> Discharge {
@@ -290,33 +289,17 @@ fn a_load_that_lowers_the_head_arrests_the_flow_above_the_reach() {
 #[test]
 fn a_load_through_the_reach_is_refused_where_it_is_not_derived() {
     let refused = |text: &str| Scene::from_toml(text).unwrap().resolve().unwrap_err().field;
-    let unbounded = text(
-        0.016,
-        0.049,
-        0.008,
-        (MU, ALPHA),
-        &through(4000.0, 341.0, 0.0),
-    )
-    .replace(&format!("head_reach = {LAMBDA}\n"), "");
+    let unbounded =
+        dem_text(&through(4000.0, 341.0, 0.0)).replace(&format!("head_reach = {LAMBDA}\n"), "");
     assert_eq!(refused(&unbounded), "load.reach_reference_pressure");
     let bare = "[load]\ntype = \"pressure\"\npressure = 4000.0\n";
-    assert_eq!(
-        refused(&text(0.016, 0.049, 0.008, (MU, ALPHA), bare)),
-        "load.reach_reference_pressure"
-    );
+    assert_eq!(refused(&dem_text(bare)), "load.reach_reference_pressure");
     let negative = through(4000.0, 341.0, -1.0);
     assert_eq!(
-        refused(&text(0.016, 0.049, 0.008, (MU, ALPHA), &negative)),
+        refused(&dem_text(&negative)),
         "load.reach_threshold_pressure"
     );
-    let mu_i = text(
-        0.016,
-        0.049,
-        0.008,
-        (MU, ALPHA),
-        &through(4000.0, 341.0, 0.0),
-    )
-    .replace(
+    let mu_i = dem_text(&through(4000.0, 341.0, 0.0)).replace(
         &format!("type = \"quasi_static\"\nmu = {MU}\nalpha = {ALPHA}\n"),
         "type = \"mu_i\"\nalpha = 2.5\nmu_s = 0.08\nmu_2 = 0.3\ni0 = 0.3\n",
     );

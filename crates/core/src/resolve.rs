@@ -93,7 +93,7 @@ impl Scene {
             &converging_zone,
             &wall_shares,
         );
-        let reach_load = reach_load(scene, &stresses, reach_height)?;
+        let reach_load = reach_load(scene, &stresses, &friction, reach_height)?;
         if let Some(load) = &reach_load {
             // The reach column's top pressure P_r(0) is the load head below the reach (§20).
             balance.load_head = load.pressure(0.0) / (bulk_density * gravity);
@@ -352,6 +352,7 @@ fn reach_height(scene: &Scene, hydraulic_size: f64) -> Result<f64, FieldError> {
 fn reach_load(
     scene: &Scene,
     stresses: &SliceSolution,
+    friction: &Friction,
     reach_height: f64,
 ) -> Result<Option<ReachLoad>, FieldError> {
     let Some(load) = &scene.load else {
@@ -373,11 +374,7 @@ fn reach_load(
             None => Ok(None),
         };
     }
-    if scene
-        .dissipation
-        .friction()
-        .is_ok_and(|f| f.rheology.is_some())
-    {
+    if friction.rheology.is_some() {
         return Err(FieldError::not_allowed(
             "balance.head_reach",
             check::number(scene.balance.head_reach.unwrap_or(f64::NAN)),

@@ -222,26 +222,13 @@ pub fn rise_integral(head: &ScreenedHead, u1: f64, u2: f64) -> f64 {
 mod tests {
     use super::*;
 
-    /// I by composite Gauss-Legendre (5 points on 2000 panels), a second method.
+    /// I by the project's adaptive Gauss-Kronrod quadrature of the integrand itself, a second
+    /// method.
     fn numerical(head: &ScreenedHead, u1: f64, u2: f64) -> f64 {
-        let nodes = [
-            (0.0, 128.0 / 225.0),
-            (0.538_469_310_105_683_1, 0.478_628_670_499_366_5),
-            (-0.538_469_310_105_683_1, 0.478_628_670_499_366_5),
-            (0.906_179_845_938_664, 0.236_926_885_056_189_1),
-            (-0.906_179_845_938_664, 0.236_926_885_056_189_1),
-        ];
-        let panels = 2000;
-        let width = (u1 - u2) / f64::from(panels);
-        (0..panels)
-            .map(|i| {
-                let mid = u2 + width * (f64::from(i) + 0.5);
-                nodes
-                    .iter()
-                    .map(|(x, w)| w * 0.5 * width / head.at(mid + 0.5 * width * x).sqrt())
-                    .sum::<f64>()
-            })
-            .sum()
+        let integrand = |u: f64| 1.0 / head.at(u).sqrt();
+        crate::gauss_kronrod::integrate(integrand, u2, u1, 1e-14)
+            .unwrap()
+            .0
     }
 
     /// Every sign of c and a that keeps the head positive, against quadrature.
