@@ -3,7 +3,6 @@
 use std::path::Path;
 
 use siloflow::core::Scene;
-use siloflow::core::geometry::Section;
 use siloflow::fit::data::{DemRun, Table, discharge_series, non_negative};
 use siloflow::fit::discharge::{Curve, fit_discharge};
 use siloflow::fit::orifice::{OrificeModel, OrificeRates, fit_orifice};
@@ -200,20 +199,7 @@ pub fn pressure(common: &Common) -> Result<(), Failure> {
     }
     // The DEM base stress: -base_force_z/(A_s - geometric orifice area), a proxy for the paper's
     // sigma_zz_bott averaged over the base.
-    let value = |field: &str| scene.field_value(field).ok().flatten();
-    let orifice_area = match (
-        value("orifice.diameter"),
-        value("orifice.side"),
-        value("orifice.width"),
-        model.section,
-    ) {
-        (Some(d), _, _, _) => siloflow::core::geometry::circle_area(d),
-        (_, Some(side), _, _) => side * side,
-        (_, _, Some(width), Section::Rectangle { depth, .. }) => {
-            width * value("orifice.length").unwrap_or(depth)
-        }
-        _ => 0.0,
-    };
+    let orifice_area = scene.orifice.hole(&model.section).area;
     let base_area = model.silo_area - orifice_area;
     for run in dem_runs(common, &scene)? {
         if run.base_force.len() != run.masses.len() {

@@ -5,29 +5,7 @@
 use std::f64::consts::PI;
 
 use crate::geometry::Section;
-
-/// The nominal opening in the base, where the heap's foot lies (no boundary-layer correction:
-/// the heap rests on the plate up to the hole's edge).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Opening {
-    /// A circle of diameter D_o (m), centred.
-    Circle {
-        /// D_o (m).
-        diameter: f64,
-    },
-    /// A square of side L (m), centred.
-    Square {
-        /// L (m).
-        side: f64,
-    },
-    /// A slot of width w (m) across the width of a box, spanning its depth or not.
-    Slot {
-        /// w (m).
-        width: f64,
-        /// Whether the slot runs from plate to plate.
-        spans_depth: bool,
-    },
-}
+use crate::hole::Outline;
 
 /// The fill of a flat base split at the heap's surface (m^3): the stagnant volume under it and
 /// the flowing volume above it, each written without a difference of the two.
@@ -39,19 +17,20 @@ pub struct HeapSplit {
     pub flowing: f64,
 }
 
-/// The fill `fill` (m) of `section` around `opening` split under a heap of slope `slope` =
+/// The fill `fill` (m) of `section` around a hole of outline `outline` split under a heap of slope `slope` =
 /// tan(theta_r) (§15); `None` where the pair of shapes has no closed form here (a square hole,
 /// a circle in a box, a slot short of the plates).
-pub fn split(section: &Section, opening: Opening, slope: f64, fill: f64) -> Option<HeapSplit> {
-    match (*section, opening) {
-        (Section::Circle { diameter }, Opening::Circle { diameter: hole }) => {
+pub fn split(section: &Section, outline: Outline, slope: f64, fill: f64) -> Option<HeapSplit> {
+    match (*section, outline) {
+        (Section::Circle { diameter }, Outline::Circle { diameter: hole }) => {
             Some(round(0.5 * diameter, 0.5 * hole, slope, fill))
         }
         (
             Section::Rectangle { width, depth, .. },
-            Opening::Slot {
+            Outline::Slot {
                 width: slot,
                 spans_depth: true,
+                ..
             },
         ) => Some(slab(width, depth, slot, slope, fill)),
         _ => None,
@@ -106,10 +85,10 @@ mod tests {
     use super::*;
 
     /// The volume under min(z0, t dist) by a midpoint sum over the base (a second method).
-    fn by_sum(section: &Section, opening: Opening, t: f64, z0: f64) -> f64 {
+    fn by_sum(section: &Section, opening: Outline, t: f64, z0: f64) -> f64 {
         let n = 4000;
         match (*section, opening) {
-            (Section::Circle { diameter }, Opening::Circle { diameter: hole }) => {
+            (Section::Circle { diameter }, Outline::Circle { diameter: hole }) => {
                 let (r, a) = (0.5 * diameter, 0.5 * hole);
                 let dr = (r - a) / f64::from(n);
                 (0..n)
@@ -119,7 +98,7 @@ mod tests {
                     })
                     .sum()
             }
-            (Section::Rectangle { width, depth, .. }, Opening::Slot { width: w, .. }) => {
+            (Section::Rectangle { width, depth, .. }, Outline::Slot { width: w, .. }) => {
                 let du = 0.5 * (width - w) / f64::from(n);
                 2.0 * depth
                     * (0..n)
@@ -141,9 +120,10 @@ mod tests {
     #[test]
     fn the_heap_under_a_cone_and_under_a_wedge() {
         let (cylinder, box_) = (CYLINDER, BOX);
-        let hole = Opening::Circle { diameter: 0.006 };
-        let slot = Opening::Slot {
+        let hole = Outline::Circle { diameter: 0.006 };
+        let slot = Outline::Slot {
             width: 0.006,
+            length: 0.004,
             spans_depth: true,
         };
         // The formula for a full heap: 2 pi t [R^3/3 - a R^2/2 + a^3/6].
@@ -175,13 +155,15 @@ mod tests {
 
     #[test]
     fn shapes_without_a_closed_form_are_none() {
-        assert!(split(&CYLINDER, Opening::Square { side: 0.004 }, 0.5, 0.05).is_none());
-        let short = Opening::Slot {
+        assert!(split(&CYLINDER, Outline::Square { side: 0.004 }, 0.5, 0.05).is_none());
+        let short = Outline::Slot {
             width: 0.006,
+            length: 0.003,
             spans_depth: false,
         };
         assert!(split(&BOX, short, 0.5, 0.05).is_none());
-        let hole = Opening::Circle { diameter: 0.002 };
+        let hole = Outline::Circle { diameter: 0.002 };
         assert!(split(&BOX, hole, 0.5, 0.05).is_none());
+        assert!(split(&CYLINDER, Outline::Other, 0.5, 0.05).is_none());
     }
 }

@@ -29,6 +29,7 @@ pub mod friction_head;
 mod gauss_kronrod;
 pub mod geometry;
 pub mod heap;
+pub mod hole;
 pub mod inertia;
 pub mod load;
 mod locate;

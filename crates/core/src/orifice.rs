@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 use siloflow_check::{self as check, FieldError};
 
 use crate::geometry::Section;
-use crate::heap::Opening;
+use crate::hole::{NominalHole, Outline};
 
 /// Default Beverloo k, the paper's fit for C = pi sqrt(2)/8 (docs/model.md §2).
 pub const DEFAULT_K: f64 = 1.72;
@@ -90,13 +90,9 @@ pub trait Orifice:
         self.effective(grain_diameter, section)
     }
 
-    /// The nominal hole in the base of `section`, where a stagnant heap's foot lies
-    /// (docs/model.md §15).
-    fn opening(&self, section: &Section) -> Opening;
-
-    /// The nominal hole's area in the base of `section` (m^2), without the boundary layer k d:
-    /// the footprint a load bears on (docs/model.md §19).
-    fn nominal_area(&self, section: &Section) -> f64;
+    /// The nominal hole in the base of `section` (docs/model.md §2): its size field, area and
+    /// outline, where a stagnant heap's foot lies (§15) and a load's footprint bears (§19).
+    fn hole(&self, section: &Section) -> NominalHole;
 }
 
 dyn_clone::clone_trait_object!(Orifice);
@@ -174,14 +170,16 @@ impl Orifice for Circle {
         })
     }
 
-    fn opening(&self, _: &Section) -> Opening {
-        Opening::Circle {
-            diameter: self.diameter,
+    fn hole(&self, section: &Section) -> NominalHole {
+        NominalHole {
+            size_field: "diameter",
+            size: self.diameter,
+            largest_size: largest_inside(1.0, section),
+            area: crate::geometry::circle_area(self.diameter),
+            outline: Outline::Circle {
+                diameter: self.diameter,
+            },
         }
-    }
-
-    fn nominal_area(&self, _: &Section) -> f64 {
-        crate::geometry::circle_area(self.diameter)
     }
 }
 
@@ -197,10 +195,8 @@ fn fits_within(field: &str, size: f64, diagonal: f64, section: &Section) -> Resu
              every depth)",
         ));
     }
-    let (limit, name) = match section {
-        Section::Circle { diameter } => (diameter / diagonal, "silo.diameter"),
-        Section::Rectangle { .. } => (section.narrowest_span(), section.narrowest_span_name()),
-    };
+    let limit = largest_inside(diagonal, section);
+    let name = section.narrowest_span_name();
     if size >= limit {
         let bound = if diagonal > 1.0 && matches!(section, Section::Circle { .. }) {
             format!("< {name}/sqrt(2) = {limit} (m), to fit in the base")
@@ -210,6 +206,16 @@ fn fits_within(field: &str, size: f64, diagonal: f64, section: &Section) -> Resu
         return Err(FieldError::new(field, size, &bound));
     }
     Ok(())
+}
+
+/// The largest nominal size of a centred hole whose diagonal is `diagonal` times its size (1 for
+/// a circle, sqrt 2 for a square) in the base of `section` (m): D_s/diagonal in a cylinder, the
+/// narrower side of a rectangle.
+fn largest_inside(diagonal: f64, section: &Section) -> f64 {
+    match *section {
+        Section::Circle { diameter } => diameter / diagonal,
+        Section::Rectangle { .. } => section.narrowest_span(),
+    }
 }
 
 /// A square orifice of side L: h = L - k d, A_o = h^2 (docs/model.md §2).
@@ -263,28 +269,30 @@ impl Orifice for Square {
         })
     }
 
-    fn opening(&self, _: &Section) -> Opening {
-        Opening::Square { side: self.side }
-    }
-
-    fn nominal_area(&self, _: &Section) -> f64 {
-        self.side * self.side
+    fn hole(&self, section: &Section) -> NominalHole {
+        NominalHole {
+            size_field: "side",
+            size: self.side,
+            largest_size: largest_inside(std::f64::consts::SQRT_2, section),
+            area: self.side * self.side,
+            outline: Outline::Square { side: self.side },
+        }
     }
 }
 
 /// l_e, a slot's effective length (m): its nominal `length` less k d between its own ends; from
-/// plate to plate (`length` = `depth`) the depth less s_p k d/2, half a rim's boundary layer
-/// charged at the plates' shear share `plate_share` (docs/model.md §2), and the whole depth
-/// across a periodic one (`plate_share` 0).
+/// plate to plate (`spans_depth`, `length` the depth) the depth less s_p k d/2, half a rim's
+/// boundary layer charged at the plates' shear share `plate_share` (docs/model.md §2), and the
+/// whole depth across a periodic one (`plate_share` 0).
 pub fn slot_effective_length(
     length: f64,
-    depth: f64,
+    spans_depth: bool,
     k: f64,
     grain_diameter: f64,
     plate_share: f64,
 ) -> f64 {
-    if length == depth {
-        (0.5 * plate_share * k).mul_add(-grain_diameter, depth)
+    if spans_depth {
+        (0.5 * plate_share * k).mul_add(-grain_diameter, length)
     } else {
         k.mul_add(-grain_diameter, length)
     }
@@ -318,6 +326,11 @@ impl Slot {
             k: DEFAULT_K,
             density_ratio: DEFAULT_DENSITY_RATIO,
         }
+    }
+
+    /// Whether it runs from plate to plate of a box `depth` (m) deep: no length, or the depth.
+    fn spans_depth(&self, depth: f64) -> bool {
+        self.length.is_none_or(|length| length == depth)
     }
 }
 
@@ -361,7 +374,7 @@ impl Orifice for Slot {
         }
         let (h, density_ratio) =
             corrected_size(self.width, self.k, self.density_ratio, grain_diameter)?;
-        let spans_depth = self.length.is_none_or(|length| length == depth);
+        let spans_depth = self.spans_depth(depth);
         if periodic && !spans_depth {
             return Err(FieldError::not_allowed(
                 "length",
@@ -374,7 +387,7 @@ impl Orifice for Slot {
         }
         let plate_share = if periodic { 0.0 } else { plate_share };
         let length = match self.length {
-            None => slot_effective_length(depth, depth, self.k, grain_diameter, plate_share),
+            None => slot_effective_length(depth, true, self.k, grain_diameter, plate_share),
             Some(length) => {
                 check::in_range("length", length, 1e-9, 1e4, "m")?;
                 if length > depth {
@@ -384,7 +397,7 @@ impl Orifice for Slot {
                         &format!("<= silo.depth = {depth} (m), to fit in the base"),
                     ));
                 }
-                slot_effective_length(length, depth, self.k, grain_diameter, plate_share)
+                slot_effective_length(length, spans_depth, self.k, grain_diameter, plate_share)
             }
         };
         Ok(EffectiveOrifice {
@@ -404,24 +417,23 @@ impl Orifice for Slot {
         })
     }
 
-    fn opening(&self, section: &Section) -> Opening {
-        let spans_depth = match (self.length, section) {
-            (None, _) => true,
-            (Some(length), Section::Rectangle { depth, .. }) => length == *depth,
-            (Some(_), Section::Circle { .. }) => false,
+    fn hole(&self, section: &Section) -> NominalHole {
+        let (width, depth) = match *section {
+            Section::Rectangle { width, depth, .. } => (width, depth),
+            Section::Circle { .. } => (0.0, 0.0),
         };
-        Opening::Slot {
-            width: self.width,
-            spans_depth,
+        let length = self.length.unwrap_or(depth);
+        NominalHole {
+            size_field: "width",
+            size: self.width,
+            largest_size: width,
+            area: self.width * length,
+            outline: Outline::Slot {
+                width: self.width,
+                length,
+                spans_depth: self.spans_depth(depth),
+            },
         }
-    }
-
-    fn nominal_area(&self, section: &Section) -> f64 {
-        let depth = match section {
-            Section::Rectangle { depth, .. } => *depth,
-            Section::Circle { .. } => 0.0,
-        };
-        self.width * self.length.unwrap_or(depth)
     }
 }
 
@@ -438,11 +450,11 @@ mod tests {
         // From plate to plate: the depth less s_p k d/2 (docs/model.md §2): all of it between
         // plates as rough as the walls, none across a periodic depth, in proportion between.
         let (depth, k, d) = (0.004, 1.4, 0.001);
-        assert_eq!(slot_effective_length(depth, depth, k, d, 0.0), depth);
-        assert!((slot_effective_length(depth, depth, k, d, 1.0) - 0.0033).abs() < 1e-18);
-        assert!((slot_effective_length(depth, depth, k, d, 0.5) - 0.00365).abs() < 1e-18);
+        assert_eq!(slot_effective_length(depth, true, k, d, 0.0), depth);
+        assert!((slot_effective_length(depth, true, k, d, 1.0) - 0.0033).abs() < 1e-18);
+        assert!((slot_effective_length(depth, true, k, d, 0.5) - 0.00365).abs() < 1e-18);
         // Short of the plates: its own two ends, l - k d, whatever the plates.
-        assert!((slot_effective_length(0.003, depth, k, d, 0.5) - 0.0016).abs() < 1e-18);
+        assert!((slot_effective_length(0.003, false, k, d, 0.5) - 0.0016).abs() < 1e-18);
         let slab = Section::Rectangle {
             width: 0.03,
             depth,

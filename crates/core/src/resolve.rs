@@ -64,7 +64,7 @@ impl Scene {
                 load.top_pressure(silo_area, gravity)
                     .map_err(|e| e.within("load"))?,
                 load.transmission()
-                    .share(scene.orifice.nominal_area(&section), silo_area),
+                    .share(scene.orifice.hole(&section).area, silo_area),
                 load.moving_mass(),
             ),
         };
@@ -312,8 +312,8 @@ fn stagnant_heap(
     if slope == 0.0 {
         return Ok((fill_height, 0.0));
     }
-    let opening = scene.orifice.opening(section);
-    let split = heap::split(section, opening, slope, fill_height).ok_or_else(|| {
+    let outline = scene.orifice.hole(section).outline;
+    let split = heap::split(section, outline, slope, fill_height).ok_or_else(|| {
         FieldError::not_allowed(
             field,
             siloflow_check::number(slope),

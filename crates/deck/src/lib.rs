@@ -15,6 +15,7 @@ use std::fmt::Write as _;
 
 use siloflow_check::{self as check, FieldError};
 use siloflow_core::geometry::{Section, sphere_mass};
+use siloflow_core::hole::Outline;
 use siloflow_core::{Model, Scene};
 
 use siloflow_fit::run_name;
@@ -115,6 +116,8 @@ pub enum Hole {
         width: f64,
         /// l (m).
         length: f64,
+        /// Whether it runs from wall to wall across the depth.
+        spans_depth: bool,
     },
 }
 
@@ -328,33 +331,28 @@ fn two_figures_down(x: f64) -> f64 {
     ((x / unit).floor() * unit).min(x)
 }
 
-/// The scene's orifice as a hole in the base of `section`: a circle or a square in a cylinder, a
-/// square or a slot in a box.
+/// The scene's orifice as a hole in the base of `section`, from the shape's own nominal hole: a
+/// circle or a square in a cylinder, a square or a slot in a box.
 fn hole_of(scene: &Scene, section: &Section) -> Result<Hole, FieldError> {
-    let value = |field: &str| scene.field_value(field).ok().flatten();
     let boxed = matches!(section, Section::Rectangle { .. });
-    match (
-        value("orifice.diameter"),
-        value("orifice.side"),
-        value("orifice.width"),
-    ) {
-        (Some(diameter), _, _) if !boxed => Ok(Hole::Circle(diameter)),
-        (Some(_), _, _) => Err(FieldError::not_allowed(
+    match scene.orifice.hole(section).outline {
+        Outline::Circle { diameter } if !boxed => Ok(Hole::Circle(diameter)),
+        Outline::Circle { .. } => Err(FieldError::not_allowed(
             "orifice.type",
             "\"circle\"",
             "\"square\" or \"slot\" in a box: the deck's rectangular base mesh knows these",
         )),
-        (None, Some(side), _) => Ok(Hole::Square(side)),
-        (None, None, Some(width)) => {
-            let Section::Rectangle { depth, .. } = *section else {
-                unreachable!("a slot resolves in a box only")
-            };
-            Ok(Hole::Slot {
-                width,
-                length: value("orifice.length").unwrap_or(depth),
-            })
-        }
-        (None, None, None) => Err(FieldError::not_allowed(
+        Outline::Square { side } => Ok(Hole::Square(side)),
+        Outline::Slot {
+            width,
+            length,
+            spans_depth,
+        } => Ok(Hole::Slot {
+            width,
+            length,
+            spans_depth,
+        }),
+        Outline::Other => Err(FieldError::not_allowed(
             "orifice.type",
             "this shape",
             "\"circle\", \"square\" or \"slot\": the deck's base mesh knows these",
@@ -374,7 +372,13 @@ fn walls_of(section: &Section, hole: Hole, periodic: bool) -> Result<Walls, Fiel
             radius: diameter / 2.0,
         }),
         Section::Rectangle { width, depth, .. } => {
-            let across = matches!(hole, Hole::Slot { length, .. } if length == depth);
+            let across = matches!(
+                hole,
+                Hole::Slot {
+                    spans_depth: true,
+                    ..
+                }
+            );
             if periodic && !across {
                 return Err(FieldError::not_allowed(
                     "periodic_depth",
@@ -642,7 +646,11 @@ mod tests {
             slot in any::<bool>(),
         ) {
             let size = mantissa * 10f64.powf(exponent);
-            let hole = if slot { Hole::Slot { width: size, length: 1.0 } } else { Hole::Circle(size) };
+            let hole = if slot {
+                Hole::Slot { width: size, length: 1.0, spans_depth: true }
+            } else {
+                Hole::Circle(size)
+            };
             let run = DemRun {
                 source: format!("/some/folder/{}", output_name(friction, hole)),
                 times: Vec::new(),
@@ -871,7 +879,8 @@ mod tests {
             deck.hole,
             Hole::Slot {
                 width: 0.006,
-                length: 0.004
+                length: 0.004,
+                spans_depth: true
             }
         );
         let periodic = DemOptions {
@@ -905,6 +914,7 @@ mod tests {
             let hole = Hole::Slot {
                 width: 0.006,
                 length,
+                spans_depth: length == 2.0 * plate.1,
             };
             let mesh = triangles(&plate_stl("open", plate, Some(hole)));
             let total: f64 = mesh.iter().map(area).sum();

@@ -29,7 +29,7 @@ pub fn plate_stl(name: &str, plate: (f64, f64), hole: Option<Hole>) -> String {
             let (a, b) = (side / 2.0, side / 2.0);
             around(&mut rectangle, (hx, hy), (a, b));
         }
-        Some(Hole::Slot { width, length }) => {
+        Some(Hole::Slot { width, length, .. }) => {
             around(
                 &mut rectangle,
                 (hx, hy),

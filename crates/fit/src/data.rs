@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use siloflow_core::Scene;
-use siloflow_core::geometry::Section;
+use siloflow_core::hole::Outline;
 
 use crate::{FitError, run_name};
 
@@ -620,29 +620,23 @@ impl DemRun {
         let mut scene = base.clone();
         let section = scene.silo.section().map_err(|e| bad(e.to_string()))?;
         // `Do<N>mm` is a circle's diameter, or the width of a slot (as `dem-deck` names a box's
-        // run): it must fit across the narrower side, or along the box's width.
-        let slot = scene.field_value("orifice.width").is_ok();
-        let span = match section {
-            Section::Rectangle { width, .. } if slot => width,
-            _ => section.narrowest_span(),
-        };
-        let diameter = self.orifice_size(span)?;
+        // run): it must fit as the scene's hole does.
+        let hole = scene.orifice.hole(&section);
+        let diameter = self.orifice_size(hole.largest_size)?;
         scene.silo.initial_mass = Some(self.masses[0]);
         scene.silo.fill_height = None;
         scene.material.bulk_density = self.bulk_density;
-        let field = if slot {
-            "orifice.width"
-        } else {
-            "orifice.diameter"
-        };
-        scene.set_field(field, diameter).map_err(|_| {
-            bad(format!(
+        if !matches!(hole.outline, Outline::Circle { .. } | Outline::Slot { .. }) {
+            return Err(bad(format!(
                 "{}: the run's orifice is a circle (or a slot) of {} mm, but the scene's orifice \
                  is neither",
                 self.source,
                 run_name::millimetres_text(diameter)
-            ))
-        })?;
+            )));
+        }
+        scene
+            .set_field(&hole.size_path(), diameter)
+            .map_err(|e| bad(format!("{}: {e}", self.source)))?;
         if let Some(mu) = self.particle_friction()? {
             if scene.check_field("dissipation.particle_friction").is_ok() {
                 scene

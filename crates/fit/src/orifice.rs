@@ -1,8 +1,7 @@
 //! k (and C) from flow rates against orifice size: Beverloo's Eq. (1), or Eq. (8) at the fill.
 
 use siloflow_core::Scene;
-use siloflow_core::geometry::Section;
-use siloflow_core::heap::Opening;
+use siloflow_core::hole::Outline;
 use siloflow_core::orifice::slot_effective_length;
 
 use crate::least_squares::{ModelError, Parameter, Transform, fit};
@@ -23,18 +22,18 @@ pub enum OrificeModel {
 #[derive(Debug, Clone)]
 pub struct OrificeRates {
     base: Scene,
-    size_field: &'static str,
+    /// The scene's nominal size field, `orifice.<field>` (its shape's, docs/model.md §2).
+    size_field: String,
     model: OrificeModel,
     /// The theory's C for the scene's shape and density ratio (docs/model.md §8).
     pub prefactor: f64,
     bulk_density: f64,
     gravity: f64,
     grain_diameter: f64,
-    /// A slot's nominal length along the depth and the depth (m), and the plates' share of the
-    /// boundary layer (docs/model.md §2: 0 across a periodic depth).
-    slot: Option<(f64, f64, f64)>,
-    /// The largest size the orifice may have: the silo's narrowest span, or a box's width for
-    /// a slot (m).
+    /// A slot's nominal length along the depth (m), whether it spans the depth, and the plates'
+    /// share of the boundary layer (docs/model.md §2: 0 across a periodic depth).
+    slot: Option<(f64, bool, f64)>,
+    /// The largest size the orifice may have (m): the bound its shape sets in the base.
     largest_size: f64,
 }
 
@@ -46,44 +45,37 @@ impl OrificeRates {
             .silo
             .section()
             .map_err(|e| FitError::Model(e.to_string()))?;
-        // The nominal size field of the scene's shape, from the shape itself (its opening).
-        let opening = base.orifice.opening(&section);
-        let is_slot = matches!(opening, Opening::Slot { .. });
-        let size_field = match opening {
-            Opening::Circle { .. } => "orifice.diameter",
-            Opening::Square { .. } => "orifice.side",
-            Opening::Slot { .. } => "orifice.width",
-        };
+        // The nominal size field of the scene's shape, from the shape itself (its hole).
+        let hole = base.orifice.hole(&section);
         let reference = base
             .with_fields(&["orifice.k"], &[0.0])
             .map_err(|e| e.to_string())
             .and_then(|s| s.resolve().map_err(|e| e.to_string()))
             .map_err(FitError::Model)?;
-        let (slot, largest_size) = match section {
-            Section::Rectangle {
-                width,
-                depth,
-                periodic,
-            } if is_slot => {
-                let length = base.field_value("orifice.length").ok().flatten();
-                let plates = if periodic {
+        let slot = match hole.outline {
+            Outline::Slot {
+                length,
+                spans_depth,
+                ..
+            } => {
+                let plates = if section.is_periodic() {
                     0.0
                 } else {
                     reference.wall_shares.plate_share
                 };
-                (Some((length.unwrap_or(depth), depth, plates)), width)
+                Some((length, spans_depth, plates))
             }
-            _ => (None, section.narrowest_span()),
+            _ => None,
         };
         Ok(Self {
-            size_field,
+            size_field: hole.size_path(),
             model,
             prefactor: reference.beverloo_prefactor(),
             bulk_density: reference.bulk_density,
             gravity: reference.gravity,
             grain_diameter: reference.grain_diameter,
             slot,
-            largest_size,
+            largest_size: hole.largest_size,
             base,
         })
     }
@@ -96,7 +88,7 @@ impl OrificeRates {
             OrificeModel::Eq8 => {
                 let model = self
                     .base
-                    .with_fields(&[self.size_field, "orifice.k"], &[size, k])?
+                    .with_fields(&[self.size_field.as_str(), "orifice.k"], &[size, k])?
                     .resolve()?;
                 Ok(model.flow_rate(model.initial_mass()))
             }
@@ -111,8 +103,8 @@ impl OrificeRates {
         let h = size - k * self.grain_diameter;
         let length = match self.slot {
             None => h,
-            Some((length, depth, plates)) => {
-                slot_effective_length(length, depth, k, self.grain_diameter, plates)
+            Some((length, spans_depth, plates)) => {
+                slot_effective_length(length, spans_depth, k, self.grain_diameter, plates)
             }
         };
         if h > 0.0 && length > 0.0 {
@@ -127,7 +119,7 @@ impl OrificeRates {
 /// may be of it: outside, the row is not a flow rate through that orifice in SI units.
 const RATE_FACTORS: (f64, f64) = (1e-6, 10.0);
 
-/// Each orifice size inside (d, D_s) and each rate within [`RATE_FACTORS`] of Beverloo's rate
+/// Each orifice size inside (d, the largest the base admits) and each rate within [`RATE_FACTORS`] of Beverloo's rate
 /// with k = 0 (Eq. 1) at that size.
 fn check_data(
     scene: &Scene,
@@ -142,7 +134,7 @@ fn check_data(
         if !(size > d && size < silo) {
             return Err(FitError::BadData(format!(
                 "row {}: orifice_size {} m must be larger than a grain ({} m) and smaller than \
-                 the silo ({} m)",
+                 the largest hole the silo's base admits ({} m)",
                 row + 2,
                 number(size),
                 number(d),
