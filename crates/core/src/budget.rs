@@ -84,7 +84,7 @@ impl PowerBudget {
     pub fn at_state(model: &Model, mass: f64, q: f64, slope: f64) -> Self {
         let z = model.column_height(mass);
         let z_head = model.head_height(z);
-        let column = model.bulk_density * model.silo_area;
+        let column = model.mass_per_height();
         let v = q / column;
         let mu = model.effective_friction(z_head, q);
         // F_d = mu_eff rho_b g A_s D (docs/model.md §4), under the load the column feels (§20).

@@ -39,7 +39,7 @@ pub mod ode;
 pub mod orifice;
 mod preset_fill;
 pub mod reach_load;
-mod reference;
+pub mod reference;
 mod resolve;
 pub mod rheology;
 pub mod scene;

@@ -135,14 +135,19 @@ impl Model {
         }
     }
 
+    /// rho_b A_s (kg/m), the column's mass per unit height (Eq. 2).
+    pub fn mass_per_height(&self) -> f64 {
+        self.bulk_density * self.silo_area
+    }
+
     /// M = rho_b A_s z (kg), Eq. (2).
     pub fn mass_at_height(&self, height: f64) -> f64 {
-        self.bulk_density * self.silo_area * height
+        self.mass_per_height() * height
     }
 
     /// z = M/(rho_b A_s) (m), Eq. (2).
     pub fn height_of_mass(&self, mass: f64) -> f64 {
-        mass / (self.bulk_density * self.silo_area)
+        mass / self.mass_per_height()
     }
 
     /// Q(M), the quasi-static flow rate with mass `mass` in the flowing column (kg/s), Eq. (8)

@@ -97,6 +97,12 @@ pub trait Orifice:
 
 dyn_clone::clone_trait_object!(Orifice);
 
+/// size - k d (m), a nominal size less Beverloo's boundary layer k grain diameters
+/// (docs/model.md §2): the one spelling of h, so that every caller rounds alike.
+pub fn less_boundary_layer(size: f64, k: f64, grain_diameter: f64) -> f64 {
+    k.mul_add(-grain_diameter, size)
+}
+
 /// Shape-independent checks of k and density_ratio, and the effective size h = size - k d.
 fn corrected_size(
     size: f64,
@@ -112,7 +118,7 @@ fn corrected_size(
         1.0,
         "rho_o/rho_b, dimensionless",
     )?;
-    Ok((k.mul_add(-grain_diameter, size), density_ratio))
+    Ok((less_boundary_layer(size, k, grain_diameter), density_ratio))
 }
 
 /// A circular orifice of diameter D_o: h = D_o - k d, A_o = pi h^2/4 (docs/model.md §2).
@@ -292,9 +298,9 @@ pub fn slot_effective_length(
     plate_share: f64,
 ) -> f64 {
     if spans_depth {
-        (0.5 * plate_share * k).mul_add(-grain_diameter, length)
+        less_boundary_layer(length, 0.5 * plate_share * k, grain_diameter)
     } else {
-        k.mul_add(-grain_diameter, length)
+        less_boundary_layer(length, k, grain_diameter)
     }
 }
 

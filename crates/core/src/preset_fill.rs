@@ -215,8 +215,8 @@ fn funnel_factor(
         (None, _, _) => 1.0,
         (Some(length), _, _) if Some(length) == depth => 1.0,
         (Some(length), Some(width), Some(grain)) => {
-            let h = k.mul_add(-grain, width);
-            let l = k.mul_add(-grain, length);
+            let h = crate::orifice::less_boundary_layer(width, k, grain);
+            let l = crate::orifice::less_boundary_layer(length, k, grain);
             if h > 0.0 && l > 0.0 && (h / l).is_finite() {
                 1.0 + h / l
             } else {

@@ -4,6 +4,18 @@ use std::f64::consts::SQRT_2;
 
 use crate::Model;
 
+/// Beverloo's rule, Eq. (1), in its one spelling (docs/model.md §8): Q = C rho_b sqrt(g) h^{3/2} l
+/// (kg/s) for prefactor `prefactor` C, bulk density (kg/m^3), gravity (m/s^2), effective size h
+/// and effective length l (m): h^{5/2} where l = h, the two-dimensional rule for a slot; 0 when
+/// the boundary layer closes the orifice.
+pub fn beverloo_rule(prefactor: f64, bulk_density: f64, gravity: f64, h: f64, l: f64) -> f64 {
+    if h > 0.0 && l > 0.0 {
+        prefactor * bulk_density * gravity.sqrt() * h.powf(1.5) * l
+    } else {
+        0.0
+    }
+}
+
 impl Model {
     /// C of Beverloo's rule as the theory sets it (docs/model.md §8): sqrt(2) r A_o/h^2, i.e.
     /// sqrt(2) r pi/4 (= pi sqrt(2)/8 for r = 0.5) for a circle and sqrt(2) r for a square.
@@ -15,9 +27,15 @@ impl Model {
         }
     }
 
-    /// Beverloo's rule, Eq. (1): Q = C rho_b sqrt(g) h^{5/2} (kg/s), 0 when blocked.
+    /// Beverloo's rule, Eq. (1), with the theory's C (kg/s), 0 when blocked.
     pub fn beverloo_flow_rate(&self) -> f64 {
-        SQRT_2 * self.hagen_flow_rate()
+        beverloo_rule(
+            self.beverloo_prefactor(),
+            self.bulk_density,
+            self.gravity,
+            self.orifice.effective_size,
+            self.orifice.effective_length,
+        )
     }
 
     /// Hagen's rate: Q = rho_o A_o sqrt(g h) (kg/s), docs/model.md §8; 0 when blocked.

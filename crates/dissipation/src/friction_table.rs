@@ -56,12 +56,16 @@ impl FrictionTable {
             .table
             .partition_point(|node| node[0] < particle_friction)
             .max(1);
-        let ([x0, y0], [x1, y1]) = (self.table[i - 1], self.table[i]);
-        if particle_friction == x1 {
-            return Ok(y1);
-        }
-        Ok(y0 + (y1 - y0) * (particle_friction - x0) / (x1 - x0))
+        Ok(interpolate_linearly(particle_friction, self.table[i - 1], self.table[i]).0)
     }
+}
+
+/// Linear interpolation between the nodes (x0, y0) and (x1, y1) at x (the paper's Fig. 7b read
+/// as straight segments): y0 + (y1 - y0) w and the second node's weight w = (x - x0)/(x1 - x0);
+/// y1 itself at x = x1.
+pub fn interpolate_linearly(x: f64, [x0, y0]: [f64; 2], [x1, y1]: [f64; 2]) -> (f64, f64) {
+    let w = (x - x0) / (x1 - x0);
+    (if x == x1 { y1 } else { y0 + (y1 - y0) * w }, w)
 }
 
 siloflow_check::numeric_fields!(FrictionTable {

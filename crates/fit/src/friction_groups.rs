@@ -6,6 +6,7 @@
 
 use siloflow_core::Scene;
 use siloflow_dissipation::FrictionTable;
+use siloflow_dissipation::friction_table::interpolate_linearly;
 
 use crate::discharge::{
     Assignment, Curve, field_of, fields_of, fit_assigned, fit_discharge, start_values, windows,
@@ -89,8 +90,8 @@ impl FrictionGroups {
         Ok(fitted)
     }
 
-    /// mu_eff at `particle_friction` by linear interpolation between the nodes, as the
-    /// `friction_table` law does, and its standard error from the nodes':
+    /// mu_eff at `particle_friction` by the `friction_table` law's linear interpolation between
+    /// the nodes, and its standard error from the nodes':
     /// (1 - w)^2 s_0^2 + w^2 s_1^2 + 2 w (1 - w) rho s_0 s_1, with rho their correlation in a
     /// joint fit (0 for nodes fitted on separate runs); `None` outside the table.
     pub fn predict(&self, particle_friction: f64) -> Option<(f64, f64)> {
@@ -105,9 +106,11 @@ impl FrictionGroups {
             .partition_point(|g| g.particle_friction < particle_friction)
             .clamp(1, self.groups.len() - 1);
         let (g0, g1) = (&self.groups[i - 1], &self.groups[i]);
-        let w = (particle_friction - g0.particle_friction)
-            / (g1.particle_friction - g0.particle_friction);
-        let value = g0.mu.value + (g1.mu.value - g0.mu.value) * w;
+        let (value, w) = interpolate_linearly(
+            particle_friction,
+            [g0.particle_friction, g0.mu.value],
+            [g1.particle_friction, g1.mu.value],
+        );
         let (s0, s1) = (g0.mu.stderr, g1.mu.stderr);
         let rho = self.correlation(g0, g1);
         let variance =

@@ -2,7 +2,8 @@
 
 use siloflow_core::Scene;
 use siloflow_core::hole::Outline;
-use siloflow_core::orifice::slot_effective_length;
+use siloflow_core::orifice::{less_boundary_layer, slot_effective_length};
+use siloflow_core::reference::beverloo_rule;
 
 use crate::least_squares::{ModelError, Parameter, Transform, fit};
 use crate::{Fit, FitError};
@@ -100,18 +101,14 @@ impl OrificeRates {
     /// Beverloo's rule with `k` and prefactor `c` at nominal `size` (m): h^{5/2}, or h^{3/2} l_e
     /// for a slot (docs/model.md §8); 0 when the boundary layer closes the orifice.
     fn beverloo(&self, size: f64, k: f64, c: f64) -> f64 {
-        let h = size - k * self.grain_diameter;
+        let h = less_boundary_layer(size, k, self.grain_diameter);
         let length = match self.slot {
             None => h,
             Some((length, spans_depth, plates)) => {
                 slot_effective_length(length, spans_depth, k, self.grain_diameter, plates)
             }
         };
-        if h > 0.0 && length > 0.0 {
-            c * self.bulk_density * self.gravity.sqrt() * h.powf(1.5) * length
-        } else {
-            0.0
-        }
+        beverloo_rule(c, self.bulk_density, self.gravity, h, length)
     }
 }
 

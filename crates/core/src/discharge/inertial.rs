@@ -197,7 +197,7 @@ impl InertialIntegration {
             peak_flow_rate: peak_flow_rate.max(tail_peak),
             startup_time,
             evaluations,
-            column: model.bulk_density * model.silo_area,
+            column: model.mass_per_height(),
             refiner: (method == Method::Radau).then_some(refiner),
         })
     }
@@ -360,7 +360,7 @@ impl InertialIntegration {
         refine: bool,
     ) -> (f64, f64) {
         let model = &refiner.model;
-        let column = model.bulk_density * model.silo_area;
+        let column = model.mass_per_height();
         let event_time = integration.end_time();
         let startup_gap =
             |y: Vector2<f64>| STARTUP_FRACTION * model.flow_rate(y[0].max(0.0)) - y[1];

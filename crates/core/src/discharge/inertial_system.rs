@@ -46,7 +46,7 @@ impl<'a> InertialSystem<'a> {
     }
 
     fn column(&self) -> f64 {
-        self.model.bulk_density * self.model.silo_area
+        self.model.mass_per_height()
     }
 
     /// beta(z, Q) and d beta/dQ: the head at the friction the flow sets (docs/model.md §6, §4),

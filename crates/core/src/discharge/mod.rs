@@ -188,7 +188,7 @@ impl Discharge {
                 model.initial_height,
                 z_r,
                 plateau_flow_rate,
-                model.bulk_density * model.silo_area,
+                model.mass_per_height(),
                 below,
             )) as Arc<dyn Trajectory>
         });
@@ -236,7 +236,7 @@ impl Discharge {
                 (model.initial_height, z_r),
                 load.onset(),
                 head,
-                (model.bulk_density * model.silo_area, balance.flow_scale),
+                (model.mass_per_height(), balance.flow_scale),
                 rise_end,
                 below,
             )) as Arc<dyn Trajectory>

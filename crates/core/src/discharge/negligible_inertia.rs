@@ -43,7 +43,7 @@ impl NegligibleInertia {
         map: Regularisation,
         tolerance: f64,
     ) -> Result<Option<Self>, SolveError> {
-        let column = model.bulk_density * model.silo_area;
+        let column = model.mass_per_height();
         let k = model.balance.flow_scale;
         let lambda = k * k / (model.gravity * column * column);
         let share = 1.0 - inertia.momentum_factor * lambda;

@@ -86,7 +86,7 @@ impl Regularisation {
             origin,
             initial_height: model.initial_height,
             end_height: end.height,
-            time_scale: model.bulk_density * model.silo_area / balance.flow_scale,
+            time_scale: model.mass_per_height() / balance.flow_scale,
         }
     }
 

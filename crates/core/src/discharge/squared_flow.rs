@@ -105,7 +105,7 @@ impl SquaredFlow {
         if balance.rate_dependence.is_some() {
             return None;
         }
-        let column = model.bulk_density * model.silo_area;
+        let column = model.mass_per_height();
         let k = balance.flow_scale;
         let lambda = k * k / (model.gravity * column * column);
         let fixed_point_share = 1.0 - inertia.momentum_factor * lambda;

@@ -85,7 +85,7 @@ pub fn quasi_static(
     event_mass: f64,
 ) -> Result<Arc<dyn Trajectory>, SolveError> {
     let balance = &model.balance;
-    let column = model.bulk_density * model.silo_area;
+    let column = model.mass_per_height();
     Ok(match method {
         QuasiStaticMethod::ClosedForm => Arc::new(Affine::new(
             balance.one_minus_q,
