@@ -138,7 +138,7 @@ proptest! {
         tolerance in prop::sample::select(vec![1e-4, 1e-6]),
     ) {
         if let Ok((scene, _)) = Scene::load(&text) {
-            check_outputs(&scene, SolverOptions { method, tolerance })?;
+            check_outputs(&scene, SolverOptions { method, tolerance, ..SolverOptions::default() })?;
         }
     }
 
@@ -148,7 +148,7 @@ proptest! {
         if let Ok((mut scene, _)) = Scene::load(&text) {
             scene.balance.inertia = true;
             scene.load = Some(Box::new(siloflow::core::Overweight::new(overweight)));
-            check_outputs(&scene, SolverOptions { method: Method::Auto, tolerance: 1e-4 })?;
+            check_outputs(&scene, SolverOptions { tolerance: 1e-4, ..SolverOptions::default() })?;
         }
     }
 

@@ -263,6 +263,7 @@ fn a_classic_method_solves_below_the_reach_as_the_papers_column() {
     let options = SolverOptions {
         method: Method::DormandPrince,
         tolerance: 1e-10,
+        ..SolverOptions::default()
     };
     let solve_with = |scene: Scene| Discharge::solve_with(&scene.resolve().unwrap(), options);
     let z_r = 1.5 * H;

@@ -21,6 +21,7 @@ fn solve(model: &Model, tolerance: f64) -> Discharge {
         SolverOptions {
             method: Method::Auto,
             tolerance,
+            ..SolverOptions::default()
         },
     )
     .unwrap()
@@ -110,6 +111,7 @@ fn inertial_discharge_time_agrees_between_implicit_and_explicit_methods() {
         SolverOptions {
             method: Method::DormandPrince,
             tolerance: 1e-10,
+            ..SolverOptions::default()
         },
     )
     .unwrap();
@@ -253,7 +255,15 @@ mod references {
         let mut worst = [0.0f64; 4];
         for case in cases() {
             let (_, model) = Scene::load(case["scene"].as_str().unwrap()).unwrap();
-            let d = Discharge::solve_with(&model, SolverOptions { method, tolerance }).unwrap();
+            let d = Discharge::solve_with(
+                &model,
+                SolverOptions {
+                    method,
+                    tolerance,
+                    ..SolverOptions::default()
+                },
+            )
+            .unwrap();
             let rel = |a: f64, b: &Value| (a / b.as_f64().unwrap() - 1.0).abs();
             let m0 = model.initial_mass();
             let mut mass: f64 = 0.0;

@@ -269,6 +269,7 @@ fn mu_i_discharge_agrees_between_two_methods() {
                 SolverOptions {
                     method,
                     tolerance: 1e-11,
+                    ..SolverOptions::default()
                 },
             )
             .unwrap()

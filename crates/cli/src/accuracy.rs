@@ -94,7 +94,11 @@ fn measure(
 ) -> Result<Option<Row>, Failure> {
     let (_, model) = Scene::load(&case.scene)
         .map_err(|e| Failure::Internal(format!("reference scene {}: {e}", case.name)))?;
-    let options = SolverOptions { method, tolerance };
+    let options = SolverOptions {
+        method,
+        tolerance,
+        ..SolverOptions::default()
+    };
     let (discharge, mass_error) = match solve_and_sample(&model, options, case) {
         Ok(result) => result,
         Err(SolveError::MethodNotApplicable { .. }) => return Ok(None),
@@ -225,7 +229,11 @@ fn inertial_rows(tolerances: &[f64], min_time: Duration) -> Result<Vec<InertialR
                 1e-10
             };
             for &tolerance in tolerances.iter().filter(|&&t| t >= tight) {
-                let options = SolverOptions { method, tolerance };
+                let options = SolverOptions {
+                    method,
+                    tolerance,
+                    ..SolverOptions::default()
+                };
                 let Ok(discharge) = Discharge::solve_with(&model, options) else {
                     rows.push(InertialRow {
                         case: case.name.clone(),

@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-use siloflow::core::{Method, SolveError};
+use siloflow::core::{DEFAULT_MAX_STEPS, MAX_STEP_BUDGET, Method, SolveError};
 
 /// A failed command: bad input (exit 2), an internal failure (exit 1), or a closed output pipe
 /// (exit 141, quietly, as a Unix tool that SIGPIPE ends).
@@ -36,6 +36,13 @@ impl Failure {
     pub fn from_solve(error: SolveError, requested: Method) -> Self {
         match error {
             SolveError::MethodNotApplicable { .. } => Self::BadInput(error.to_string()),
+            // A budget the scene set below the default is the scene's choice, not our failure.
+            SolveError::StepLimit { steps, .. } if steps < DEFAULT_MAX_STEPS => {
+                Self::BadInput(format!(
+                    "{error}: raise `solver.max_steps` (at most {MAX_STEP_BUDGET}, default \
+                     {DEFAULT_MAX_STEPS})"
+                ))
+            }
             _ if error.stopped_method().is_some() && requested != Method::Auto => {
                 Self::BadInput(format!(
                     "{error}: the method chosen, {requested}, cannot finish this scene within its \

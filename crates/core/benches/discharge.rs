@@ -81,6 +81,7 @@ fn methods(c: &mut Criterion) {
         let options = SolverOptions {
             method,
             tolerance: 1e-10,
+            ..SolverOptions::default()
         };
         group.bench_function(method.to_string(), |b| {
             b.iter(|| {

@@ -94,8 +94,9 @@ pub enum SolveError {
         /// Best error estimate reached.
         estimate: f64,
     },
-    /// A time-stepping method used up its step budget before the end of the discharge.
-    #[error("{method} took its {steps} steps and reached only t = {time} s")]
+    /// A time-stepping method used up its step budget (`[solver] max_steps`) before the end of
+    /// the discharge.
+    #[error("{method} took its {steps} steps (solver.max_steps) and reached only t = {time} s")]
     StepLimit {
         /// The method.
         method: Method,

@@ -23,7 +23,7 @@ const TABLES: [(&str, &str); 8] = [
     ("pressure", ""),
     ("dissipation", ""),
     ("load", ""),
-    ("solver", "method and tolerance"),
+    ("solver", "method, tolerance and max_steps"),
     (
         "balance",
         "inertia (true or false), kinetic_energy (\"plug_flow\" or \"centre_of_mass\") and \
@@ -252,8 +252,10 @@ fn duplicate(text: &str, offset: Option<usize>) -> Explained {
     }
 }
 
-/// `found` (serde's "string \"x\"", "map", "integer `3`") in words.
+/// `found` (serde's "string \"x\"", "map", "integer `3`", "integer `3` as i128") in words.
 fn found_in_words(found: &str) -> (String, Option<String>) {
+    // toml names the width it read an out-of-range integer in: no Rust type reaches the user.
+    let found = found.rsplit_once(" as i").map_or(found, |(value, _)| value);
     let quoted = |prefix: &str| {
         found
             .strip_prefix(prefix)
@@ -282,7 +284,11 @@ fn found_in_words(found: &str) -> (String, Option<String>) {
 fn expected_in_words(expected: &str, field: Option<&str>) -> String {
     match expected {
         "f64" | "f32" => "a number (SI units, no quotes)".into(),
-        "u64" | "usize" | "u32" => "a whole number".into(),
+        "u64" | "usize" | "u32" if field == Some("solver.max_steps") => format!(
+            "a whole number of steps in [1, {}]",
+            crate::solver_options::MAX_STEP_BUDGET
+        ),
+        "u64" | "usize" | "u32" => "a whole number, no decimal point".into(),
         "a boolean" => "true or false".into(),
         other => match other.strip_prefix("dyn ") {
             Some(_) => {

@@ -63,7 +63,10 @@ pub use load::{AppliedPressure, Load, Overweight, ThroughReach, Transmission};
 pub use locate::locate;
 pub use material_preset::{MaterialPreset, WallSurface};
 pub use model::{FILL_HEIGHT_RANGE, Model};
+pub use ode::DEFAULT_MAX_STEPS;
 pub use orifice::{Circle, EffectiveOrifice, Orifice, Slot, Square};
 pub use scene::{DEFAULT_SCENE, Material, Scene, Silo, SiloShape};
-pub use solver_options::{DEFAULT_TOLERANCE, Method, SolverOptions, TOLERANCE_RANGE};
+pub use solver_options::{
+    DEFAULT_TOLERANCE, MAX_STEP_BUDGET, Method, SolverOptions, TOLERANCE_RANGE,
+};
 pub use summary::{Cell, CellKind, Summary};

@@ -3,11 +3,16 @@
 use serde::{Deserialize, Serialize};
 use siloflow_check::FieldError;
 
+use crate::ode::DEFAULT_MAX_STEPS;
+
 /// Default relative tolerance of the discharge time and of M(t) (relative to M0).
 pub const DEFAULT_TOLERANCE: f64 = 1e-12;
 
 /// The smallest and largest tolerances accepted.
 pub const TOLERANCE_RANGE: (f64, f64) = (1e-15, 1e-2);
+
+/// The largest step budget accepted: ten times the default, about 500 MB of dense output.
+pub const MAX_STEP_BUDGET: usize = 10 * DEFAULT_MAX_STEPS;
 
 /// How the discharge M(t) is computed. The names (`snake_case`) are those of scenes, the command
 /// line and the outputs.
@@ -56,6 +61,10 @@ fn default_tolerance() -> f64 {
     DEFAULT_TOLERANCE
 }
 
+fn default_max_steps() -> usize {
+    DEFAULT_MAX_STEPS
+}
+
 /// The `[solver]` table of a scene.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -66,6 +75,10 @@ pub struct SolverOptions {
     /// Relative tolerance of the discharge time and of M(t) (relative to M0), in [1e-15, 1e-2].
     #[serde(default = "default_tolerance")]
     pub tolerance: f64,
+    /// The steps a stepping method may take before it stops with `step_limit`, in
+    /// [1, 5 000 000] (default 500 000); the quadratures and closed forms take none.
+    #[serde(default = "default_max_steps")]
+    pub max_steps: usize,
 }
 
 impl Default for SolverOptions {
@@ -73,22 +86,30 @@ impl Default for SolverOptions {
         Self {
             method: Method::Auto,
             tolerance: DEFAULT_TOLERANCE,
+            max_steps: DEFAULT_MAX_STEPS,
         }
     }
 }
 
 impl SolverOptions {
-    /// The options after checking the tolerance range (field path relative to `[solver]`).
+    /// The options after checking the tolerance and the step budget (field paths relative to
+    /// `[solver]`).
     pub fn checked(self) -> Result<Self, FieldError> {
         let (lo, hi) = TOLERANCE_RANGE;
-        if self.tolerance >= lo && self.tolerance <= hi {
-            Ok(self)
-        } else {
-            Err(FieldError::new(
+        if !(self.tolerance >= lo && self.tolerance <= hi) {
+            return Err(FieldError::new(
                 "tolerance",
                 self.tolerance,
                 &format!("in [{lo:e}, {hi:e}] (relative)"),
-            ))
+            ));
         }
+        if !(1..=MAX_STEP_BUDGET).contains(&self.max_steps) {
+            return Err(FieldError::new(
+                "max_steps",
+                self.max_steps as f64,
+                &format!("in [1, {MAX_STEP_BUDGET}] (steps)"),
+            ));
+        }
+        Ok(self)
     }
 }

@@ -33,9 +33,6 @@ pub const RADAU_LOCAL_FACTOR: f64 = 0.1;
 /// Start-up ends when Q first reaches this fraction of the quasi-static Q(M).
 pub use super::squared_flow::STARTUP_FRACTION;
 
-/// Steps one inertial integration may take.
-pub const MAX_INERTIAL_STEPS: usize = 500_000;
-
 /// The closed-form end of an emptying discharge below the stop mass: Y = Q^2 affine in M.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Tail {
@@ -158,14 +155,15 @@ impl Refiner {
 
 impl InertialIntegration {
     /// Integrate the inertial balance of `model` from rest with `method` (`radau`, `rosenbrock`
-    /// or the explicit `dormand_prince`) to `tolerance`; `quasi_static_end` is the quasi-static
-    /// end point.
+    /// or the explicit `dormand_prince`) to `tolerance` in at most `max_steps` steps;
+    /// `quasi_static_end` is the quasi-static end point.
     pub fn solve(
         model: &Model,
         inertia: Inertia,
         quasi_static_end: &EndPoint,
         method: Method,
         tolerance: f64,
+        max_steps: usize,
     ) -> Result<Self, SolveError> {
         let m0 = model.initial_mass();
         let q_scale = model.flow_rate(m0);
@@ -178,7 +176,8 @@ impl InertialIntegration {
             stop_mass,
             q_scale,
         };
-        let integration = Self::integrate(&mut system, &refiner, method, tolerance, stop)?;
+        let integration =
+            Self::integrate(&mut system, &refiner, method, (tolerance, max_steps), stop)?;
         let event_time = integration.end_time();
         let (outcome, residual, tail) = Self::ending(&refiner, &mut system, &integration, stop);
         let duration = event_time + tail.map_or(0.0, |t| t.duration);
@@ -226,7 +225,7 @@ impl InertialIntegration {
         system: &mut InertialSystem,
         refiner: &Refiner,
         method: Method,
-        tolerance: f64,
+        (tolerance, max_steps): (f64, usize),
         stop: Stop,
     ) -> Result<Integration<Vector2<f64>>, SolveError> {
         let model = &refiner.model;
@@ -287,7 +286,7 @@ impl InertialIntegration {
                 scale: &scale,
                 max_step: &max_step,
                 initial_step: h0,
-                max_steps: MAX_INERTIAL_STEPS,
+                max_steps,
                 resolved_end: &resolved_end,
             };
             return radau::radau5(system, y0, &controls, &event)
@@ -300,10 +299,17 @@ impl InertialIntegration {
             mass.max(flow)
         };
         if method == Method::DormandPrince {
-            stepping::dormand_prince(|y| system.velocity(y), y0, error_ratio, h0, &event)
-                .map_err(|e| SolveError::from_ode(e, Method::DormandPrince))
+            stepping::dormand_prince(
+                |y| system.velocity(y),
+                y0,
+                error_ratio,
+                h0,
+                max_steps,
+                &event,
+            )
+            .map_err(|e| SolveError::from_ode(e, Method::DormandPrince))
         } else {
-            stepping::rosenbrock(system, y0, error_ratio, h0, &event)
+            stepping::rosenbrock(system, y0, error_ratio, h0, max_steps, &event)
                 .map_err(|e| SolveError::from_ode(e, Method::Rosenbrock))
         }
     }

@@ -81,8 +81,8 @@ impl Discharge {
         Self::solve_with(
             model,
             SolverOptions {
-                method: Method::Auto,
                 tolerance,
+                ..SolverOptions::default()
             },
         )
     }
@@ -111,8 +111,7 @@ impl Discharge {
         match plan {
             Plan::QuasiStatic(method) => {
                 let event = Self::classic_event_mass(model, &quasi_static_end, &map);
-                let trajectory =
-                    stepped::quasi_static(model, map.clone(), method, tolerance, event)?;
+                let trajectory = stepped::quasi_static(model, map.clone(), method, options, event)?;
                 done(quasi_static_end, plan.method(), Some(trajectory))
             }
             Plan::Inertial(method, inertia) => {
@@ -161,6 +160,7 @@ impl Discharge {
                     &quasi_static_end,
                     stepper,
                     tolerance,
+                    options.max_steps,
                 )?;
                 done(solution.end(), stepper, Some(Arc::new(solution)))
             }

@@ -8,7 +8,7 @@ use super::quadrature::Quadrature;
 use super::regularisation::Regularisation;
 use super::{QuasiStaticMethod, Trajectory};
 use crate::ode::stepping::{self, ErrorNorm, Event, Integration};
-use crate::{Method, Model, SolveError};
+use crate::{Method, Model, SolveError, SolverOptions};
 
 /// The regularised method's local error bound per step, as a fraction of the tolerance: local
 /// errors accumulate over the steps, and this keeps the global errors of T and M(t) below the
@@ -75,15 +75,20 @@ impl Trajectory for Stepped {
     }
 }
 
-/// Solve the quasi-static discharge of `model` with `method` to `tolerance`; the classic methods
-/// stop at `event_mass` (kg).
+/// Solve the quasi-static discharge of `model` with `method` to the tolerance of `options`, the
+/// stepping methods within its step budget; the classic methods stop at `event_mass` (kg).
 pub fn quasi_static(
     model: &Model,
     map: Regularisation,
     method: QuasiStaticMethod,
-    tolerance: f64,
+    options: SolverOptions,
     event_mass: f64,
 ) -> Result<Arc<dyn Trajectory>, SolveError> {
+    let SolverOptions {
+        tolerance,
+        max_steps,
+        ..
+    } = options;
     let balance = &model.balance;
     let column = model.mass_per_height();
     Ok(match method {
@@ -110,6 +115,7 @@ pub fn quasi_static(
                     ErrorNorm::PerStep.ratio(REGULARISED_LOCAL_FRACTION * tolerance, y0, y1, e)
                 },
                 h0,
+                max_steps,
                 &event,
             )
             .map_err(|e| SolveError::from_ode(e, Method::Regularised))?;
@@ -129,7 +135,7 @@ pub fn quasi_static(
             let drain_time = (m0 - m_end) / model.flow_rate(m0);
             let integration = if method == QuasiStaticMethod::FixedStep {
                 let steps = 4.0 * tolerance.powf(-0.25).ceil();
-                stepping::fixed_rk4(rate, m0, drain_time / steps, &event)
+                stepping::fixed_rk4(rate, m0, drain_time / steps, max_steps, &event)
                     .map_err(|e| SolveError::from_ode(e, Method::FixedStep))?
             } else {
                 stepping::dormand_prince(
@@ -137,6 +143,7 @@ pub fn quasi_static(
                     m0,
                     |y0, y1, e| ErrorNorm::Mixed { scale: m0 }.ratio(tolerance, y0, y1, e),
                     1e-3 * drain_time,
+                    max_steps,
                     &event,
                 )
                 .map_err(|e| SolveError::from_ode(e, Method::DormandPrince))?

@@ -7,3 +7,7 @@ pub mod radau;
 pub mod stepping;
 
 pub use error::OdeError;
+
+/// The steps one integration may take by default before it gives up: with two states and dense
+/// output, about 50 MB.
+pub const DEFAULT_MAX_STEPS: usize = 500_000;

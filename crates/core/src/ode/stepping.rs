@@ -13,10 +13,6 @@ use std::ops::{Add, Mul, Sub};
 use super::OdeError;
 use crate::bracket;
 
-/// Steps one integration may take before it gives up: with two states and dense output, at most
-/// about 50 MB.
-pub const MAX_STEPS: usize = 500_000;
-
 /// A state the integrators can step: f64, or a nalgebra vector.
 pub trait State: Copy + Add<Output = Self> + Sub<Output = Self> + Mul<f64, Output = Self> {}
 
@@ -270,18 +266,19 @@ impl<T> Event<T> {
     }
 }
 
-/// Classic RK4 with fixed step `h` from y(0) = `y0` until `event`.
+/// Classic RK4 with fixed step `h` from y(0) = `y0` until `event`, in at most `max_steps` steps.
 pub fn fixed_rk4<T: State, F: FnMut(T) -> T>(
     mut f: F,
     y0: T,
     h: f64,
+    max_steps: usize,
     event: &Event<T>,
 ) -> Result<Integration<T>, OdeError> {
     let mut steps = Vec::new();
     let (mut t, mut y) = (0.0, y0);
     let mut f0 = f(y);
     let mut evaluations = 1;
-    for _ in 0..MAX_STEPS {
+    for _ in 0..max_steps {
         let k2 = f(y + f0 * (0.5 * h));
         let k3 = f(y + k2 * (0.5 * h));
         let k4 = f(y + k3 * h);
@@ -296,7 +293,7 @@ pub fn fixed_rk4<T: State, F: FnMut(T) -> T>(
         (t, y, f0) = (t + h, y1, f1);
     }
     Err(OdeError::StepLimit {
-        steps: MAX_STEPS,
+        steps: max_steps,
         time: t,
     })
 }
@@ -377,13 +374,14 @@ impl ErrorNorm {
     }
 }
 
-/// Adaptive Dormand-Prince 5(4) from y(0) = `y0` until `event`, initial step `h0`;
-/// `error_ratio(y0, y1, local_error)` <= 1 accepts a step.
+/// Adaptive Dormand-Prince 5(4) from y(0) = `y0` until `event`, initial step `h0`, in at most
+/// `max_steps` steps; `error_ratio(y0, y1, local_error)` <= 1 accepts a step.
 pub fn dormand_prince<T: State, F: FnMut(T) -> T, R: Fn(T, T, T) -> f64>(
     mut f: F,
     y0: T,
     error_ratio: R,
     h0: f64,
+    max_steps: usize,
     event: &Event<T>,
 ) -> Result<Integration<T>, OdeError> {
     let mut steps = Vec::new();
@@ -391,7 +389,7 @@ pub fn dormand_prince<T: State, F: FnMut(T) -> T, R: Fn(T, T, T) -> f64>(
     let mut k = [y0 * 0.0; 7];
     k[0] = f(y);
     let mut evaluations = 1;
-    for _ in 0..MAX_STEPS {
+    for _ in 0..max_steps {
         k[1] = f(y + combine(&A2, &k) * h);
         k[2] = f(y + combine(&A3, &k) * h);
         k[3] = f(y + combine(&A4, &k) * h);
@@ -432,7 +430,7 @@ pub fn dormand_prince<T: State, F: FnMut(T) -> T, R: Fn(T, T, T) -> f64>(
         }
     }
     Err(OdeError::StepLimit {
-        steps: MAX_STEPS,
+        steps: max_steps,
         time: t,
     })
 }
@@ -448,12 +446,13 @@ pub trait StiffSystem<T> {
 }
 
 /// The L-stable Rosenbrock 2(3) pair of `ode23s` from y(0) = `y0` until `event`; `error_ratio`
-/// as for [`dormand_prince`]. Each step factors W = I - d h J once (d = 1/(2 + sqrt 2)).
+/// and `max_steps` as for [`dormand_prince`]. Each step factors W = I - d h J once (d = 1/(2 + sqrt 2)).
 pub fn rosenbrock<T: State, S: StiffSystem<T>, R: Fn(T, T, T) -> f64>(
     system: &mut S,
     y0: T,
     error_ratio: R,
     h0: f64,
+    max_steps: usize,
     event: &Event<T>,
 ) -> Result<Integration<T>, OdeError> {
     let d = 1.0 / (2.0 + std::f64::consts::SQRT_2);
@@ -462,7 +461,7 @@ pub fn rosenbrock<T: State, S: StiffSystem<T>, R: Fn(T, T, T) -> f64>(
     let (mut t, mut y, mut h) = (0.0, y0, h0);
     let mut f0 = system.rate(y);
     let mut evaluations = 1;
-    for _ in 0..MAX_STEPS {
+    for _ in 0..max_steps {
         system.factor(y, d * h)?;
         let k1 = system.solve(f0);
         let f1 = system.rate(y + k1 * (0.5 * h));
@@ -501,7 +500,7 @@ pub fn rosenbrock<T: State, S: StiffSystem<T>, R: Fn(T, T, T) -> f64>(
         }
     }
     Err(OdeError::StepLimit {
-        steps: MAX_STEPS,
+        steps: max_steps,
         time: t,
     })
 }
@@ -509,6 +508,7 @@ pub fn rosenbrock<T: State, S: StiffSystem<T>, R: Fn(T, T, T) -> f64>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ode::DEFAULT_MAX_STEPS;
 
     fn mixed(tolerance: f64) -> impl Fn(f64, f64, f64) -> f64 {
         move |y0, y1, e| ErrorNorm::Mixed { scale: 0.0 }.ratio(tolerance, y0, y1, e)
@@ -522,6 +522,7 @@ mod tests {
             1.0,
             mixed(1e-10),
             0.01,
+            DEFAULT_MAX_STEPS,
             &Event::falls_to((-1f64).exp()),
         )
         .unwrap();
@@ -540,6 +541,7 @@ mod tests {
             1.0,
             norm,
             0.01,
+            DEFAULT_MAX_STEPS,
             &Event::falls_to(0.0),
         )
         .unwrap();
@@ -550,11 +552,32 @@ mod tests {
     #[test]
     fn rk4_converges_at_fourth_order() {
         let error = |h: f64| {
-            let run = fixed_rk4(|y: f64| -y, 1.0, h, &Event::falls_to((-1f64).exp())).unwrap();
+            let event = Event::falls_to((-1f64).exp());
+            let run = fixed_rk4(|y: f64| -y, 1.0, h, DEFAULT_MAX_STEPS, &event).unwrap();
             (run.end_time() - 1.0).abs()
         };
         let ratio = error(0.02) / error(0.01);
         assert!((ratio.log2() - 4.0).abs() < 0.3, "order {}", ratio.log2());
+    }
+
+    #[test]
+    fn the_step_budget_stops_an_integration_where_it_runs_out() {
+        // The event y = 1/e of y' = -y is at t = 1: 100 steps of 0.01, so 10 steps end at 0.1,
+        // and 100 steps reach it.
+        let event = Event::falls_to((-1f64).exp());
+        match fixed_rk4(|y: f64| -y, 1.0, 0.01, 10, &event) {
+            Err(OdeError::StepLimit { steps, time }) => {
+                assert_eq!(steps, 10);
+                assert!((time - 0.1).abs() < 1e-15, "{time}");
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(fixed_rk4(|y: f64| -y, 1.0, 0.01, 101, &event).is_ok());
+        let adaptive = dormand_prince(|y: f64| -y, 1.0, mixed(1e-12), 1e-3, 3, &event);
+        assert!(matches!(
+            adaptive,
+            Err(OdeError::StepLimit { steps: 3, .. })
+        ));
     }
 
     /// y' = -lambda (y - cos t)... autonomous form: the stiff linear decay y' = -lambda y.
@@ -588,6 +611,7 @@ mod tests {
             1.0,
             mixed(1e-6),
             1e-9,
+            DEFAULT_MAX_STEPS,
             &Event::falls_to((-20f64).exp()),
         )
         .unwrap();
@@ -607,6 +631,7 @@ mod tests {
             1.0,
             mixed(1e-9),
             1e-3,
+            DEFAULT_MAX_STEPS,
             &Event::falls_to((-1f64).exp()),
         )
         .unwrap();
