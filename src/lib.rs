@@ -5,4 +5,5 @@ pub use siloflow_core as core;
 pub use siloflow_deck as deck;
 pub use siloflow_dissipation as dissipation;
 pub use siloflow_fit as fit;
+pub use siloflow_input as input;
 pub use siloflow_pressure as pressure;

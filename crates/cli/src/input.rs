@@ -3,10 +3,10 @@
 use std::io::{self, Read};
 use std::path::Path;
 
-use siloflow::core::text_file::{ReadError, read_text};
 use siloflow::core::{
     DEFAULT_SCENE, Method, Model, Scene, SceneError, SolverOptions, TOLERANCE_RANGE,
 };
+use siloflow::input::text_file::{ReadError, read_text};
 
 use crate::failure::Failure;
 

@@ -1,40 +1,10 @@
 //! Typed errors of the core crate.
 
 use siloflow_check::FieldError;
+use siloflow_input::Location;
 
 use crate::Method;
 use crate::ode::OdeError;
-
-/// A 1-based line and column in a scene file.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Location {
-    /// Line, from 1.
-    pub line: usize,
-    /// Column in characters, from 1.
-    pub column: usize,
-}
-
-impl Location {
-    /// The location of byte `offset` in `text`.
-    pub fn of_offset(text: &str, offset: usize) -> Self {
-        let mut end = offset.min(text.len());
-        while !text.is_char_boundary(end) {
-            end -= 1;
-        }
-        let before = &text[..end];
-        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-        Self {
-            line: before.matches('\n').count() + 1,
-            column: before[line_start..].chars().count() + 1,
-        }
-    }
-}
-
-impl std::fmt::Display for Location {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}:{}", self.line, self.column)
-    }
-}
 
 /// A scene that cannot be used: bad TOML, an unknown or missing field, or a value out of range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

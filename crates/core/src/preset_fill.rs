@@ -9,10 +9,10 @@ use strum::VariantNames;
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
-use crate::explain;
 use crate::material_preset::{
     FRICTION_TO_WALL_YIELD, HEAD_REACH, MaterialPreset, MaterialProperties, WallSurface,
 };
+use crate::scene_schema::{explain_in_scene, syntax_error};
 use crate::{Scene, SceneError, locate};
 
 /// The scene of `text` with its preset's values filled in; `None` when it names no preset (or
@@ -58,7 +58,10 @@ fn named<T: std::str::FromStr + VariantNames>(
     match value.get_ref().as_str() {
         Some(name) => name.parse().map_err(|_| {
             let message = format!("unknown variant `{name}`, expected one of {expected}");
-            explain::explain(text, &message, Some(value.span().start)).into_error(text)
+            syntax_error(
+                explain_in_scene(text, &message, Some(value.span().start)),
+                text,
+            )
         }),
         None => Err(located(
             text,
@@ -70,9 +73,9 @@ fn named<T: std::str::FromStr + VariantNames>(
 
 /// A message located at `span` of `text`, naming its field.
 fn located(text: &str, message: &str, span: Range<usize>) -> SceneError {
-    let mut explained = explain::explain(text, message, Some(span.start));
+    let mut explained = explain_in_scene(text, message, Some(span.start));
     explained.message = message.to_owned();
-    explained.into_error(text)
+    syntax_error(explained, text)
 }
 
 /// A field error located where its field (or the nearest table) is written in `text`.
@@ -287,6 +290,9 @@ fn with_addition(text: &str, addition: &Addition) -> Result<Scene, SceneError> {
     }
     Scene::deserialize(toml::de::Deserializer::from(document)).map_err(|error| {
         let start = error.span().map(|span| span.start);
-        explain::explain(text, error.message().trim_end(), start).into_error(text)
+        syntax_error(
+            explain_in_scene(text, error.message().trim_end(), start),
+            text,
+        )
     })
 }

@@ -32,7 +32,7 @@ impl Table {
     /// Read `path`: a header row, then rows of finite numbers (SI units).
     pub fn read(path: &Path) -> Result<Self, FitError> {
         let source = path.display().to_string();
-        let text = siloflow_core::text_file::read_text(path, MAX_DATA_BYTES, "a data table")
+        let text = siloflow_input::text_file::read_text(path, MAX_DATA_BYTES, "a data table")
             .map_err(|e| bad(e.to_string()))?;
         let mut reader = csv::Reader::from_reader(text.as_bytes());
         let columns: Vec<String> = reader
@@ -253,7 +253,7 @@ impl DemRun {
         silo_area: f64,
         gravity: f64,
     ) -> Result<Self, FitError> {
-        let text = siloflow_core::text_file::read_text(path, MAX_DATA_BYTES, "a LIGGGHTS run")
+        let text = siloflow_input::text_file::read_text(path, MAX_DATA_BYTES, "a LIGGGHTS run")
             .map_err(|e| bad(e.to_string()))?;
         Self::from_print(path, &text, grain_mass, silo_area, gravity)
     }
@@ -373,7 +373,7 @@ impl DemRun {
     /// series (`t mass_crossed count_crossed ...`, the fix's global vector after the time),
     /// where M = M0 - mass crossed with the scene's M0 and bulk density.
     pub fn read_for(path: &Path, scene: &Scene) -> Result<Self, FitError> {
-        let text = siloflow_core::text_file::read_text(path, MAX_DATA_BYTES, "a LIGGGHTS run")
+        let text = siloflow_input::text_file::read_text(path, MAX_DATA_BYTES, "a LIGGGHTS run")
             .map_err(|e| bad(e.to_string()))?;
         let title = text
             .lines()

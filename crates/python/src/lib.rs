@@ -92,7 +92,7 @@ impl Scene {
     #[staticmethod]
     fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
         let name = path.display().to_string();
-        let text = siloflow::core::text_file::read_text(&path, 1 << 20, "a scene")
+        let text = siloflow::input::text_file::read_text(&path, 1 << 20, "a scene")
             .map_err(|e| SceneError::new_err(format!("{name}: {e}")))?;
         parse(py, &name, &text)
     }

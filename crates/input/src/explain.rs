@@ -1,60 +1,33 @@
-//! Scene parse errors in the user's words: serde's and toml's messages rewritten to name the
-//! table or key, what it must be, and where it is written; no Rust type name reaches the user.
+//! Parse errors in the user's words: serde's and toml's messages rewritten to name the table or
+//! key, what it must be, and where it is written; no Rust type name reaches the user. What the
+//! document holds (its tables, the names its model tables register, hints for keys often
+//! confused) comes from its [`Schema`].
 
 use toml::de::{DeTable, DeValue};
 
+use crate::Location;
 use crate::locate::{closest_name, path_at};
-use crate::{Location, SceneError};
 
-/// The tables of a scene: its name and what it holds, for "missing table" messages.
-const TABLES: [(&str, &str); 8] = [
-    (
-        "silo",
-        "diameter (m), or type = \"rectangular\" with width and depth (m), and fill_height (m) \
-         or initial_mass (kg)",
-    ),
-    (
-        "material",
-        "grain_diameter (m), bulk_density (kg/m^3), and optionally particle_density (kg/m^3), \
-         gravity (m/s^2), tan_repose (dimensionless), or preset (a named material) with \
-         wall_surface",
-    ),
-    ("orifice", ""),
-    ("pressure", ""),
-    ("dissipation", ""),
-    ("load", ""),
-    ("solver", "method, tolerance and max_steps"),
-    (
-        "balance",
-        "inertia (true or false), kinetic_energy (\"plug_flow\" or \"centre_of_mass\") and \
-         head_reach (dimensionless)",
-    ),
-];
+/// What a TOML document holds, for messages about it.
+pub trait Schema {
+    /// The document's tables, each with what it holds in words (empty for a model table, whose
+    /// contents are its registered `type` names).
+    fn tables(&self) -> &[(&'static str, &'static str)];
 
-/// The model tables, chosen by `type`.
-const MODEL_TABLES: [&str; 4] = ["orifice", "pressure", "dissipation", "load"];
+    /// The `type` names registered for model table `table`; `None` if it is not a model table.
+    fn type_names(&self, table: &str) -> Option<Vec<String>>;
 
-/// The `type` names registered for model table `table` (as typetag lists them).
-fn type_names(table: &str) -> Vec<String> {
-    let probe: toml::Table = toml::from_str("type = \"?\"").unwrap_or_default();
-    let value = toml::Value::Table(probe);
-    let error = match table {
-        "orifice" => value.try_into::<Box<dyn crate::Orifice>>().err(),
-        "pressure" => value
-            .try_into::<Box<dyn siloflow_pressure::PressureLaw>>()
-            .err(),
-        "dissipation" => value
-            .try_into::<Box<dyn siloflow_dissipation::DissipationLaw>>()
-            .err(),
-        "load" => value.try_into::<Box<dyn crate::Load>>().err(),
-        _ => None,
-    };
-    error.map_or_else(Vec::new, |e| {
-        let message = e.to_string();
-        let listed = message.split_once("expected").map_or("", |(_, list)| list);
-        let listed = listed.lines().next().unwrap_or(listed);
-        backquoted(listed).collect()
-    })
+    /// A hint for the unknown key `key` of `table`, whose keys are `expected` ("" for none).
+    fn unknown_key_hint(&self, table: &str, key: &str, expected: &[String]) -> &'static str {
+        let _ = (table, key, expected);
+        ""
+    }
+
+    /// What the whole-number field `field` holds, in words.
+    fn whole_number(&self, field: Option<&str>) -> String {
+        let _ = field;
+        "a whole number, no decimal point".into()
+    }
 }
 
 /// The names between backquotes in `text`, in order.
@@ -63,8 +36,10 @@ fn backquoted(text: &str) -> impl Iterator<Item = String> + '_ {
 }
 
 /// `type = "a"`, `"b"` or `"c"` for model table `table`.
-fn type_choices(table: &str) -> String {
-    let names: Vec<String> = type_names(table)
+fn type_choices(schema: &dyn Schema, table: &str) -> String {
+    let names: Vec<String> = schema
+        .type_names(table)
+        .unwrap_or_default()
         .iter()
         .map(|n| format!("\"{n}\""))
         .collect();
@@ -73,11 +48,12 @@ fn type_choices(table: &str) -> String {
 }
 
 /// What a table holds, for a message.
-fn table_contents(table: &str) -> String {
-    if MODEL_TABLES.contains(&table) {
-        type_choices(table)
+fn table_contents(schema: &dyn Schema, table: &str) -> String {
+    if schema.type_names(table).is_some() {
+        type_choices(schema, table)
     } else {
-        TABLES
+        schema
+            .tables()
             .iter()
             .find(|(name, _)| *name == table)
             .map_or_else(String::new, |(_, what)| (*what).to_owned())
@@ -95,18 +71,14 @@ pub struct Explained {
 }
 
 impl Explained {
-    /// As a scene error located in `text`.
-    pub fn into_error(self, text: &str) -> SceneError {
-        SceneError::Syntax {
-            message: self.message,
-            location: self.offset.map(|o| Location::of_offset(text, o)),
-            field: self.field,
-        }
+    /// Where it is in `text`, when known.
+    pub fn location(&self, text: &str) -> Option<Location> {
+        self.offset.map(|o| Location::of_offset(text, o))
     }
 }
 
-/// A scene-level shape error the parser does not see as such: an array of tables (`[[silo]]`)
-/// where the scene has one table.
+/// A document-level shape error the parser does not see as such: an array of tables
+/// (`[[silo]]`) where a scene has one table.
 pub fn array_of_tables(text: &str) -> Option<Explained> {
     let document = DeTable::parse(text).ok()?;
     document.get_ref().iter().find_map(|(key, value)| {
@@ -131,21 +103,22 @@ pub fn array_of_tables(text: &str) -> Option<Explained> {
     })
 }
 
-/// The serde or toml `message` at byte `offset` of `text`, in the user's words.
-pub fn explain(text: &str, message: &str, offset: Option<usize>) -> Explained {
+/// The serde or toml `message` at byte `offset` of `text`, a document of `schema`, in the
+/// user's words.
+pub fn explain(schema: &dyn Schema, text: &str, message: &str, offset: Option<usize>) -> Explained {
     let field = offset.and_then(|o| path_at(text, o));
     let mut explained = if let Some(missing) = message.strip_prefix("missing field `") {
         let key = missing.split('`').next().unwrap_or_default();
-        missing_field(field.as_deref(), key, offset)
+        missing_field(schema, field.as_deref(), key, offset)
     } else if message.starts_with("duplicate key") {
         duplicate(text, offset)
     } else if let Some(rest) = message
         .strip_prefix("invalid type: ")
         .or_else(|| message.strip_prefix("invalid value: "))
     {
-        wrong_type(text, field.as_deref(), rest, offset)
+        wrong_type(schema, text, field.as_deref(), rest, offset)
     } else if message.starts_with("unknown field `") {
-        unknown_field(text, field.as_deref(), message, offset)
+        unknown_field(schema, text, field.as_deref(), message, offset)
     } else {
         Explained {
             message: message.to_owned(),
@@ -168,13 +141,18 @@ pub fn explain(text: &str, message: &str, offset: Option<usize>) -> Explained {
     explained
 }
 
-fn missing_field(table: Option<&str>, key: &str, offset: Option<usize>) -> Explained {
+fn missing_field(
+    schema: &dyn Schema,
+    table: Option<&str>,
+    key: &str,
+    offset: Option<usize>,
+) -> Explained {
     // A missing table is reported at the document's start, inside whichever table comes first.
-    let is_table = TABLES.iter().any(|(name, _)| *name == key);
+    let is_table = schema.tables().iter().any(|(name, _)| *name == key);
     match table {
         Some(table) if !is_table => {
-            let choices = if key == "type" && MODEL_TABLES.contains(&table) {
-                format!(": {}", type_choices(table))
+            let choices = if key == "type" && schema.type_names(table).is_some() {
+                format!(": {}", type_choices(schema, table))
             } else {
                 String::new()
             };
@@ -185,7 +163,7 @@ fn missing_field(table: Option<&str>, key: &str, offset: Option<usize>) -> Expla
             }
         }
         _ => {
-            let contents = table_contents(key);
+            let contents = table_contents(schema, key);
             Explained {
                 message: format!(
                     "the scene has no `[{key}]` table: add one{}",
@@ -281,14 +259,10 @@ fn found_in_words(found: &str) -> (String, Option<String>) {
 }
 
 /// serde's expected type in words.
-fn expected_in_words(expected: &str, field: Option<&str>) -> String {
+fn expected_in_words(schema: &dyn Schema, expected: &str, field: Option<&str>) -> String {
     match expected {
         "f64" | "f32" => "a number (SI units, no quotes)".into(),
-        "u64" | "usize" | "u32" if field == Some("solver.max_steps") => format!(
-            "a whole number of steps in [1, {}]",
-            crate::solver_options::MAX_STEP_BUDGET
-        ),
-        "u64" | "usize" | "u32" => "a whole number, no decimal point".into(),
+        "u64" | "usize" | "u32" => schema.whole_number(field),
         "a boolean" => "true or false".into(),
         other => match other.strip_prefix("dyn ") {
             Some(_) => {
@@ -296,9 +270,9 @@ fn expected_in_words(expected: &str, field: Option<&str>) -> String {
                     .and_then(|f| f.split('.').next())
                     .unwrap_or("the model");
                 if field.is_some_and(|f| f.ends_with(".type")) {
-                    format!("a name in quotes: {}", type_choices(table))
+                    format!("a name in quotes: {}", type_choices(schema, table))
                 } else {
-                    format!("a `[{table}]` table with {}", type_choices(table))
+                    format!("a `[{table}]` table with {}", type_choices(schema, table))
                 }
             }
             None => other.to_owned(),
@@ -306,10 +280,16 @@ fn expected_in_words(expected: &str, field: Option<&str>) -> String {
     }
 }
 
-fn wrong_type(text: &str, field: Option<&str>, rest: &str, offset: Option<usize>) -> Explained {
+fn wrong_type(
+    schema: &dyn Schema,
+    text: &str,
+    field: Option<&str>,
+    rest: &str,
+    offset: Option<usize>,
+) -> Explained {
     let (found, expected) = rest.rsplit_once(", expected ").unwrap_or((rest, "?"));
     let (found_words, value) = found_in_words(found);
-    let expected_words = expected_in_words(expected, field);
+    let expected_words = expected_in_words(schema, expected, field);
     // A model table loses its keys' positions (typetag buffers it): find the key by its value.
     let (field, offset) = match (field, &value) {
         (Some(table), Some(value)) if !table.contains('.') => key_with_value(text, table, value)
@@ -370,6 +350,7 @@ fn key_offset(text: &str, table_path: &str, key: &str) -> Option<usize> {
 }
 
 fn unknown_field(
+    schema: &dyn Schema,
     text: &str,
     field: Option<&str>,
     message: &str,
@@ -398,21 +379,7 @@ fn unknown_field(
         }
         Some(table) => {
             let table = table.split('.').next().unwrap_or(table).to_owned();
-            let hint = match (table.as_str(), key.as_str()) {
-                ("orifice", "diameter") if expected.iter().any(|e| e == "side") => {
-                    " (a square orifice takes `side`, its edge length in m)"
-                }
-                ("orifice", "side") if expected.iter().any(|e| e == "diameter") => {
-                    " (a circular orifice takes `diameter` in m; a square one takes `side`)"
-                }
-                ("orifice", "diameter" | "side") if expected.iter().any(|e| e == "length") => {
-                    " (a slot takes `width` and optionally `length`, in m)"
-                }
-                ("orifice", "width" | "length") if expected.iter().any(|e| e == "diameter") => {
-                    " (a slot is `type = \"slot\"`, in a box of `[silo] type = \"rectangular\"`)"
-                }
-                _ => "",
-            };
+            let hint = schema.unknown_key_hint(&table, &key, &expected);
             Explained {
                 message: format!(
                     "`{table}.{key}` is not a key of this `[{table}]` table: its keys are {}{hint}",
