@@ -114,11 +114,10 @@ fn discharge_times_match_high_precision_references() {
 fn default_scene_meets_the_evaluation_budget() {
     let discharge =
         Discharge::solve(&Scene::paper().resolve().unwrap(), DEFAULT_TOLERANCE).unwrap();
-    assert!(
-        discharge.evaluations() <= 200,
-        "{}",
-        discharge.evaluations()
-    );
+    let evaluations = discharge.evaluations();
+    // A quadrature: flow rates only, no Jacobian, no factorisation.
+    assert!(evaluations.rate <= 200, "{evaluations:?}");
+    assert_eq!((evaluations.jacobian, evaluations.factorisations), (0, 0));
 }
 
 #[test]

@@ -137,7 +137,7 @@ fn measure(
         tolerance,
         time_error: (discharge.discharge_time() / case.discharge_time - 1.0).abs(),
         mass_error,
-        evaluations: discharge.evaluations(),
+        evaluations: discharge.evaluations().system_calls(),
         microseconds,
         event_floor,
         failure: None,
@@ -210,7 +210,10 @@ pub struct InertialRow {
     tolerance: f64,
     /// |T/T_ref - 1| against the 30-digit reference; `None` where the method stopped.
     time_error: Option<f64>,
-    evaluations: usize,
+    /// The solve's evaluations by kind: right-hand sides, Jacobians, factorisations.
+    rates: usize,
+    jacobians: usize,
+    factorisations: usize,
     microseconds: f64,
 }
 
@@ -240,7 +243,9 @@ fn inertial_rows(tolerances: &[f64], min_time: Duration) -> Result<Vec<InertialR
                         method,
                         tolerance,
                         time_error: None,
-                        evaluations: 0,
+                        rates: 0,
+                        jacobians: 0,
+                        factorisations: 0,
                         microseconds: 0.0,
                     });
                     continue;
@@ -251,6 +256,7 @@ fn inertial_rows(tolerances: &[f64], min_time: Duration) -> Result<Vec<InertialR
                     let _ = std::hint::black_box(Discharge::solve_with(&model, options));
                     repeats += 1;
                 }
+                let evaluations = discharge.evaluations();
                 rows.push(InertialRow {
                     case: case.name.clone(),
                     method,
@@ -258,7 +264,9 @@ fn inertial_rows(tolerances: &[f64], min_time: Duration) -> Result<Vec<InertialR
                     time_error: Some(
                         (discharge.discharge_time() / case.discharge_time - 1.0).abs(),
                     ),
-                    evaluations: discharge.evaluations(),
+                    rates: evaluations.rate,
+                    jacobians: evaluations.jacobian,
+                    factorisations: evaluations.factorisations,
                     microseconds: start.elapsed().as_secs_f64() * 1e6 / f64::from(repeats),
                 });
             }
@@ -269,15 +277,15 @@ fn inertial_rows(tolerances: &[f64], min_time: Duration) -> Result<Vec<InertialR
 
 fn inertial_markdown(rows: &[InertialRow]) -> String {
     let mut out = String::from(
-        "| case | method | tolerance | error of T | evaluations | time per solve (us) |\n|---|---|---|---|---|---|\n",
+        "| case | method | tolerance | error of T | right-hand sides | Jacobians | factorisations | time per solve (us) |\n|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
         let error = r
             .time_error
             .map_or_else(|| "stopped".to_owned(), |e| format!("{e:.1e}"));
         out.push_str(&format!(
-            "| {} | {} | {:.0e} | {error} | {} | {:.1} |\n",
-            r.case, r.method, r.tolerance, r.evaluations, r.microseconds
+            "| {} | {} | {:.0e} | {error} | {} | {} | {} | {:.1} |\n",
+            r.case, r.method, r.tolerance, r.rates, r.jacobians, r.factorisations, r.microseconds
         ));
     }
     out

@@ -108,7 +108,7 @@ pub struct Summary {
     pub startup_time: Option<f64>,
     /// The discharge method used (`auto` resolved).
     pub method: Method,
-    /// Flow-rate evaluations the discharge solve made.
+    /// Right-hand sides and Jacobians the discharge solve evaluated.
     pub evaluations: usize,
 }
 
@@ -227,7 +227,7 @@ impl Summary {
             peak_flow_rate: discharge.peak_flow_rate(),
             startup_time: discharge.startup_time(),
             method: discharge.method(),
-            evaluations: discharge.evaluations(),
+            evaluations: discharge.evaluations().system_calls(),
         }
     }
 }

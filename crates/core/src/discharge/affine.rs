@@ -14,6 +14,7 @@
 //! about log10(p/z0) of them).
 
 use super::Trajectory;
+use crate::ode::Evaluations;
 
 /// The exact discharge of an affine head.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -79,7 +80,7 @@ impl Trajectory for Affine {
         self.flow_scale * self.root_head_at(time)
     }
 
-    fn evaluations(&self) -> usize {
-        0
+    fn evaluations(&self) -> Evaluations {
+        Evaluations::default()
     }
 }

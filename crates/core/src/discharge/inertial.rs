@@ -15,6 +15,7 @@ use nalgebra::Vector2;
 use super::Trajectory;
 use super::inertial_system::InertialSystem;
 use crate::inertia::Inertia;
+use crate::ode::Evaluations;
 use crate::ode::radau::{self, Controls};
 use crate::ode::stepping::{self, DenseStep, Event, Integration};
 use crate::{ASYMPTOTIC_RESIDUAL_FRACTION, EndPoint, Method, Model, Outcome, SolveError, bracket};
@@ -98,7 +99,7 @@ pub struct InertialIntegration {
     duration: f64,
     peak_flow_rate: f64,
     startup_time: f64,
-    evaluations: usize,
+    evaluations: Evaluations,
     /// C = rho_b A_s (kg/m).
     column: f64,
     /// For Radau: full-order states at any time (its dense output is of third order).
@@ -184,7 +185,12 @@ impl InertialIntegration {
         let tail_peak = tail.map_or(0.0, |t| t.flow_rate.max(t.final_flow_rate));
         let (startup_time, peak_flow_rate) =
             Self::events(&refiner, &mut system, &integration, method == Method::Radau);
-        let evaluations = system.evaluations + integration.evaluations();
+        // The system saw every call (the integrator's and the events'); the integrator alone
+        // knows its factorisations.
+        let evaluations = Evaluations {
+            factorisations: integration.evaluations().factorisations,
+            ..system.evaluations
+        };
         Ok(Self {
             integration,
             tail,
@@ -469,7 +475,7 @@ impl Trajectory for InertialIntegration {
         self.state_at(time).1
     }
 
-    fn evaluations(&self) -> usize {
+    fn evaluations(&self) -> Evaluations {
         self.evaluations
     }
 

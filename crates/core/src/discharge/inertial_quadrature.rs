@@ -17,6 +17,7 @@ use super::regularisation::Variable;
 use super::running_time::RunningTime;
 use super::squared_flow::{Anchor, STARTUP_FRACTION, SquaredFlow};
 use crate::inertia::Inertia;
+use crate::ode::Evaluations;
 use crate::{EndPoint, Model, Outcome, SolveError, bracket};
 
 /// The segment of the discharge from the end of the start-up layer down to the end.
@@ -529,8 +530,10 @@ impl Trajectory for InertialQuadrature {
             .sqrt()
     }
 
-    fn evaluations(&self) -> usize {
-        self.start.evaluations() + self.rest.evaluations() + self.located_evaluations
+    fn evaluations(&self) -> Evaluations {
+        Evaluations::rates(
+            self.start.evaluations() + self.rest.evaluations() + self.located_evaluations,
+        )
     }
 
     fn peak_flow_rate(&self) -> Option<f64> {

@@ -18,9 +18,9 @@ use nalgebra::{Matrix2, Vector2};
 
 use crate::Model;
 use crate::inertia::Inertia;
-use crate::ode::OdeError;
 use crate::ode::radau::ImplicitSystem;
 use crate::ode::stepping::StiffSystem;
+use crate::ode::{Evaluations, OdeError};
 
 /// The two-state system y = (M, Q) for the integrators, counting its evaluations.
 pub struct InertialSystem<'a> {
@@ -29,8 +29,9 @@ pub struct InertialSystem<'a> {
     /// The smallest mass used in a(M) + m_w: guards stages that overshoot M = 0.
     mass_floor: f64,
     inverse: Matrix2<f64>,
-    /// Right-hand-side evaluations (Jacobian columns included).
-    pub evaluations: usize,
+    /// Its right-hand sides and Jacobians: every call, the integrators' and the events' alike
+    /// (the factorisations are the integrators' to count).
+    pub evaluations: Evaluations,
 }
 
 impl<'a> InertialSystem<'a> {
@@ -41,7 +42,7 @@ impl<'a> InertialSystem<'a> {
             inertia,
             mass_floor: 1e-12 * model.initial_mass(),
             inverse: Matrix2::identity(),
-            evaluations: 0,
+            evaluations: Evaluations::default(),
         }
     }
 
@@ -122,7 +123,7 @@ impl<'a> InertialSystem<'a> {
     /// dy/dt = (-Q, rho_b A_s F/(a M + m_w)) (docs/model.md §7). The flow starts from rest with
     /// a positive drive (a scene where nothing flows is never integrated).
     pub fn velocity(&mut self, y: Vector2<f64>) -> Vector2<f64> {
-        self.evaluations += 1;
+        self.evaluations.rate += 1;
         let (force, _, moving) = self.drive(y);
         Vector2::new(-y[1], self.column() * force / moving)
     }
@@ -131,6 +132,7 @@ impl<'a> InertialSystem<'a> {
     /// through beta'(z) and, under mu(I), the friction term's slope (a difference quotient would
     /// drown in the rounding of a large load head).
     fn jacobian(&mut self, y: Vector2<f64>) -> Matrix2<f64> {
+        self.evaluations.jacobian += 1;
         let model = self.model;
         let column = self.column();
         let m = y[0];

@@ -35,6 +35,7 @@ use reach::BoundedHead;
 use reach_load::{LoadedReach, ScreenedHead};
 use regularisation::{Regularisation, Variable};
 
+use crate::ode::Evaluations;
 use crate::{EndPoint, Model, Outcome, SolveError};
 
 /// The mass above the end mass, relative to M0, at which the classic methods stop: a square-root
@@ -52,8 +53,8 @@ pub trait Trajectory: std::fmt::Debug + Send + Sync {
     fn time_at(&self, height: f64) -> f64;
     /// Q(t), the flow rate at `time` (kg/s).
     fn flow_rate_at(&self, time: f64) -> f64;
-    /// Flow-rate (right-hand-side) evaluations the solve made.
-    fn evaluations(&self) -> usize;
+    /// The evaluations the solve made, by kind.
+    fn evaluations(&self) -> Evaluations;
     /// The largest Q reached (kg/s), for the inertial balance.
     fn peak_flow_rate(&self) -> Option<f64> {
         None
@@ -314,9 +315,12 @@ impl Discharge {
         self.model.silo_mass(self.end.height)
     }
 
-    /// Evaluations of the flow rate made by the solve.
-    pub fn evaluations(&self) -> usize {
-        self.trajectory.as_ref().map_or(0, |t| t.evaluations())
+    /// The evaluations the solve made, by kind: flow rates (right-hand sides), Jacobians and
+    /// factorisations (the inertial balance's implicit methods).
+    pub fn evaluations(&self) -> Evaluations {
+        self.trajectory
+            .as_ref()
+            .map_or_else(Evaluations::default, |t| t.evaluations())
     }
 
     /// The largest flow rate of an inertial discharge (kg/s); `None` for the quasi-static balance.

@@ -17,6 +17,7 @@ use super::regularisation::Regularisation;
 use super::squared_flow::STARTUP_FRACTION;
 use crate::chebyshev::PiecewiseIntegral;
 use crate::inertia::Inertia;
+use crate::ode::Evaluations;
 use crate::{Model, SolveError};
 use nalgebra::Vector2;
 
@@ -138,7 +139,7 @@ impl Trajectory for NegligibleInertia {
         self.quasi_static.flow_rate_at(time)
     }
 
-    fn evaluations(&self) -> usize {
+    fn evaluations(&self) -> Evaluations {
         self.quasi_static.evaluations()
     }
 

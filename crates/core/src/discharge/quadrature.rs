@@ -8,6 +8,7 @@ use super::Trajectory;
 use super::regularisation::Regularisation;
 use super::running_time::RunningTime;
 use crate::SolveError;
+use crate::ode::Evaluations;
 
 /// The discharge as the running integral of dt/dv in the smooth variable v.
 #[derive(Debug, Clone)]
@@ -42,8 +43,8 @@ impl Trajectory for Quadrature {
         self.time.total()
     }
 
-    fn evaluations(&self) -> usize {
-        self.time.evaluations()
+    fn evaluations(&self) -> Evaluations {
+        Evaluations::rates(self.time.evaluations())
     }
 
     fn height_at(&self, time: f64) -> f64 {

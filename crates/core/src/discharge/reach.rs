@@ -10,6 +10,7 @@
 use std::sync::Arc;
 
 use super::Trajectory;
+use crate::ode::Evaluations;
 
 /// A constant-rate plateau down to z_r, then the discharge below the reach.
 #[derive(Debug)]
@@ -79,7 +80,7 @@ impl Trajectory for BoundedHead {
         }
     }
 
-    fn evaluations(&self) -> usize {
-        1 + self.below.evaluations()
+    fn evaluations(&self) -> Evaluations {
+        Evaluations::rates(1) + self.below.evaluations()
     }
 }

@@ -16,6 +16,7 @@ use siloflow_pressure::phi1;
 
 use super::Trajectory;
 use crate::bracket;
+use crate::ode::Evaluations;
 
 /// The head above the reach under a screened load: beta(u) = c + a e^{-b u}.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -164,8 +165,12 @@ impl Trajectory for LoadedReach {
         }
     }
 
-    fn evaluations(&self) -> usize {
-        2 + self.below.as_ref().map_or(0, |below| below.evaluations())
+    fn evaluations(&self) -> Evaluations {
+        Evaluations::rates(2)
+            + self
+                .below
+                .as_ref()
+                .map_or_else(Evaluations::default, |below| below.evaluations())
     }
 }
 

@@ -7,6 +7,7 @@ use super::affine::Affine;
 use super::quadrature::Quadrature;
 use super::regularisation::Regularisation;
 use super::{QuasiStaticMethod, Trajectory};
+use crate::ode::Evaluations;
 use crate::ode::stepping::{self, ErrorNorm, Event, Integration};
 use crate::{Method, Model, SolveError, SolverOptions};
 
@@ -70,7 +71,7 @@ impl Trajectory for Stepped {
         self.map.flow_rate(self.height_at(time))
     }
 
-    fn evaluations(&self) -> usize {
+    fn evaluations(&self) -> Evaluations {
         self.integration.evaluations()
     }
 }

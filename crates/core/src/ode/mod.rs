@@ -3,10 +3,12 @@
 //! the inertial system use them; they use neither, and report their stops as [`OdeError`].
 
 mod error;
+mod evaluations;
 pub mod radau;
 pub mod stepping;
 
 pub use error::OdeError;
+pub use evaluations::Evaluations;
 
 /// The steps one integration may take by default before it gives up: with two states and dense
 /// output, about 50 MB.

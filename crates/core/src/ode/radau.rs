@@ -15,8 +15,8 @@
 
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
 
-use super::OdeError;
 use super::stepping::{DenseStep, Event, Integration};
+use super::{Evaluations, OdeError};
 
 const SQRT_6: f64 = 2.449_489_742_783_178;
 
@@ -256,7 +256,7 @@ pub fn radau5<S: ImplicitSystem>(
     let (mut t, mut y) = (0.0_f64, y0);
     let mut h = controls.initial_step.min((controls.max_step)(y));
     let mut f0 = system.rate(y);
-    let mut evaluations = 1;
+    let mut evaluations = Evaluations::rates(1);
     let mut rejected = true;
     let mut previous: Option<DenseStep<Vector2<f64>>> = None;
     while steps.len() < controls.max_steps {
@@ -267,8 +267,9 @@ pub fn radau5<S: ImplicitSystem>(
             return Err(OdeError::StepSizeUnderflow { step: h, time: t });
         }
         let jacobian = system.jacobian(y);
-        evaluations += 2;
         let scale = (controls.scale)(y);
+        evaluations.jacobian += 1;
+        evaluations.factorisations += 1;
         let Some(lu) = newton_matrix(h, &jacobian, scale) else {
             h *= 0.5;
             rejected = true;
@@ -278,12 +279,12 @@ pub fn radau5<S: ImplicitSystem>(
             .as_ref()
             .map_or_else(SVector::zeros, |step| extrapolated_stages(step, y, h));
         let Some((z, iterations, calls)) = newton(system, y, h, &lu, guess, scale) else {
-            evaluations += 3 * NEWTON_ITERATIONS;
+            evaluations.rate += 3 * NEWTON_ITERATIONS;
             h *= 0.5;
             rejected = true;
             continue;
         };
-        evaluations += calls;
+        evaluations.rate += calls;
         let y1 = y + stage(&z, 2);
         let error_scale = scale.zip_map(&(controls.scale)(y1), f64::max);
         let estimate = ErrorEstimate {
@@ -296,7 +297,7 @@ pub fn radau5<S: ImplicitSystem>(
             rejected = true;
             continue;
         };
-        evaluations += calls;
+        evaluations.rate += calls;
         let factor = step_factor(norm, iterations);
         if norm <= 1.0 {
             let step = collocation(t, h, y, &z);
@@ -308,7 +309,7 @@ pub fn radau5<S: ImplicitSystem>(
             t += h;
             y = y1;
             f0 = system.rate(y);
-            evaluations += 1;
+            evaluations.rate += 1;
             let limit = (controls.max_step)(y);
             h = (h * if rejected { factor.min(1.0) } else { factor }).min(limit);
             rejected = false;

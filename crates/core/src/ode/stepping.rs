@@ -10,7 +10,7 @@
 
 use std::ops::{Add, Mul, Sub};
 
-use super::OdeError;
+use super::{Evaluations, OdeError};
 use crate::bracket;
 
 /// A state the integrators can step: f64, or a nalgebra vector.
@@ -77,7 +77,7 @@ impl<T: State> DenseStep<T> {
 pub struct Integration<T> {
     steps: Vec<DenseStep<T>>,
     end_time: f64,
-    evaluations: usize,
+    evaluations: Evaluations,
 }
 
 impl<T: State> Integration<T> {
@@ -86,8 +86,8 @@ impl<T: State> Integration<T> {
         self.end_time
     }
 
-    /// Right-hand-side evaluations made.
-    pub fn evaluations(&self) -> usize {
+    /// The evaluations made, by kind.
+    pub fn evaluations(&self) -> Evaluations {
         self.evaluations
     }
 
@@ -124,7 +124,7 @@ impl<T: State> Integration<T> {
     }
 
     /// Close the integration at the end of its last step, `end_time`, with no event crossed.
-    pub(super) fn ended(steps: Vec<DenseStep<T>>, end_time: f64, evaluations: usize) -> Self {
+    pub(super) fn ended(steps: Vec<DenseStep<T>>, end_time: f64, evaluations: Evaluations) -> Self {
         Self {
             steps,
             end_time,
@@ -137,7 +137,7 @@ impl<T: State> Integration<T> {
         mut steps: Vec<DenseStep<T>>,
         step: DenseStep<T>,
         event: &Event<T>,
-        evaluations: usize,
+        evaluations: Evaluations,
     ) -> Self {
         let theta = bracket::solve(
             |th| {
@@ -277,14 +277,14 @@ pub fn fixed_rk4<T: State, F: FnMut(T) -> T>(
     let mut steps = Vec::new();
     let (mut t, mut y) = (0.0, y0);
     let mut f0 = f(y);
-    let mut evaluations = 1;
+    let mut evaluations = Evaluations::rates(1);
     for _ in 0..max_steps {
         let k2 = f(y + f0 * (0.5 * h));
         let k3 = f(y + k2 * (0.5 * h));
         let k4 = f(y + k3 * h);
         let y1 = y + (f0 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
         let f1 = f(y1);
-        evaluations += 4;
+        evaluations.rate += 4;
         let step = DenseStep::hermite(t, h, y, y1, f0, f1);
         if event.crossed(y, y1) {
             return Ok(Integration::finish(steps, step, event, evaluations));
@@ -388,7 +388,7 @@ pub fn dormand_prince<T: State, F: FnMut(T) -> T, R: Fn(T, T, T) -> f64>(
     let (mut t, mut y, mut h) = (0.0, y0, h0);
     let mut k = [y0 * 0.0; 7];
     k[0] = f(y);
-    let mut evaluations = 1;
+    let mut evaluations = Evaluations::rates(1);
     for _ in 0..max_steps {
         k[1] = f(y + combine(&A2, &k) * h);
         k[2] = f(y + combine(&A3, &k) * h);
@@ -397,7 +397,7 @@ pub fn dormand_prince<T: State, F: FnMut(T) -> T, R: Fn(T, T, T) -> f64>(
         k[5] = f(y + combine(&A6, &k) * h);
         let y1 = y + combine(&B, &k) * h;
         k[6] = f(y1);
-        evaluations += 6;
+        evaluations.rate += 6;
         let error = error_ratio(y, y1, combine(&E, &k) * h);
         if error <= 1.0 {
             let ydiff = y1 - y;
@@ -460,7 +460,7 @@ pub fn rosenbrock<T: State, S: StiffSystem<T>, R: Fn(T, T, T) -> f64>(
     let mut steps = Vec::new();
     let (mut t, mut y, mut h) = (0.0, y0, h0);
     let mut f0 = system.rate(y);
-    let mut evaluations = 1;
+    let mut evaluations = Evaluations::rates(1);
     for _ in 0..max_steps {
         system.factor(y, d * h)?;
         let k1 = system.solve(f0);
@@ -469,7 +469,12 @@ pub fn rosenbrock<T: State, S: StiffSystem<T>, R: Fn(T, T, T) -> f64>(
         let y1 = y + k2 * h;
         let f2 = system.rate(y1);
         let k3 = system.solve(f2 - (k2 - f1) * e32 - (k1 - f0) * 2.0);
-        evaluations += 2;
+        // W = I - d h J(y): one Jacobian and one factorisation a step.
+        evaluations += Evaluations {
+            rate: 2,
+            jacobian: 1,
+            factorisations: 1,
+        };
         let error = error_ratio(y, y1, (k1 - k2 * 2.0 + k3) * (h / 6.0));
         if error <= 1.0 {
             let step = DenseStep {
@@ -584,13 +589,17 @@ mod tests {
     struct Decay {
         lambda: f64,
         w: f64,
+        /// The system's own count of its calls: (rates, factorisations).
+        calls: (usize, usize),
     }
 
     impl StiffSystem<f64> for Decay {
         fn rate(&mut self, y: f64) -> f64 {
+            self.calls.0 += 1;
             -self.lambda * y
         }
         fn factor(&mut self, _y: f64, gamma_h: f64) -> Result<(), OdeError> {
+            self.calls.1 += 1;
             self.w = 1.0 + gamma_h * self.lambda;
             Ok(())
         }
@@ -605,6 +614,7 @@ mod tests {
         let mut system = Decay {
             lambda: 1e6,
             w: 1.0,
+            calls: (0, 0),
         };
         let run = rosenbrock(
             &mut system,
@@ -620,11 +630,18 @@ mod tests {
             "{}",
             run.end_time()
         );
+        // The integration's counts by kind are the system's own: a Jacobian and a factorisation
+        // for each step tried.
+        let counted = run.evaluations();
+        assert_eq!((counted.rate, counted.factorisations), system.calls);
+        assert_eq!(counted.jacobian, counted.factorisations);
+        assert!(counted.factorisations > 0);
         // And on a mild one it converges: local errors of 1e-9 over about 1e3 steps of a
         // second-order method leave the event time within 1e-6.
         let mut mild = Decay {
             lambda: 1.0,
             w: 1.0,
+            calls: (0, 0),
         };
         let run = rosenbrock(
             &mut mild,
