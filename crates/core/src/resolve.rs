@@ -12,7 +12,7 @@ use crate::inertia::Inertia;
 use crate::reach_load::ReachLoad;
 use crate::rheology::RateDependence;
 use crate::walls::WallShares;
-use crate::{Balance, Model, Scene, SceneError, SolveError, heap, locate};
+use crate::{Balance, EffectiveOrifice, Model, Scene, SceneError, SolveError, heap, locate};
 
 impl Scene {
     /// Check every field against its physical range and reduce the scene to plain numbers.
@@ -27,47 +27,16 @@ impl Scene {
             particle_density,
         } = grains;
         let scene = self;
-        // The friction law's k replaces the orifice's (docs/model.md §18); cloned only then.
-        let with_law_k = orifice_with_law_k(scene);
-        let scene_orifice: &dyn crate::Orifice = with_law_k.as_deref().unwrap_or(&*scene.orifice);
-        let orifice = scene_orifice
-            .effective(grain_diameter, &section)
-            .map_err(|e| e.within("orifice"))?;
-        let (coefficients, wall_shares) = wall_coefficients(scene, &section)?;
-        // A slot across the depth loses a boundary layer at plates of their own friction in
-        // proportion to their shear share (docs/model.md §2).
-        let orifice = if wall_shares.plate_share == 1.0 {
-            orifice
-        } else {
-            scene_orifice
-                .effective_between_plates(grain_diameter, &section, wall_shares.plate_share)
-                .map_err(|e| e.within("orifice"))?
-        };
+        let (orifice, coefficients, wall_shares) =
+            effective_orifice(scene, grain_diameter, &section)?;
         let friction = scene
             .dissipation
             .friction()
             .and_then(Friction::checked)
             .map_err(|e| e.within("dissipation"))?;
-        scene.solver.checked().map_err(|e| e.within("solver"))?;
-        if let (Some(energy), false) = (scene.balance.kinetic_energy, scene.balance.inertia) {
-            return Err(FieldError::not_allowed(
-                "balance.kinetic_energy",
-                format!("\"{}\"", energy.name()),
-                "given only with inertia = true: the quasi-static balance (Eq. 8) carries no \
-                 kinetic energy (docs/model.md §7)",
-            ));
-        }
+        check_solver_and_balance(scene)?;
         let silo_area = section.area();
-        let (load_pressure, transmitted, overweight_mass) = match &scene.load {
-            None => (0.0, 1.0, 0.0),
-            Some(load) => (
-                load.top_pressure(silo_area, gravity)
-                    .map_err(|e| e.within("load"))?,
-                load.transmission()
-                    .share(scene.orifice.hole(&section).area, silo_area),
-                load.moving_mass(),
-            ),
-        };
+        let (load_pressure, transmitted, overweight_mass) = applied_load(scene, &section, gravity)?;
         let stresses = SliceSolution {
             coefficients,
             hydraulic_diameter: section.hydraulic_diameter(),
@@ -294,6 +263,66 @@ impl Grains {
             particle_density,
         })
     }
+}
+
+/// The scene's orifice as the balance sees it, with the wall coefficients and shares it depends
+/// on: the friction law's k replaces the orifice's (docs/model.md §18; the orifice is cloned only
+/// then), and a slot across the depth loses a boundary layer at plates of their own friction in
+/// proportion to their shear share (§2).
+fn effective_orifice(
+    scene: &Scene,
+    grain_diameter: f64,
+    section: &Section,
+) -> Result<(EffectiveOrifice, SliceCoefficients, WallShares), FieldError> {
+    let with_law_k = orifice_with_law_k(scene);
+    let scene_orifice: &dyn crate::Orifice = with_law_k.as_deref().unwrap_or(&*scene.orifice);
+    let orifice = scene_orifice
+        .effective(grain_diameter, section)
+        .map_err(|e| e.within("orifice"))?;
+    let (coefficients, wall_shares) = wall_coefficients(scene, section)?;
+    let orifice = if wall_shares.plate_share == 1.0 {
+        orifice
+    } else {
+        scene_orifice
+            .effective_between_plates(grain_diameter, section, wall_shares.plate_share)
+            .map_err(|e| e.within("orifice"))?
+    };
+    Ok((orifice, coefficients, wall_shares))
+}
+
+/// The `[solver]` table's ranges, and a kinetic energy asked of the quasi-static balance refused
+/// (docs/model.md §7).
+fn check_solver_and_balance(scene: &Scene) -> Result<(), FieldError> {
+    scene.solver.checked().map_err(|e| e.within("solver"))?;
+    if let (Some(energy), false) = (scene.balance.kinetic_energy, scene.balance.inertia) {
+        return Err(FieldError::not_allowed(
+            "balance.kinetic_energy",
+            format!("\"{}\"", energy.name()),
+            "given only with inertia = true: the quasi-static balance (Eq. 8) carries no \
+             kinetic energy (docs/model.md §7)",
+        ));
+    }
+    Ok(())
+}
+
+/// The load's top pressure P_t (Pa), the share of it that reaches the flowing column
+/// (docs/model.md §19) and the mass that moves with the grains (kg): 0, 1 and 0 without a load.
+fn applied_load(
+    scene: &Scene,
+    section: &Section,
+    gravity: f64,
+) -> Result<(f64, f64, f64), FieldError> {
+    let silo_area = section.area();
+    Ok(match &scene.load {
+        None => (0.0, 1.0, 0.0),
+        Some(load) => (
+            load.top_pressure(silo_area, gravity)
+                .map_err(|e| e.within("load"))?,
+            load.transmission()
+                .share(scene.orifice.hole(section).area, silo_area),
+            load.moving_mass(),
+        ),
+    })
 }
 
 /// The flowing column's initial height (m) and the stagnant heap's mass (kg) for the fill

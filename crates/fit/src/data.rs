@@ -272,25 +272,7 @@ impl DemRun {
         let (mut applied_pressure, mut lid_height) = (None, Vec::new());
         for item in data_lines(&source, text) {
             let (i, line) = item?;
-            let fields: Vec<f64> = line
-                .split_whitespace()
-                .map(|f| f.parse::<f64>().ok().filter(|v| v.is_finite()))
-                .collect::<Option<Vec<f64>>>()
-                .ok_or_else(|| {
-                    bad(format!(
-                        "{source}: line {}: not a row of finite numbers",
-                        i + 1
-                    ))
-                })?;
-            if !(fields.len() == 6 || fields.len() == 8) {
-                return Err(bad(format!(
-                    "{source}: line {}: {} columns, expected 6 (t, grains_inside, base_force_z, \
-                     ke_trans, ke_rot, pe_grav) or, for a forced run, 8 (and applied_pressure, \
-                     lid_z)",
-                    i + 1,
-                    fields.len()
-                )));
-            }
+            let fields = print_row(&source, i, line)?;
             if fields.len() == 8 {
                 forced(&source, i, fields[6], &mut applied_pressure)?;
                 lid_height.push(fields[7]);
@@ -306,24 +288,7 @@ impl DemRun {
             }
             first_pe.get_or_insert(fields[5]);
             times.push(fields[0]);
-            let grains = fields[1];
-            if grains < 0.0 {
-                return Err(bad(format!(
-                    "{source}: line {}, column `grains_inside`: {} grains is negative",
-                    i + 1,
-                    siloflow_check::number(grains)
-                )));
-            }
-            let settled = *first_count.get_or_insert(grains);
-            if grains.fract() != 0.0 || grains > settled {
-                return Err(bad(format!(
-                    "{source}: line {}, column `grains_inside`: {} grains is not a whole count of \
-                     at most the first row's {} (grains only leave a discharging silo)",
-                    i + 1,
-                    siloflow_check::number(grains),
-                    siloflow_check::number(settled)
-                )));
-            }
+            let grains = grains_inside(&source, i, fields[1], &mut first_count)?;
             masses.push(grains * grain_mass);
             base_force.push(-fields[2]);
         }
@@ -343,18 +308,7 @@ impl DemRun {
                 "{source}: the first row counts no grain: a discharge starts from a settled fill"
             )));
         }
-        // H = 2 pe/(M g): the column's centre of mass is at half its height.
-        let height = 2.0 * pe / (m0 * gravity);
-        let bulk_density = m0 / (silo_area * height);
-        if !(pe > 0.0 && height.is_finite() && bulk_density.is_finite() && bulk_density > 0.0) {
-            return Err(bad(format!(
-                "{source}: the first row's pe_grav_inside = {} J over {} kg of grains puts the \
-                 column's centre of mass at {} m: a settled column has a positive, finite height",
-                siloflow_check::number(pe),
-                siloflow_check::number(m0),
-                siloflow_check::number(height / 2.0)
-            )));
-        }
+        let bulk_density = settled_bulk_density(&source, pe, m0, silo_area, gravity)?;
         Ok(Self {
             source,
             times,
@@ -661,6 +615,81 @@ impl DemRun {
             ))),
         }
     }
+}
+
+/// Line `i` of the `fix print` series of `source`: 6 finite numbers (t, grains_inside,
+/// base_force_z, ke_trans, ke_rot, pe_grav), or 8 for a forced run (and applied_pressure, lid_z).
+fn print_row(source: &str, i: usize, line: &str) -> Result<Vec<f64>, FitError> {
+    let fields: Vec<f64> = line
+        .split_whitespace()
+        .map(|f| f.parse::<f64>().ok().filter(|v| v.is_finite()))
+        .collect::<Option<Vec<f64>>>()
+        .ok_or_else(|| {
+            bad(format!(
+                "{source}: line {}: not a row of finite numbers",
+                i + 1
+            ))
+        })?;
+    if !(fields.len() == 6 || fields.len() == 8) {
+        return Err(bad(format!(
+            "{source}: line {}: {} columns, expected 6 (t, grains_inside, base_force_z, \
+             ke_trans, ke_rot, pe_grav) or, for a forced run, 8 (and applied_pressure, lid_z)",
+            i + 1,
+            fields.len()
+        )));
+    }
+    Ok(fields)
+}
+
+/// The grain count `grains` of line `i`, checked: whole, not negative, at most the first row's
+/// (`first`, set from the first row): grains only leave a discharging silo.
+fn grains_inside(
+    source: &str,
+    i: usize,
+    grains: f64,
+    first: &mut Option<f64>,
+) -> Result<f64, FitError> {
+    if grains < 0.0 {
+        return Err(bad(format!(
+            "{source}: line {}, column `grains_inside`: {} grains is negative",
+            i + 1,
+            siloflow_check::number(grains)
+        )));
+    }
+    let settled = *first.get_or_insert(grains);
+    if grains.fract() != 0.0 || grains > settled {
+        return Err(bad(format!(
+            "{source}: line {}, column `grains_inside`: {} grains is not a whole count of at \
+             most the first row's {} (grains only leave a discharging silo)",
+            i + 1,
+            siloflow_check::number(grains),
+            siloflow_check::number(settled)
+        )));
+    }
+    Ok(grains)
+}
+
+/// rho_b = M0/(A_s H) (kg/m^3) of the settled column of mass `m0` (kg) whose potential energy is
+/// `pe` (J): H = 2 pe/(M0 g), its centre of mass at half its height.
+fn settled_bulk_density(
+    source: &str,
+    pe: f64,
+    m0: f64,
+    silo_area: f64,
+    gravity: f64,
+) -> Result<f64, FitError> {
+    let height = 2.0 * pe / (m0 * gravity);
+    let bulk_density = m0 / (silo_area * height);
+    if !(pe > 0.0 && height.is_finite() && bulk_density.is_finite() && bulk_density > 0.0) {
+        return Err(bad(format!(
+            "{source}: the first row's pe_grav_inside = {} J over {} kg of grains puts the \
+             column's centre of mass at {} m: a settled column has a positive, finite height",
+            siloflow_check::number(pe),
+            siloflow_check::number(m0),
+            siloflow_check::number(height / 2.0)
+        )));
+    }
+    Ok(bulk_density)
 }
 
 #[cfg(test)]
