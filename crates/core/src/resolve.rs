@@ -154,9 +154,10 @@ fn wall_coefficients(
 ) -> Result<(SliceCoefficients, WallShares), FieldError> {
     // Walters' stresses are averaged across a plane section in a slab periodic across its depth,
     // over a circle where the walls are alike (docs/model.md §3).
-    let average = match section {
-        Section::Rectangle { periodic: true, .. } => SectionAverage::PLANE,
-        _ => SectionAverage::CIRCLE,
+    let average = if section.is_periodic() {
+        SectionAverage::PLANE
+    } else {
+        SectionAverage::CIRCLE
     };
     let walls = scene
         .pressure
