@@ -22,7 +22,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .resolve()?;
 
     // Q(M) needs no integration: Eq. (8) at any mass.
-    let m0 = model.initial_mass();
+    let m0 = model.initial_flowing_mass();
     println!("M0 = {m0:.4} kg, Q(M0) = {:.6e} kg/s", model.flow_rate(m0));
     println!("Beverloo: {:.6e} kg/s", model.beverloo_flow_rate());
 

@@ -91,7 +91,7 @@ fn pressure_fit_returns_tan_delta() {
     scene.pressure = Box::new(siloflow::pressure::Walters::new(0.25, 0.5));
     let truth = scene.resolve().unwrap();
     let masses: Vec<f64> = (1..=12)
-        .map(|i| truth.initial_mass() * f64::from(i) / 12.0)
+        .map(|i| truth.initial_flowing_mass() * f64::from(i) / 12.0)
         .collect();
     let z = |m: f64| truth.height_of_mass(m);
     let data = StressData {
@@ -123,7 +123,7 @@ fn synthetic_curve(mu: f64, offset: f64, noise: Option<&mut Noise>) -> Curve {
         .unwrap();
     let discharge = Discharge::solve(&model, DEFAULT_TOLERANCE).unwrap();
     let times: Vec<f64> = (0..400).map(|i| f64::from(i) * 0.3).collect();
-    let m0 = model.initial_mass();
+    let m0 = model.initial_flowing_mass();
     let mut masses: Vec<f64> = times
         .iter()
         .map(|t| discharge.mass_at(t - offset))

@@ -181,7 +181,11 @@ fn the_footprint_budget_books_the_whole_load_and_closes() {
         .unwrap();
     let area = PI * diameter * diameter / 4.0;
     let share = (orifice / diameter).powi(2);
-    for mass in [model.initial_mass(), 0.5 * model.initial_mass(), 1e-4] {
+    for mass in [
+        model.initial_flowing_mass(),
+        0.5 * model.initial_flowing_mass(),
+        1e-4,
+    ] {
         let b = PowerBudget::at(&model, mass);
         let v = b.flow_rate / (RHO_B * area);
         assert!(rel(b.load_power, p * area * v) < 1e-13);
@@ -197,7 +201,7 @@ fn the_footprint_budget_books_the_whole_load_and_closes() {
         .resolve()
         .unwrap();
     assert_eq!(
-        PowerBudget::at(&full, full.initial_mass()).dissipated_off_footprint,
+        PowerBudget::at(&full, full.initial_flowing_mass()).dissipated_off_footprint,
         0.0
     );
 }

@@ -45,7 +45,7 @@ fn closure(mu: f64, k: f64, lambda: f64) -> Scene {
 
 fn time_and_rate(scene: &Scene) -> (f64, f64) {
     let model = scene.resolve().unwrap();
-    let q0 = model.flow_rate(model.initial_mass());
+    let q0 = model.flow_rate(model.initial_flowing_mass());
     (
         Discharge::solve(&model, DEFAULT_TOLERANCE)
             .unwrap()

@@ -73,7 +73,7 @@ fn check_outputs(scene: &Scene, options: SolverOptions) -> Result<(), TestCaseEr
         return Ok(());
     };
     for fraction in [0.0, 1e-9, 0.5, 1.0, 2.0] {
-        let m = fraction * model.initial_mass();
+        let m = fraction * model.initial_flowing_mass();
         let q = model.flow_rate(m);
         prop_assert!(q.is_finite() && q >= 0.0, "Q({m}) = {q}");
         let point = serde_json::to_value(CurvePoint::at(&model, m)).unwrap();

@@ -39,7 +39,7 @@ fn hard_case(name: &str, outcome: Outcome) -> Discharge {
     let (_, model) = Scene::load(reference["scene"].as_str().unwrap()).unwrap();
     let discharge = Discharge::solve(&model, DEFAULT_TOLERANCE).unwrap();
     assert_eq!(discharge.end().outcome, outcome);
-    let m0 = model.initial_mass();
+    let m0 = model.initial_flowing_mass();
     assert!((discharge.residual_mass() - number(&reference["residual_mass"])).abs() <= 1e-12 * m0);
     let time = number(&reference["discharge_time"]);
     if time == 0.0 {
@@ -115,7 +115,7 @@ hard_cases! {
     };
     asymptotic => Asymptotic, |d: &Discharge| {
         assert_eq!(d.model().converging_friction_number(), 1.0);
-        let m0 = d.model().initial_mass();
+        let m0 = d.model().initial_flowing_mass();
         assert!((d.residual_mass() / (1e-9 * m0) - 1.0).abs() < 1e-15);
         assert!(!d.end().outcome.is_arrested());
     };

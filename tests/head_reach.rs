@@ -186,7 +186,7 @@ fn the_energy_budget_closes_above_the_reach() {
     let m_r = RHO_B * silo_area() * z_r;
     let at_reach = PowerBudget::at(&model, m_r);
     assert_eq!(at_reach.dissipated_above_reach, 0.0);
-    for mass in [0.9, 0.5, 0.3].map(|f| f * model.initial_mass()) {
+    for mass in [0.9, 0.5, 0.3].map(|f| f * model.initial_flowing_mass()) {
         let b = PowerBudget::at(&model, mass);
         let z = mass / (RHO_B * silo_area());
         assert!(rel(b.dissipated_above_reach_per_flow_rate, G * (z - z_r)) < 1e-13);
@@ -216,7 +216,7 @@ fn the_energy_budget_closes_above_the_reach_under_mu_i() {
         .unwrap();
     let m_r = RHO_B * silo_area() * 2.0 * H;
     let at_reach = PowerBudget::at(&model, m_r);
-    for mass in [0.9, 0.5, 0.3].map(|f| f * model.initial_mass()) {
+    for mass in [0.9, 0.5, 0.3].map(|f| f * model.initial_flowing_mass()) {
         let b = PowerBudget::at(&model, mass);
         let balance = b.outflow_power + b.dissipated_power;
         assert!(
@@ -243,7 +243,7 @@ fn the_reach_stands_on_the_heaps_false_floor() {
     assert!(heap > 0.0);
     let (z_r, k) = (1.5 * H, torricelli_scale());
     let column = RHO_B * silo_area();
-    for flowing in [0.6, 0.1, 0.01].map(|f| f * model.initial_mass()) {
+    for flowing in [0.6, 0.1, 0.01].map(|f| f * model.initial_flowing_mass()) {
         let z = flowing / column;
         let expected = k * z.min(z_r).sqrt();
         assert!(rel(model.silo_flow_rate(heap + flowing), expected) < 1e-14);

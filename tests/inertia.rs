@@ -91,12 +91,13 @@ fn start_up_from_rest() {
     let startup = discharge.startup_time().unwrap();
     // A few relaxation times tau(M0) = M0 r^2 (A_o/A_s)^2/Q: the flow needs them to build up.
     let ratio = model.orifice.density_ratio * model.orifice.area / model.silo_area;
-    let tau = model.initial_mass() * ratio * ratio / model.flow_rate(model.initial_mass());
+    let tau = model.initial_flowing_mass() * ratio * ratio
+        / model.flow_rate(model.initial_flowing_mass());
     assert!(
         startup > tau && startup < 20.0 * tau,
         "startup {startup}, tau {tau}"
     );
-    assert!(discharge.peak_flow_rate().unwrap() >= model.flow_rate(model.initial_mass()));
+    assert!(discharge.peak_flow_rate().unwrap() >= model.flow_rate(model.initial_flowing_mass()));
     // Quasi-static scenes report neither.
     let quasi = Discharge::solve(&Scene::paper().resolve().unwrap(), DEFAULT_TOLERANCE).unwrap();
     assert_eq!((quasi.peak_flow_rate(), quasi.startup_time()), (None, None));
@@ -142,7 +143,7 @@ fn inertia_stops_an_arrest_with_the_grains_at_rest() {
     let discharge = solve(&model, 1e-9);
     assert_eq!(discharge.end().outcome, Outcome::Arrested);
     let residual = discharge.residual_mass();
-    assert!(residual > 0.0 && residual < model.initial_mass());
+    assert!(residual > 0.0 && residual < model.initial_flowing_mass());
     // Where the grains stopped, friction holds them: the head at rest is not positive.
     assert!(model.balance.head(model.height_of_mass(residual)) <= 0.0);
     assert_eq!(
@@ -157,10 +158,10 @@ fn overweight_raises_the_end_of_discharge_flow_rate() {
     let mut loaded = Scene::paper();
     loaded.load = Some(Box::new(Overweight::new(0.1)));
     let loaded = loaded.resolve().unwrap();
-    let m = 0.02 * free.initial_mass();
+    let m = 0.02 * free.initial_flowing_mass();
     assert!(loaded.flow_rate(m) > free.flow_rate(m));
     // It rises as the silo empties (EPL 123, 14004): Q near the end above Q at the start.
-    assert!(loaded.flow_rate(0.0) > loaded.flow_rate(loaded.initial_mass()));
+    assert!(loaded.flow_rate(0.0) > loaded.flow_rate(loaded.initial_flowing_mass()));
 }
 
 #[test]
@@ -177,7 +178,7 @@ fn tall_column_overweight_head_cancels_its_wall_dissipation_when_mu_kw_equals_b(
     let free = scene.resolve().unwrap();
     scene.load = Some(Box::new(Overweight::new(1.0)));
     let loaded = scene.resolve().unwrap();
-    let m0 = free.initial_mass();
+    let m0 = free.initial_flowing_mass();
     assert!(rel(loaded.flow_rate(m0), free.flow_rate(m0)) < 1e-10);
     // Near the base, where e^{-x} is not small, the load does raise the flow.
     assert!(loaded.flow_rate(1e-3 * m0) > free.flow_rate(1e-3 * m0));
@@ -215,7 +216,7 @@ fn a_dominant_overweight_falls_freely() {
     let d = Discharge::solve(&model, 2.879937736149042e-13).unwrap();
     assert!(rel(d.discharge_time(), 371.69115387471518) < 5e-10);
     let half = 1719046.5462114470;
-    let m0 = model.initial_mass();
+    let m0 = model.initial_flowing_mass();
     assert!(rel(m0, 2.0 * half) < 1e-15);
     assert!((d.mass_at(262.82531141600432) - half).abs() / m0 < 5e-10);
 }
@@ -233,7 +234,7 @@ fn an_affine_head_under_a_heavy_overweight_keeps_its_digits() {
     // M(t), whose representation once ran out of pieces, inverts back to its time.
     let half = 0.5 * d.discharge_time();
     let mass = d.mass_at(half);
-    assert!(mass > 0.0 && mass < model.initial_mass());
+    assert!(mass > 0.0 && mass < model.initial_flowing_mass());
     assert!(rel(d.time_to_reach(mass), half) < 1e-9);
 }
 
@@ -265,7 +266,7 @@ mod references {
             )
             .unwrap();
             let rel = |a: f64, b: &Value| (a / b.as_f64().unwrap() - 1.0).abs();
-            let m0 = model.initial_mass();
+            let m0 = model.initial_flowing_mass();
             let mut mass: f64 = 0.0;
             for s in case["samples"].as_array().unwrap() {
                 let (t, m) = (s["time"].as_f64().unwrap(), s["mass"].as_f64().unwrap());
@@ -341,7 +342,7 @@ fn a_rush_at_the_end_of_a_long_discharge_is_left_to_the_tail() {
     let (eps2, quasi_static) = emptied_near_the_quasi_static_discharge(&model, &inertial);
     assert!(eps2 < 5e-9);
     let half = 0.5 * quasi_static.discharge_time();
-    let m0 = model.initial_mass();
+    let m0 = model.initial_flowing_mass();
     assert!((inertial.mass_at(half) - quasi_static.mass_at(half)).abs() < 1e-8 * m0);
     assert_eq!(inertial.mass_at(inertial.discharge_time()), 0.0);
 }
@@ -386,6 +387,6 @@ fn a_free_creep_of_1e11_s_ends_at_the_tail() {
     let (eps2, quasi_static) = emptied_near_the_quasi_static_discharge(&model, &inertial);
     assert!(quasi_static.discharge_time() > 1e11);
     let half = 0.5 * quasi_static.discharge_time();
-    let m0 = model.initial_mass();
+    let m0 = model.initial_flowing_mass();
     assert!((inertial.mass_at(half) - quasi_static.mass_at(half)).abs() < eps2 * m0);
 }

@@ -63,7 +63,7 @@ fn solve(model: &Model) -> Discharge {
 
 /// The masses of a discharge, M0 down to a fiftieth of it.
 fn masses(model: &Model) -> impl Iterator<Item = f64> + '_ {
-    (0..50).map(|i| model.initial_mass() * (1.0 - f64::from(i) / 50.0))
+    (0..50).map(|i| model.initial_flowing_mass() * (1.0 - f64::from(i) / 50.0))
 }
 
 /// No load, a load whose footprint stress stays below the threshold, and the limit P_ref -> oo
@@ -169,7 +169,7 @@ fn the_load_is_screened_by_the_walls_as_a_surcharge() {
     assert!(excess(onset * 0.9999) > 0.0);
     // The fill reaches above the onset: the first rate is the free one (the runs' Q_ini).
     assert!(onset < 0.049);
-    let m0 = loaded.initial_mass();
+    let m0 = loaded.initial_flowing_mass();
     assert_eq!(loaded.flow_rate(m0), free.flow_rate(m0));
 }
 

@@ -91,7 +91,7 @@ fn mu_i_with_equal_frictions_is_quasi_static() {
         alpha: 1.2,
     }));
     for fraction in [1.0, 0.5, 0.01] {
-        let m = fraction * quasi.initial_mass();
+        let m = fraction * quasi.initial_flowing_mass();
         assert!(rel(rheology.flow_rate(m), quasi.flow_rate(m)) < 1e-15);
     }
     let t = |m| {
@@ -108,7 +108,7 @@ fn mu_i_flow_rate_solves_its_equation() {
     let (_, model) = Scene::load(include_str!("../examples/scenes/mu_i.toml")).unwrap();
     let (mu_s, alpha) = (model.friction.mu, model.friction.alpha);
     for fraction in [1.0, 0.3, 0.02] {
-        let m = fraction * model.initial_mass();
+        let m = fraction * model.initial_flowing_mass();
         let z = model.height_of_mass(m);
         let q = model.flow_rate(m);
         let mu = model.effective_friction(z, q);
@@ -125,8 +125,11 @@ fn mu_i_flow_rate_solves_its_equation() {
         .0;
     at_rest.dissipation = Box::new(QuasiStatic { mu: mu_s, alpha });
     assert!(
-        model.flow_rate(model.initial_mass())
-            < at_rest.resolve().unwrap().flow_rate(model.initial_mass())
+        model.flow_rate(model.initial_flowing_mass())
+            < at_rest
+                .resolve()
+                .unwrap()
+                .flow_rate(model.initial_flowing_mass())
     );
 }
 
@@ -165,7 +168,7 @@ fn flow_rate_squared_is_affine_and_decreasing_in_friction() {
         let mut s = Scene::paper();
         s.dissipation = Box::new(QuasiStatic { mu, alpha: 2.5 });
         let model = s.resolve().unwrap();
-        model.flow_rate(model.initial_mass()).powi(2)
+        model.flow_rate(model.initial_flowing_mass()).powi(2)
     };
     let (a, b, c) = (q2(0.10), q2(0.15), q2(0.20));
     assert!(a > b && b > c);
@@ -175,7 +178,7 @@ fn flow_rate_squared_is_affine_and_decreasing_in_friction() {
 /// gravity + load = outflow + dissipated in the quasi-static balance (Appendix B).
 fn assert_budget_closes(model: &siloflow::core::Model) {
     for fraction in [1.0, 0.6, 0.2, 0.01] {
-        let b = PowerBudget::at(model, fraction * model.initial_mass());
+        let b = PowerBudget::at(model, fraction * model.initial_flowing_mass());
         let input = b.gravity_power + b.load_power;
         let output = b.outflow_power + b.dissipated_power;
         assert!(
@@ -214,7 +217,7 @@ fn kinetic_power_of_a_torricelli_discharge() {
     // Inviscid: Q = K sqrt(z), so M dQ/dM = Q/2 and dK/dt = -Q^3/(rho_b A_s)^2.
     let (_, model) = Scene::load(include_str!("../examples/scenes/inviscid.toml")).unwrap();
     let column = model.bulk_density * model.silo_area;
-    let b = PowerBudget::at(&model, 0.4 * model.initial_mass());
+    let b = PowerBudget::at(&model, 0.4 * model.initial_flowing_mass());
     assert!(rel(b.kinetic_power, -b.flow_rate.powi(3) / (column * column)) < 1e-12);
     // The paper's Fig. 4: dissipation per unit flow is g z minus the outflow's share.
     assert!(
@@ -284,7 +287,8 @@ fn mu_i_discharge_agrees_between_two_methods() {
         assert!(rel(quadrature.discharge_time(), regularised.discharge_time()) < 1e-10);
         let t = 0.5 * quadrature.discharge_time();
         assert!(
-            (quadrature.mass_at(t) - regularised.mass_at(t)).abs() < 1e-10 * model.initial_mass()
+            (quadrature.mass_at(t) - regularised.mass_at(t)).abs()
+                < 1e-10 * model.initial_flowing_mass()
         );
     }
 }
@@ -322,7 +326,7 @@ fn mu_i_inertial_number_and_friction_match_their_definitions() {
     );
     let area = std::f64::consts::PI * silo * silo / 4.0;
     for fraction in [1.0, 0.5, 0.05] {
-        let m = fraction * model.initial_mass();
+        let m = fraction * model.initial_flowing_mass();
         let z = model.height_of_mass(m);
         for q in [1e-4, 3e-3, 2e-2] {
             let sigma = model.stresses.sigma_rr_mean(z);

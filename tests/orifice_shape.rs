@@ -114,9 +114,12 @@ fn a_hexagon_flows_as_a_circle_of_its_size_scaled_by_its_area() {
         .resolve()
         .unwrap();
     let ratio = 2.0 * SQRT_3 / std::f64::consts::PI;
-    assert_eq!(hexagon.initial_mass(), circle.initial_mass());
+    assert_eq!(
+        hexagon.initial_flowing_mass(),
+        circle.initial_flowing_mass()
+    );
     for fraction in [1.0, 0.5, 0.1, 0.01] {
-        let m = fraction * circle.initial_mass();
+        let m = fraction * circle.initial_flowing_mass();
         let (qh, qc) = (hexagon.flow_rate(m), circle.flow_rate(m));
         assert!(
             (qh / (ratio * qc) - 1.0).abs() < 1e-14,
@@ -157,7 +160,7 @@ fn the_orifice_fit_reads_the_shapes_size_field() {
             let circle = scene_with(&format!("type = \"circle\"\ndiameter = {f}\nk = {K}\n"))
                 .resolve()
                 .unwrap();
-            ratio * circle.flow_rate(circle.initial_mass())
+            ratio * circle.flow_rate(circle.initial_flowing_mass())
         })
         .collect();
     let fit = fit_orifice(&scene, &sizes, &rates, OrificeModel::Eq8, false).unwrap();

@@ -11,7 +11,7 @@ use siloflow::core::{DEFAULT_TOLERANCE, Discharge, Outcome, Scene, Square};
 #[test]
 fn initial_flow_rate_matches_the_textbook_equation_8() {
     let model = Scene::paper().resolve().unwrap();
-    let m0 = model.initial_mass();
+    let m0 = model.initial_flowing_mass();
     let q0 = model.flow_rate(m0);
     assert!(rel(q0, textbook_flow_rate(&Params::paper(), m0)) < 1e-9);
     // 50-digit mpmath value of the same formula (tools/reference/discharge_times.py).
@@ -41,7 +41,7 @@ fn textbook_agreement_along_the_discharge_and_for_other_scenes() {
     ] {
         let model = p.model();
         for fraction in [1.0, 0.5, 0.1, 0.01] {
-            let m = fraction * model.initial_mass();
+            let m = fraction * model.initial_flowing_mass();
             assert!(
                 rel(model.flow_rate(m), textbook_flow_rate(&p, m)) < 1e-9,
                 "{p:?} at {fraction}"

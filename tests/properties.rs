@@ -130,7 +130,7 @@ proptest! {
     fn flow_rate_grows_with_the_orifice(p in any_params(), grow in 1.0f64..1.5, fraction in 0.0f64..1.0) {
         let small = p.model();
         let large = Params { orifice_diameter: (p.orifice_diameter * grow).min(0.9 * p.silo_diameter), ..p }.model();
-        let m = fraction * small.initial_mass();
+        let m = fraction * small.initial_flowing_mass();
         let (q1, q2) = (small.flow_rate(m), large.flow_rate(m));
         prop_assert!(q1.is_finite() && q1 >= 0.0 && q2.is_finite());
         prop_assert!(q1 <= q2 * (1.0 + 1e-12), "{} > {}", q1, q2);
@@ -164,9 +164,9 @@ proptest! {
         let discharge = Discharge::solve(&model, DEFAULT_TOLERANCE).unwrap();
         let total = discharge.discharge_time();
         prop_assert!(total.is_finite() && total >= 0.0);
-        prop_assert_eq!(discharge.mass_at(0.0), model.initial_mass());
+        prop_assert_eq!(discharge.mass_at(0.0), model.initial_flowing_mass());
         prop_assert_eq!(discharge.mass_at(total * 1.5 + 1.0), discharge.residual_mass());
-        let mut previous = model.initial_mass();
+        let mut previous = model.initial_flowing_mass();
         for i in 0..=200 {
             let m = discharge.mass_at(total * i as f64 / 200.0);
             prop_assert!(m.is_finite() && m >= 0.0 && m <= previous);

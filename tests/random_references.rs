@@ -29,7 +29,7 @@ fn random_scenes_match_their_high_precision_references() {
         );
         let m0 = number(&case["initial_mass"]);
         assert!(
-            (model.initial_mass() / m0 - 1.0).abs() <= 4.0 * f64::EPSILON,
+            (model.initial_flowing_mass() / m0 - 1.0).abs() <= 4.0 * f64::EPSILON,
             "{name}"
         );
         let residual = (discharge.residual_mass() - number(&case["residual_mass"])).abs() / m0;

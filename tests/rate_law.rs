@@ -93,7 +93,7 @@ fn an_external_rate_law_is_the_friction_the_balance_charges() {
     let (d, rho_p, rho_b, silo) = (0.001f64, 2500.0f64, 1475.0f64, 0.030f64);
     let area = std::f64::consts::PI * silo * silo / 4.0;
     for fraction in [1.0, 0.3] {
-        let z = model.height_of_mass(fraction * model.initial_mass());
+        let z = model.height_of_mass(fraction * model.initial_flowing_mass());
         let sigma = model.stresses.sigma_rr_mean(z);
         for q in [1e-4, 3e-3] {
             let i = q * d * rho_p.sqrt() / (rho_b * area * (0.5 * silo) * sigma.sqrt());
@@ -120,7 +120,7 @@ fn an_external_rate_law_solves_as_its_fixed_point() {
         .unwrap()
     };
     for fraction in [0.9, 0.4, 0.05] {
-        let m = fraction * model.initial_mass();
+        let m = fraction * model.initial_flowing_mass();
         let q = model.flow_rate(m);
         let mu = model.effective_friction(model.height_of_mass(m), q);
         assert!(mu > MU_S + 0.01 * SPAN && mu < MU_S + SPAN, "mu = {mu}");

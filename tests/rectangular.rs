@@ -95,7 +95,12 @@ fn a_square_section_is_a_cylinder_of_the_same_hydraulic_diameter() {
             "{z}"
         );
     }
-    assert!(rel(square.initial_mass(), 4.0 / PI * cylinder.initial_mass()) < 1e-15);
+    assert!(
+        rel(
+            square.initial_flowing_mass(),
+            4.0 / PI * cylinder.initial_flowing_mass()
+        ) < 1e-15
+    );
     let ratio = time_to_empty(&square) / time_to_empty(&cylinder);
     assert!(rel(ratio, 4.0 / PI) < 1e-11, "{ratio}");
 
@@ -176,7 +181,7 @@ fn a_square_slot_is_the_square_orifice() {
         assert_eq!(slot.orifice.area, square.orifice.area);
         assert_eq!(slot.converging_zone, square.converging_zone);
         assert_eq!(slot.beverloo_flow_rate(), square.beverloo_flow_rate());
-        let m0 = slot.initial_mass();
+        let m0 = slot.initial_flowing_mass();
         assert_eq!(slot.flow_rate(0.5 * m0), square.flow_rate(0.5 * m0));
         assert_eq!(time_to_empty(&slot), time_to_empty(&square));
     }
@@ -250,7 +255,7 @@ fn dimensional_scaling() {
         scene.resolve().unwrap()
     };
     let (one, three) = (build(1.0), build(3.0));
-    let q = |m: &Model| m.flow_rate(m.initial_mass());
+    let q = |m: &Model| m.flow_rate(m.initial_flowing_mass());
     assert!(q(&one) > 0.0);
     let rates = q(&three) / q(&one);
     assert!(rel(rates, 3f64.powf(2.5)) < 1e-13, "{rates}");
@@ -306,9 +311,9 @@ fn a_very_thin_cell_and_a_slot_nearly_as_wide_as_the_box() {
             assert!(t.is_finite() && t >= 0.0, "{silo} {alpha}: {t}");
             for i in 0..=10 {
                 let m = discharge.mass_at(t * f64::from(i) / 10.0);
-                assert!(m.is_finite() && m >= 0.0 && m <= model.initial_mass());
+                assert!(m.is_finite() && m >= 0.0 && m <= model.initial_flowing_mass());
             }
-            let q0 = model.flow_rate(model.initial_mass());
+            let q0 = model.flow_rate(model.initial_flowing_mass());
             match end.outcome {
                 Outcome::Emptied => assert!(q0 > 0.0 && discharge.residual_mass() == 0.0),
                 Outcome::Arrested => assert!(discharge.residual_mass() > 0.0),

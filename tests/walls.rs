@@ -63,8 +63,8 @@ fn frictionless_plates_are_the_periodic_slab() {
                 1.2,
             ));
             let (a, b) = (plates.model(), periodic.model());
-            let m0 = a.initial_mass();
-            assert!(rel(m0, b.initial_mass()) < 1e-15);
+            let m0 = a.initial_flowing_mass();
+            assert!(rel(m0, b.initial_flowing_mass()) < 1e-15);
             for mass in evenly_spaced(m0, 0.0, 9) {
                 let (qa, qb) = (a.flow_rate(mass), b.flow_rate(mass));
                 assert!(
@@ -223,8 +223,10 @@ fn the_budget_closes_in_every_box() {
                     .resolve()
                     .unwrap();
                 for fraction in [1.0, 0.5, 0.05] {
-                    let b =
-                        siloflow::core::PowerBudget::at(&model, fraction * model.initial_mass());
+                    let b = siloflow::core::PowerBudget::at(
+                        &model,
+                        fraction * model.initial_flowing_mass(),
+                    );
                     let parts = b.dissipated_upper
                         + b.dissipated_converging
                         + b.dissipated_above_reach

@@ -8,7 +8,7 @@ use siloflow_core::{DEFAULT_TOLERANCE, Discharge, Method, Scene, SolverOptions};
 /// One Q(M) evaluation on the default scene.
 fn flow_rate(c: &mut Criterion) {
     let model = Scene::paper().resolve().unwrap();
-    let m0 = model.initial_mass();
+    let m0 = model.initial_flowing_mass();
     c.bench_function("flow_rate/default", |b| {
         let mut mass = 0.5 * m0;
         b.iter(|| {

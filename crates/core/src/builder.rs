@@ -22,10 +22,10 @@ use crate::{BalanceOptions, Model, Scene, SolverOptions};
 ///     .dissipation(QuasiStatic { mu: 0.2, alpha: 2.5 })
 ///     .resolve()?;
 /// let discharge = Discharge::solve(&model, 1e-10)?;
-/// let q = model.flow_rate(0.5 * model.initial_mass());     // kg/s, Eq. (8)
+/// let q = model.flow_rate(0.5 * model.initial_flowing_mass());     // kg/s, Eq. (8)
 /// let t = discharge.discharge_time();                      // s
 /// let grid: Vec<f64> = (0..=10).map(|i| discharge.mass_at(t * i as f64 / 10.0)).collect();
-/// assert!(q > 0.0 && grid[0] == model.initial_mass() && grid[10] == 0.0);
+/// assert!(q > 0.0 && grid[0] == model.initial_flowing_mass() && grid[10] == 0.0);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 ///
@@ -48,7 +48,7 @@ use crate::{BalanceOptions, Model, Scene, SolverOptions};
 ///     })
 ///     .dissipation(QuasiStatic { mu: 0.08, alpha: 5.003 })
 ///     .resolve()?;
-/// assert!((model.initial_mass() - 1475.0 * 0.08 * 0.005 * 0.15).abs() < 1e-15);
+/// assert!((model.initial_flowing_mass() - 1475.0 * 0.08 * 0.005 * 0.15).abs() < 1e-15);
 /// assert!(Discharge::solve(&model, 1e-12)?.discharge_time() > 0.0);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```

@@ -196,7 +196,7 @@ mod tests {
         let model = scene.resolve().unwrap();
         assert_eq!(model.orifice.effective_size, 0.008 - 1.72 * 0.001);
         assert_eq!(model.friction.mu, 0.25);
-        assert!((model.initial_mass() - 0.2).abs() < 1e-16);
+        assert!((model.initial_flowing_mass() - 0.2).abs() < 1e-16);
         assert!(scene.silo.fill_height.is_none());
         assert_eq!(scene.field_value("dissipation.mu"), Ok(Some(0.25)));
         assert_eq!(scene.field_value("silo.fill_height"), Ok(None));

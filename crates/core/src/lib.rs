@@ -7,7 +7,7 @@
 //! ```
 //! use siloflow_core::{Discharge, Scene, DEFAULT_TOLERANCE};
 //! let model = Scene::paper().resolve()?;
-//! let q0 = model.flow_rate(model.initial_mass());
+//! let q0 = model.flow_rate(model.initial_flowing_mass());
 //! assert!((q0 - 0.003011).abs() < 5e-7); // docs/model.md §9
 //! let discharge = Discharge::solve(&model, DEFAULT_TOLERANCE)?;
 //! assert!((discharge.discharge_time() - 116.9).abs() < 0.1);

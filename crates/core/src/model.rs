@@ -98,8 +98,9 @@ impl Model {
         self.silo_mass(FILL_HEIGHT_RANGE.1)
     }
 
-    /// M(0) = rho_b A_s z(0) of the flowing column (kg).
-    pub fn initial_mass(&self) -> f64 {
+    /// M(0) = rho_b A_s z(0), the flowing column's mass when the orifice opens, without a stagnant
+    /// heap (kg, §15; [`Self::initial_silo_mass`] includes it).
+    pub fn initial_flowing_mass(&self) -> f64 {
         self.mass_at_height(self.initial_height)
     }
 

@@ -211,7 +211,7 @@ impl Summary {
             redirection_factor: coefficients.redirection_factor,
             wall_stress_ratio: coefficients.wall_stress_ratio,
             converging_friction_number: model.converging_friction_number(),
-            initial_flow_rate: model.flow_rate(model.initial_mass()),
+            initial_flow_rate: model.flow_rate(model.initial_flowing_mass()),
             beverloo_flow_rate: model.beverloo_flow_rate(),
             beverloo_prefactor: model.beverloo_prefactor(),
             hagen_flow_rate: model.hagen_flow_rate(),

@@ -187,7 +187,8 @@ pub fn dem_deck(scene: &Scene, options: &DemOptions) -> Result<DemDeck, FieldErr
         two_figures_down(options.rayleigh_fraction * rayleigh_time(d / 2.0, rho_p, options));
     let output = output_name(options.friction, hole);
     let geometry = Geometry::new(walls, d, model.initial_silo_mass() / rho_p, model.gravity);
-    let drain_estimate = model.initial_mass() / model.flow_rate(model.initial_mass()).max(1e-300);
+    let drain_estimate =
+        model.initial_flowing_mass() / model.flow_rate(model.initial_flowing_mass()).max(1e-300);
     let files = vec![
         (
             "settle.in".to_owned(),

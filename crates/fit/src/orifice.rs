@@ -91,7 +91,7 @@ impl OrificeRates {
                     .base
                     .with_fields(&[self.size_field.as_str(), "orifice.k"], &[size, k])?
                     .resolve()?;
-                Ok(model.flow_rate(model.initial_mass()))
+                Ok(model.flow_rate(model.initial_flowing_mass()))
             }
         }
     }

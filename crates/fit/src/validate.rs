@@ -195,7 +195,7 @@ mod tests {
         }
         assert!(v.rms_mass_error < 1e-12);
         // Between 80 % and 40 % of M0, Q varies by a few per cent around Q(60 % M0).
-        let q60 = model.flow_rate(0.6 * model.initial_mass());
+        let q60 = model.flow_rate(0.6 * model.initial_flowing_mass());
         assert!((v.plateau_flow_rate.data.unwrap() / q60 - 1.0).abs() < 0.05);
         // Data that open 2 s late: every time to a fraction is 2 s longer than the model's,
         // the plateau and the residual unchanged.

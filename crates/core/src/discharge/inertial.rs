@@ -166,7 +166,7 @@ impl InertialIntegration {
         tolerance: f64,
         max_steps: usize,
     ) -> Result<Self, SolveError> {
-        let m0 = model.initial_mass();
+        let m0 = model.initial_flowing_mass();
         let q_scale = model.flow_rate(m0);
         let mut system = InertialSystem::new(model, inertia);
         let (stop_mass, stop) = Self::stop(model, quasi_static_end);
@@ -210,7 +210,7 @@ impl InertialIntegration {
     /// Where the integration stops, and why: near the empty base, on the asymptotic approach, or
     /// (under mu(I)) within 1e-9 (M0 - M*) of the static arrest M*.
     fn stop(model: &Model, quasi_static_end: &EndPoint) -> (f64, Stop) {
-        let m0 = model.initial_mass();
+        let m0 = model.initial_flowing_mass();
         let resting = model.mass_at_height(quasi_static_end.height);
         match quasi_static_end.outcome {
             Outcome::Asymptotic => (resting, Stop::Asymptotic),
@@ -236,7 +236,7 @@ impl InertialIntegration {
     ) -> Result<Integration<Vector2<f64>>, SolveError> {
         let model = &refiner.model;
         let (stop_mass, q_scale) = (refiner.stop_mass, refiner.q_scale);
-        let m0 = model.initial_mass();
+        let m0 = model.initial_flowing_mass();
         let event = Event::<Vector2<f64>> {
             value: Box::new(move |y| ((y[0] - stop_mass) / m0).min(y[1] / q_scale)),
             slope: Box::new(move |y, dy| {
@@ -330,7 +330,7 @@ impl InertialIntegration {
     ) -> (Outcome, f64, Option<Tail>) {
         let model = &refiner.model;
         let (stop_mass, q_scale) = (refiner.stop_mass, refiner.q_scale);
-        let m0 = model.initial_mass();
+        let m0 = model.initial_flowing_mass();
         let event_time = integration.end_time();
         let last = integration.value_at(event_time);
         if last[1] / q_scale <= (last[0] - stop_mass) / m0 {

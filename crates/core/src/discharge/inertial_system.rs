@@ -40,7 +40,7 @@ impl<'a> InertialSystem<'a> {
         Self {
             model,
             inertia,
-            mass_floor: 1e-12 * model.initial_mass(),
+            mass_floor: 1e-12 * model.initial_flowing_mass(),
             inverse: Matrix2::identity(),
             evaluations: Evaluations::default(),
         }
@@ -204,7 +204,7 @@ mod tests {
 
     fn jacobian_matches(model: &Model) {
         let mut system = InertialSystem::new(model, Inertia::new(KineticEnergy::PlugFlow));
-        let m0 = model.initial_mass();
+        let m0 = model.initial_flowing_mass();
         for (m, q) in [
             (m0, 0.5 * model.flow_rate(m0)),
             (0.1 * m0, 1.1 * model.flow_rate(0.1 * m0)),

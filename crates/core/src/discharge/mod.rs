@@ -379,7 +379,7 @@ impl Discharge {
             return if self.model.inertia.is_some() {
                 0.0
             } else {
-                self.model.flow_rate(self.model.initial_mass())
+                self.model.flow_rate(self.model.initial_flowing_mass())
             };
         }
         trajectory.flow_rate_at(time).max(0.0)

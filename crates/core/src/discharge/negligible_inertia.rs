@@ -52,7 +52,7 @@ impl NegligibleInertia {
         if !(theta <= NEGLIGIBLE * tolerance) {
             return Ok(None);
         }
-        let m0 = model.initial_mass();
+        let m0 = model.initial_flowing_mass();
         let q0 = model.flow_rate(m0);
         let moving = inertia.mass_factor * m0 + model.overweight_mass;
         let tau = lambda * moving / (share * q0);

@@ -129,7 +129,7 @@ pub fn quasi_static(
             })
         }
         QuasiStaticMethod::FixedStep | QuasiStaticMethod::DormandPrince => {
-            let m0 = model.initial_mass();
+            let m0 = model.initial_flowing_mass();
             let m_end = model.mass_at_height(map.end_height);
             let event = Event::falls_to(event_mass);
             let rate = |m: f64| -model.flow_rate(m);
