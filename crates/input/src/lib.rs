@@ -1,5 +1,5 @@
 //! The TOML input layer of siloflow, with nothing of silos in it: text files read within a size
-//! limit ([`text_file`]), dotted field paths found in the text ([`locate`]), serde's and toml's
+//! limit ([`text_file`]), dotted field paths found in the text ([`mod@locate`]), serde's and toml's
 //! parse errors rewritten in the user's words for a document described by a [`Schema`]
 //! ([`explain`]), and the names a typetag trait has registered ([`registered_names`]).
 //!
