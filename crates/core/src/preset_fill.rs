@@ -90,6 +90,53 @@ struct Addition {
     at: usize,
 }
 
+/// The wall friction of `preset` on walls of `surface` (EN 1991-4 Table 4.1's category, §17), or
+/// the refusal of a surface for a preset whose wall friction is the paper's DEM value.
+fn preset_wall_friction(
+    preset: MaterialPreset,
+    surface: Option<WallSurface>,
+) -> Result<f64, FieldError> {
+    preset
+        .properties()
+        .wall_friction
+        .on(surface)
+        .ok_or_else(|| {
+            FieldError::not_allowed(
+                "material.wall_surface",
+                format!(
+                    "\"{}\"",
+                    <&str>::from(surface.unwrap_or(WallSurface::Smooth))
+                ),
+                &format!(
+                    "absent for preset \"{}\", whose wall friction is the paper's DEM value: give \
+                 pressure.wall_friction instead",
+                    preset.name()
+                ),
+            )
+        })
+}
+
+/// t_max, the roughest walls' tan(phi) at Walters' `tan_delta`: the walls' of friction
+/// `wall_friction`, or the plates' of `plate_friction` where a box's are rougher (§4, §17).
+fn roughest_wall_yield(
+    tan_delta: f64,
+    wall_friction: f64,
+    plate_friction: Option<f64>,
+) -> Result<f64, FieldError> {
+    let internal = siloflow_pressure::InternalFriction::new(tan_delta);
+    let plates = plate_friction.map_or(0.0, |mu| internal.wall_yield_tan_phi(mu));
+    let tan_phi = internal.wall_yield_tan_phi(wall_friction).max(plates);
+    if !(tan_phi.is_finite() && tan_phi > 0.0) {
+        return Err(FieldError::new(
+            "pressure.wall_friction",
+            wall_friction,
+            "> 0 with tan_delta > 0 where material.preset sets the closure: its alpha is \
+             1/(c_o tan(phi)) (docs/model.md §17); or give [dissipation]",
+        ));
+    }
+    Ok(tan_phi)
+}
+
 /// What `preset` adds to `document` (docs/model.md §17).
 fn fill(
     document: &DeTable<'_>,
@@ -98,20 +145,7 @@ fn fill(
     at: usize,
 ) -> Result<Addition, FieldError> {
     let properties = preset.properties();
-    let wall_friction = properties.wall_friction.on(surface).ok_or_else(|| {
-        FieldError::not_allowed(
-            "material.wall_surface",
-            format!(
-                "\"{}\"",
-                <&str>::from(surface.unwrap_or(WallSurface::Smooth))
-            ),
-            &format!(
-                "absent for preset \"{}\", whose wall friction is the paper's DEM value: give \
-                 pressure.wall_friction instead",
-                preset.name()
-            ),
-        )
-    })?;
+    let wall_friction = preset_wall_friction(preset, surface)?;
     let table = |name: &str| {
         document
             .get(name)
@@ -159,21 +193,11 @@ fn fill(
         section("orifice", &[("k", float(k))]);
     }
     if table("dissipation").is_none() {
-        let tan_delta = number("pressure", "tan_delta").unwrap_or(tan_delta);
-        let wall_friction = number("pressure", "wall_friction").unwrap_or(wall_friction);
-        // t_max, the roughest walls' tan(phi): the plates' where a box's are rougher (§4).
-        let internal = siloflow_pressure::InternalFriction::new(tan_delta);
-        let plates =
-            number("silo", "plate_friction").map_or(0.0, |mu| internal.wall_yield_tan_phi(mu));
-        let tan_phi = internal.wall_yield_tan_phi(wall_friction).max(plates);
-        if !(tan_phi.is_finite() && tan_phi > 0.0) {
-            return Err(FieldError::new(
-                "pressure.wall_friction",
-                wall_friction,
-                "> 0 with tan_delta > 0 where material.preset sets the closure: its alpha is \
-                 1/(c_o tan(phi)) (docs/model.md §17); or give [dissipation]",
-            ));
-        }
+        let tan_phi = roughest_wall_yield(
+            number("pressure", "tan_delta").unwrap_or(tan_delta),
+            number("pressure", "wall_friction").unwrap_or(wall_friction),
+            number("silo", "plate_friction"),
+        )?;
         let grain = number("material", "grain_diameter").or(grain_diameter);
         let k = number("orifice", "k").unwrap_or(k);
         let c_o = funnel_factor(table("orifice"), table("silo"), grain, k);
