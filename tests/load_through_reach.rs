@@ -53,6 +53,14 @@ fn dem_silo(p: f64, reference: f64, threshold: f64) -> Model {
     model(&dem_text(&through(p, reference, threshold)))
 }
 
+/// [`dem_silo`] with the rise shaped: the unscreened share phi and the screening factor s.
+fn shaped_silo(p: f64, threshold: f64, (phi, s): (f64, f64)) -> Model {
+    model(&dem_text(&format!(
+        "{}reach_unscreened_share = {phi}\nreach_screening_factor = {s}\n",
+        through(p, 341.0, threshold)
+    )))
+}
+
 fn free_silo() -> Model {
     model(&dem_text(""))
 }
@@ -173,6 +181,46 @@ fn the_load_is_screened_by_the_walls_as_a_surcharge() {
     assert_eq!(loaded.flow_rate(m0), free.flow_rate(m0));
 }
 
+/// The rise shaped (docs/model.md §20): the column feels P_f [phi + (1 - phi) e^{-s b u}] - P_c,
+/// so Q^2 - Q_free^2 follows it; at the reach (u = 0) it is P_f - P_c whatever phi and s, so
+/// Q_end is unchanged; phi = 0 and s = 1 written out are the unshaped load bit for bit.
+#[test]
+fn the_unscreened_share_and_the_screening_factor_shape_the_rise() {
+    let (p, threshold, phi, s) = (4000.0, 200.0, 0.1, 2.45);
+    let shaped = shaped_silo(p, threshold, (phi, s));
+    let plain = dem_silo(p, 341.0, threshold);
+    let free = free_silo();
+    let b = s * 4.0 * shaped.stresses.coefficients.redirection_factor / 0.016;
+    let z_r = shaped.reach_height;
+    let footprint = p / 4.0;
+    let excess = |z: f64| {
+        let m = shaped.mass_at_height(z);
+        shaped.flow_rate(m).powi(2) - free.flow_rate(m).powi(2)
+    };
+    let at_reach = excess(z_r * (1.0 + 1e-12));
+    for u in [0.001, 0.004, 0.01] {
+        let stress = footprint * (phi + (1.0 - phi) * (-b * u).exp());
+        let expected = (stress - threshold) / (footprint - threshold);
+        assert!(rel(excess(z_r + u) / at_reach, expected) < 1e-9, "{u}");
+    }
+    let onset = z_r + ((1.0 - phi) * footprint / (threshold - phi * footprint)).ln() / b;
+    assert_eq!(excess(onset * 1.0001), 0.0);
+    assert!(excess(onset * 0.9999) > 0.0);
+    assert!(rel(shaped.flow_rate(0.0), plain.flow_rate(0.0)) < 1e-14);
+    // An unscreened share above the threshold loads the column from the first grain.
+    let early = shaped_silo(p, 90.0, (phi, s));
+    let m0 = early.initial_flowing_mass();
+    assert!(early.flow_rate(m0) > free.flow_rate(m0));
+    let neutral = shaped_silo(p, threshold, (0.0, 1.0));
+    for m in masses(&plain) {
+        assert_eq!(neutral.flow_rate(m).to_bits(), plain.flow_rate(m).to_bits());
+    }
+    assert_eq!(
+        solve(&neutral).discharge_time().to_bits(),
+        solve(&plain).discharge_time().to_bits()
+    );
+}
+
 /// Composite 5-point Gauss-Legendre of `f` on [a, b] in `panels` panels.
 fn gauss(f: impl Fn(f64) -> f64, a: f64, b: f64, panels: u32) -> f64 {
     let nodes = [
@@ -200,14 +248,24 @@ fn gauss(f: impl Fn(f64) -> f64, a: f64, b: f64, panels: u32) -> f64 {
 /// written as its own scene.
 #[test]
 fn the_discharge_time_is_the_integral_of_the_inverse_rate() {
-    for (p, threshold) in [(4000.0, 90.0), (4000.0, 0.0), (1000.0, 200.0)] {
-        let loaded = dem_silo(p, 341.0, threshold);
+    let cases = [
+        (4000.0, 90.0, (0.0, 1.0)),
+        (4000.0, 0.0, (0.0, 1.0)),
+        (1000.0, 200.0, (0.0, 1.0)),
+        // phi P_f = 100 Pa above P_c: loaded from the start; and an onset at P_n = 100 Pa.
+        (4000.0, 90.0, (0.1, 2.45)),
+        (4000.0, 200.0, (0.1, 2.45)),
+    ];
+    for (p, threshold, (phi, s)) in cases {
+        let loaded = shaped_silo(p, threshold, (phi, s));
         let discharge = solve(&loaded);
         let z_r = loaded.reach_height;
-        let b = loaded.stresses.decay_rate();
+        let b = s * loaded.stresses.decay_rate();
         let footprint = p / 4.0;
-        let onset = if threshold > 0.0 {
-            (z_r + (footprint / threshold).ln() / b).min(0.049)
+        // P_f [phi + (1 - phi) e^{-b u}] falls to P_c at u_c, if above phi P_f.
+        let net = threshold - phi * footprint;
+        let onset = if net > 0.0 {
+            (z_r + ((1.0 - phi) * footprint / net).ln() / b).min(0.049)
         } else {
             0.049
         };
@@ -217,7 +275,7 @@ fn the_discharge_time_is_the_integral_of_the_inverse_rate() {
         let rise = discharge.time_to_reach(loaded.mass_at_height(z_r));
         assert!(
             rel(rise, expected) < 1e-12,
-            "{p} {threshold}: {rise} {expected}"
+            "{p} {threshold} {phi}: {rise} {expected}"
         );
 
         let top = RHO_B * G * z_r * (footprint - threshold) / 341.0;
@@ -244,9 +302,17 @@ fn the_discharge_time_is_the_integral_of_the_inverse_rate() {
 /// term P_f - P_r booked (docs/model.md §20).
 #[test]
 fn the_budget_closes_with_a_load_through_the_reach() {
-    let loaded = dem_silo(4000.0, 341.0, 90.0);
-    for m in masses(&loaded) {
-        let b = PowerBudget::at(&loaded, m);
+    for loaded in [
+        dem_silo(4000.0, 341.0, 90.0),
+        shaped_silo(4000.0, 90.0, (0.1, 2.45)),
+    ] {
+        budget_closes(&loaded);
+    }
+}
+
+fn budget_closes(loaded: &Model) {
+    for m in masses(loaded) {
+        let b = PowerBudget::at(loaded, m);
         let supplied = b.gravity_power + b.load_power;
         let spent = b.outflow_power + b.dissipated_power;
         assert!((supplied - spent).abs() <= 1e-12 * supplied, "{m}: {b:?}");
@@ -285,7 +351,8 @@ fn a_load_that_lowers_the_head_arrests_the_flow_above_the_reach() {
 }
 
 /// The refusals, each naming its field: the pressures without a reach, a reach under a load
-/// without P_ref, a negative threshold, and mu(I) with a load through a reach.
+/// without P_ref, a negative threshold, the rise's shape out of range or without a reach, and
+/// mu(I) with a load through a reach.
 #[test]
 fn a_load_through_the_reach_is_refused_where_it_is_not_derived() {
     let refused = |text: &str| Scene::from_toml(text).unwrap().resolve().unwrap_err().field;
@@ -304,6 +371,21 @@ fn a_load_through_the_reach_is_refused_where_it_is_not_derived() {
         "type = \"mu_i\"\nalpha = 2.5\nmu_s = 0.08\nmu_2 = 0.3\ni0 = 0.3\n",
     );
     assert_eq!(refused(&mu_i), "balance.head_reach");
+    let shaped = |phi: f64, s: f64| {
+        dem_text(&format!(
+            "{}reach_unscreened_share = {phi}\nreach_screening_factor = {s}\n",
+            through(4000.0, 341.0, 0.0)
+        ))
+    };
+    assert_eq!(refused(&shaped(1.5, 1.0)), "load.reach_unscreened_share");
+    assert_eq!(refused(&shaped(-0.1, 1.0)), "load.reach_unscreened_share");
+    assert_eq!(refused(&shaped(0.1, 0.0)), "load.reach_screening_factor");
+    assert_eq!(refused(&shaped(0.1, 1e4)), "load.reach_screening_factor");
+    let unbounded = shaped(0.1, 2.0)
+        .replace("reach_reference_pressure = 341\n", "")
+        .replace("reach_threshold_pressure = 0\n", "")
+        .replace(&format!("head_reach = {LAMBDA}\n"), "");
+    assert_eq!(refused(&unbounded), "load.reach_unscreened_share");
 }
 
 /// The forced LIGGGHTS runs of tests/data/dem/forced: folder and series.
@@ -372,6 +454,5 @@ fn the_calibrated_forced_scene_predicts_the_forced_runs() {
 }
 
 /// The plateau, t50 and t95 bounds of the calibrated scene over the forced runs, as the README's
-/// "Forced discharge" states them (the plateau between 80 % and 40 % of M0 is where the 4 kPa
-/// runs' rate rises later than the closure's).
-const BOUNDS: [f64; 3] = [0.13, 0.07, 0.08];
+/// "Forced discharge" states them (13 %, 7 % and 8 % before the rise was shaped).
+const BOUNDS: [f64; 3] = [0.06, 0.065, 0.05];

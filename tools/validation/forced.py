@@ -25,9 +25,6 @@ from leave_one_run_out import ROOT, committed, errors, siloflow
 GRAIN = math.pi * 1e-3**3 / 6 * 2500.0
 CHOSEN = ROOT / "examples" / "scenes" / "dem_16mm_orifice_zone.toml"
 FORCED = ROOT / "examples" / "scenes" / "forced_discharge.toml"
-# The runs made after P_ref and P_c of examples/scenes/forced_discharge.toml were calibrated on
-# the others: predictions, not fits (docs/model.md §20).
-HELD_BACK = {"silo_24mm/P4kPa_Do6mm", "silo_24mm/P1kPa_Do6mm", "silo_16mm/W41g_Do8mm"}
 
 
 def series(path):
@@ -79,10 +76,10 @@ def modelled(scene_text, transmission, work, run):
     return slope(times, masses, 0.9, 0.7), end_rate(times, masses), errors(path, run)[2]
 
 
-def closure_scene(run_scene, reference, threshold):
+def closure_scene(run_scene, reference, threshold, unscreened=0.0, screening=1.0):
     """The chosen closure's scene for a run: its silo, fill, orifice diameter and load, the
     closure's orifice, pressure, balance and dissipation tables, the load passed through the
-    reach with P_ref and P_c."""
+    reach with P_ref and P_c, and the rise shaped by phi and s (docs/model.md §20)."""
     chosen = CHOSEN.read_text()
     for key in ("diameter", "fill_height"):
         value = re.search(rf"(?s)\[silo\][^\[]*?^{key} = ([0-9.e+-]+)", run_scene, re.M).group(1)
@@ -92,17 +89,23 @@ def closure_scene(run_scene, reference, threshold):
     chosen = re.sub(r"(?s)(\[orifice\][^\[]*?diameter = )[0-9.e+-]+", rf"\g<1>{orifice}", chosen)
     load = re.search(r"(?s)(\[load\].*)$", run_scene).group(1).strip()
     return (f"{chosen}\n{load}\ntransmission = \"footprint\"\n"
-            f"reach_reference_pressure = {reference!r}\nreach_threshold_pressure = {threshold!r}\n")
+            f"reach_reference_pressure = {reference!r}\nreach_threshold_pressure = {threshold!r}\n"
+            f"reach_unscreened_share = {unscreened!r}\nreach_screening_factor = {screening!r}\n")
 
 
 def calibrated():
-    """(P_ref, P_c) of examples/scenes/forced_discharge.toml, the forced runs' calibration."""
+    """(P_ref, P_c, phi, s) of examples/scenes/forced_discharge.toml, the forced runs'
+    calibration."""
     text = FORCED.read_text()
-    return field(text, "reach_reference_pressure"), field(text, "reach_threshold_pressure")
+    return (field(text, "reach_reference_pressure"), field(text, "reach_threshold_pressure"),
+            field(text, "reach_unscreened_share", 0.0), field(text, "reach_screening_factor", 1.0))
 
 
-def field(text, name):
-    return float(re.search(rf"(?m)^{name} = ([0-9.e+-]+)", text).group(1))
+def field(text, name, default=None):
+    found = re.search(rf"(?m)^{name} = ([0-9.e+-]+)", text)
+    if found is None and default is not None:
+        return default
+    return float(found.group(1))
 
 
 def exponents(rows, column):
@@ -160,8 +163,7 @@ def main():
     model = lambda r, t: (f"{pct(r[t][0], r['ini'])} / {pct(r[t][1], r['end'])} / "
                           f"{shown(r[t][2])}")
     for r in rows:
-        held = " (held back)" if r["run"] in HELD_BACK else ""
-        print(f"| {r['run']}{held} | {r['P'] / 1e3:.3g} | {1e3 * r['ini']:.3f} / {1e3 * r['end']:.3f} | "
+        print(f"| {r['run']} | {r['P'] / 1e3:.3g} | {1e3 * r['ini']:.3f} / {1e3 * r['end']:.3f} | "
               f"{model(r, 'full')} | {model(r, 'footprint')} | {model(r, 'reach')} |")
     if len(rows) >= 3:
         for name, key in (("DEM", "end"), ("paper's balance", "full"), ("footprint", "footprint"),

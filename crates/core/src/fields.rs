@@ -50,10 +50,30 @@ pub fn field_unit(field: &str) -> Option<&'static str> {
         "bulk_density" | "particle_density" => "kg/m^3",
         "gravity" => "m/s^2",
         "pressure" | "reach_reference_pressure" | "reach_threshold_pressure" => "Pa",
-        "k" | "density_ratio" | "mu" | "alpha" | "i0" | "mu_s" | "mu_2" | "particle_friction"
-        | "tan_delta" | "tan_repose" | "head_reach" | "wall_friction" | "plate_friction"
-        | "lateral_ratio" | "tolerance" | "mu_frictionless" | "mu_saturated" | "k_frictionless"
-        | "k_saturated" | "reach_frictionless" | "reach_saturated" | "friction_scale" => "1",
+        "k"
+        | "density_ratio"
+        | "mu"
+        | "alpha"
+        | "i0"
+        | "mu_s"
+        | "mu_2"
+        | "particle_friction"
+        | "tan_delta"
+        | "tan_repose"
+        | "head_reach"
+        | "wall_friction"
+        | "plate_friction"
+        | "lateral_ratio"
+        | "tolerance"
+        | "mu_frictionless"
+        | "mu_saturated"
+        | "k_frictionless"
+        | "k_saturated"
+        | "reach_frictionless"
+        | "reach_saturated"
+        | "friction_scale"
+        | "reach_unscreened_share"
+        | "reach_screening_factor" => "1",
         _ => return None,
     })
 }

@@ -23,8 +23,9 @@ pub trait Load:
     fn through_reach(&self) -> ThroughReach;
 }
 
-/// `[load] reach_reference_pressure` and `reach_threshold_pressure` as a scene gives them
-/// (docs/model.md §20): both absent unless the head is bounded by a reach (§16).
+/// `[load] reach_reference_pressure`, `reach_threshold_pressure`, `reach_unscreened_share` and
+/// `reach_screening_factor` as a scene gives them (docs/model.md §20): all absent unless the head
+/// is bounded by a reach (§16).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ThroughReach {
     /// P_ref (Pa): the footprint stress in excess of P_c that doubles the weight of the column
@@ -32,6 +33,10 @@ pub struct ThroughReach {
     pub reference_pressure: Option<f64>,
     /// P_c (Pa): the footprint stress that column bears before the load adds to it; 0 if absent.
     pub threshold_pressure: Option<f64>,
+    /// phi: the share of the footprint stress the plug passes unscreened; 0 if absent.
+    pub unscreened_share: Option<f64>,
+    /// s: the screened part's decay rate over Walters' 4B/D_h; 1 if absent.
+    pub screening_factor: Option<f64>,
 }
 
 /// How much of a top load's surcharge, and of its work, reaches the flowing column
@@ -95,6 +100,12 @@ pub struct Overweight {
     /// P_c (Pa) of the load through a bounded head (docs/model.md §20).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reach_threshold_pressure: Option<f64>,
+    /// phi, the share the plug passes unscreened (docs/model.md §20).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reach_unscreened_share: Option<f64>,
+    /// s, the screened part's decay rate over Walters' (docs/model.md §20).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reach_screening_factor: Option<f64>,
 }
 
 impl Overweight {
@@ -105,6 +116,8 @@ impl Overweight {
             transmission: Transmission::Full,
             reach_reference_pressure: None,
             reach_threshold_pressure: None,
+            reach_unscreened_share: None,
+            reach_screening_factor: None,
         }
     }
 }
@@ -112,10 +125,14 @@ impl Overweight {
 siloflow_check::numeric_fields!(Overweight { mass } optional {
     reach_reference_pressure,
     reach_threshold_pressure,
+    reach_unscreened_share,
+    reach_screening_factor,
 });
 siloflow_check::numeric_fields!(AppliedPressure { pressure } optional {
     reach_reference_pressure,
     reach_threshold_pressure,
+    reach_unscreened_share,
+    reach_screening_factor,
 });
 
 /// The largest surcharge a load may put on the free surface (Pa): an applied pressure's range,
@@ -153,6 +170,8 @@ impl Load for Overweight {
         ThroughReach {
             reference_pressure: self.reach_reference_pressure,
             threshold_pressure: self.reach_threshold_pressure,
+            unscreened_share: self.reach_unscreened_share,
+            screening_factor: self.reach_screening_factor,
         }
     }
 }
@@ -172,6 +191,12 @@ pub struct AppliedPressure {
     /// P_c (Pa) of the load through a bounded head (docs/model.md §20).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reach_threshold_pressure: Option<f64>,
+    /// phi, the share the plug passes unscreened (docs/model.md §20).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reach_unscreened_share: Option<f64>,
+    /// s, the screened part's decay rate over Walters' (docs/model.md §20).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reach_screening_factor: Option<f64>,
 }
 
 impl AppliedPressure {
@@ -182,6 +207,8 @@ impl AppliedPressure {
             transmission: Transmission::Full,
             reach_reference_pressure: None,
             reach_threshold_pressure: None,
+            reach_unscreened_share: None,
+            reach_screening_factor: None,
         }
     }
 }
@@ -204,6 +231,8 @@ impl Load for AppliedPressure {
         ThroughReach {
             reference_pressure: self.reach_reference_pressure,
             threshold_pressure: self.reach_threshold_pressure,
+            unscreened_share: self.reach_unscreened_share,
+            screening_factor: self.reach_screening_factor,
         }
     }
 }

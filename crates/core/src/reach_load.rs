@@ -1,10 +1,15 @@
-//! A top load through a bounded head (docs/model.md §20): the plug above the reach passes the
-//! footprint's stress down as the slice equation's homogeneous part, and the column the orifice
-//! feels takes a share of it beyond a threshold as the pressure on its top.
+//! A top load through a bounded head (docs/model.md §20): the plug above the reach passes a share
+//! phi of the footprint's stress unscreened and the rest screened as the slice equation's
+//! homogeneous part, s times faster than Walters' static rate; the column the orifice feels takes
+//! a share of it beyond a threshold as the pressure on its top.
 //!
 //! ```text
-//! P_r(u) = (rho_b g z_r/P_ref) max(P_f e^{-b u} - P_c, 0),    u = max(z - z_r, 0),  b = 4B/D_h
+//! P_r(u) = (rho_b g z_r/P_ref) max(P_f [phi + (1 - phi) e^{-b u}] - P_c, 0),
+//! u = max(z - z_r, 0),  b = s 4B/D_h
 //! ```
+//!
+//! Written as max(P_s e^{-b u} - P_n, 0) with P_s = (1 - phi) P_f and P_n = P_c - phi P_f: the
+//! form of phi = 0, s = 1, whose rise the discharge writes in closed form.
 
 use siloflow_check::{self as check, FieldError};
 
@@ -13,23 +18,28 @@ use crate::ThroughReach;
 /// The largest P_ref or P_c a scene may give (Pa): the range of a top load's surcharge.
 const MAX_PRESSURE: f64 = crate::load::MAX_TOP_PRESSURE;
 
+/// The largest screening factor s: a decay length a thousandth of Walters'.
+const MAX_SCREENING_FACTOR: f64 = 1e3;
+
 /// The load through a bounded head of one scene, in plain numbers.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ReachLoad {
-    /// P_f, the footprint's share of the surcharge on the plug's top (Pa, §19).
-    pub footprint_pressure: f64,
-    /// b = 4B/D_h, the decay rate of the load's stress down the plug (1/m, §3).
+    /// P_s = (1 - phi) P_f, the part of the footprint's stress on the plug's top (P_f, §19) that
+    /// the plug screens (Pa).
+    pub screened_pressure: f64,
+    /// b = s 4B/D_h, the decay rate of the screened stress down the plug (1/m, §3).
     pub decay_rate: f64,
     /// rho_b g z_r/P_ref: the share of the excess stress the reach column takes.
     pub share: f64,
-    /// P_c, the footprint stress the reach column bears before the load adds to it (Pa).
-    pub threshold: f64,
+    /// P_n = P_c - phi P_f, the threshold less the unscreened stress (Pa; negative where the
+    /// unscreened stress alone exceeds P_c).
+    pub net_threshold: f64,
 }
 
 impl ReachLoad {
-    /// The load of `through` for footprint pressure `footprint_pressure` (Pa), decay rate
-    /// `decay_rate` (1/m), reach `reach_height` (m) and unit weight `unit_weight` = rho_b g
-    /// (N/m^3); field paths relative to `[load]`.
+    /// The load of `through` for footprint pressure `footprint_pressure` (Pa), Walters' decay
+    /// rate `decay_rate` = 4B/D_h (1/m), reach `reach_height` (m) and unit weight `unit_weight`
+    /// = rho_b g (N/m^3); field paths relative to `[load]`.
     pub fn new(
         through: ThroughReach,
         footprint_pressure: f64,
@@ -52,11 +62,23 @@ impl ReachLoad {
             MAX_PRESSURE,
             "Pa",
         )?;
+        let unscreened = check::non_negative_at_most(
+            "reach_unscreened_share",
+            through.unscreened_share.unwrap_or(0.0),
+            1.0,
+            "dimensionless, the share of the footprint stress the plug passes unscreened",
+        )?;
+        let screening = check::positive_at_most(
+            "reach_screening_factor",
+            through.screening_factor.unwrap_or(1.0),
+            MAX_SCREENING_FACTOR,
+            "dimensionless, the screened stress's decay rate over Walters' 4B/D_h",
+        )?;
         let load = Self {
-            footprint_pressure,
-            decay_rate,
+            screened_pressure: (1.0 - unscreened) * footprint_pressure,
+            decay_rate: screening * decay_rate,
             share: unit_weight * reach_height / reference,
-            threshold,
+            net_threshold: (-unscreened).mul_add(footprint_pressure, threshold),
         };
         // The reach column's top pressure is a load like any other: at most MAX_TOP_PRESSURE.
         if load.pressure(0.0) > MAX_PRESSURE {
@@ -80,7 +102,7 @@ impl ReachLoad {
         self.share * self.excess(above)
     }
 
-    /// dP_r/du at `above` (Pa/m): -b share P_f e^{-b u} while the excess is positive, else 0.
+    /// dP_r/du at `above` (Pa/m): -b share P_s e^{-b u} while the excess is positive, else 0.
     pub fn pressure_slope(&self, above: f64) -> f64 {
         if self.excess(above) > 0.0 {
             -self.decay_rate * self.share * self.screened(above)
@@ -89,27 +111,27 @@ impl ReachLoad {
         }
     }
 
-    /// u_c, the height above the reach where the screened stress falls to P_c (m): above it the
-    /// reach column feels no load; infinite when it never does (P_c = 0, or b = 0 with
-    /// P_f > P_c), 0 when P_f <= P_c.
+    /// u_c, the height above the reach where the stress falls to P_c (m): above it the reach
+    /// column feels no load; infinite when it never does (P_n <= 0, or b = 0 with P_s > P_n), 0
+    /// when P_s <= P_n.
     pub fn onset(&self) -> f64 {
-        if self.footprint_pressure <= self.threshold {
+        if self.screened_pressure <= self.net_threshold {
             0.0
-        } else if self.threshold == 0.0 || self.decay_rate == 0.0 {
+        } else if self.net_threshold <= 0.0 || self.decay_rate == 0.0 {
             f64::INFINITY
         } else {
-            (self.footprint_pressure / self.threshold).ln() / self.decay_rate
+            (self.screened_pressure / self.net_threshold).ln() / self.decay_rate
         }
     }
 
-    /// P_f e^{-b u} (Pa).
+    /// P_s e^{-b u} (Pa).
     fn screened(&self, above: f64) -> f64 {
-        self.footprint_pressure * (-self.decay_rate * above.max(0.0)).exp()
+        self.screened_pressure * (-self.decay_rate * above.max(0.0)).exp()
     }
 
-    /// max(P_f e^{-b u} - P_c, 0) (Pa).
+    /// max(P_s e^{-b u} - P_n, 0) (Pa).
     fn excess(&self, above: f64) -> f64 {
-        (self.screened(above) - self.threshold).max(0.0)
+        (self.screened(above) - self.net_threshold).max(0.0)
     }
 }
 
@@ -121,6 +143,7 @@ mod tests {
         let through = ThroughReach {
             reference_pressure: Some(400.0),
             threshold_pressure: Some(threshold),
+            ..ThroughReach::default()
         };
         ReachLoad::new(through, 1000.0, 50.0, 0.01, 1.4e4).unwrap()
     }
@@ -156,6 +179,7 @@ mod tests {
         let through = ThroughReach {
             reference_pressure: Some(400.0),
             threshold_pressure: Some(2000.0),
+            ..ThroughReach::default()
         };
         let l = ReachLoad::new(through, 1000.0, 50.0, 0.01, 1.4e4).unwrap();
         assert_eq!((l.pressure(0.0), l.onset()), (0.0, 0.0));
@@ -168,6 +192,7 @@ mod tests {
             let through = ThroughReach {
                 reference_pressure: reference,
                 threshold_pressure: threshold,
+                ..ThroughReach::default()
             };
             ReachLoad::new(through, 1.0, 1.0, 1.0, 1.0)
                 .unwrap_err()
@@ -186,6 +211,7 @@ mod tests {
         let through = ThroughReach {
             reference_pressure: Some(1e-300),
             threshold_pressure: None,
+            ..ThroughReach::default()
         };
         let error = ReachLoad::new(through, 1e3, 1.0, 0.01, 1.4e4).unwrap_err();
         assert_eq!(error.field, "reach_reference_pressure");

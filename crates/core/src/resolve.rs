@@ -393,6 +393,8 @@ fn reach_load(
         let given = [
             ("load.reach_reference_pressure", through.reference_pressure),
             ("load.reach_threshold_pressure", through.threshold_pressure),
+            ("load.reach_unscreened_share", through.unscreened_share),
+            ("load.reach_screening_factor", through.screening_factor),
         ];
         return match given.into_iter().find_map(|(f, v)| v.map(|v| (f, v))) {
             Some((field, value)) => Err(FieldError::not_allowed(

@@ -219,8 +219,8 @@ impl Discharge {
         let factor = balance.load_factor(z_r);
         let to_head = load.share / unit_weight * factor;
         let head = ScreenedHead {
-            constant: (-to_head).mul_add(load.threshold, balance.head_under(z_r, 0.0)),
-            amplitude: to_head * load.footprint_pressure,
+            constant: (-to_head).mul_add(load.net_threshold, balance.head_under(z_r, 0.0)),
+            amplitude: to_head * load.screened_pressure,
             decay_rate: load.decay_rate,
         };
         let (below, map, method) = if end.outcome == Outcome::Arrested && end.height > z_r {
