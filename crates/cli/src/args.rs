@@ -222,6 +222,35 @@ pub enum Command {
         after_help = "Examples:\n  siloflow accuracy\n  siloflow accuracy --cases default,arrest_midway --plot docs/work_precision.svg"
     )]
     Accuracy(AccuracyArgs),
+    /// The value of one numeric field at which a discharge measure meets a target, solved on the
+    /// model itself (docs/model.md §21): the field's usable range scanned from the scene's value,
+    /// the answer bracketed and closed by regula falsi. Measures: initial_flow_rate and
+    /// plateau_flow_rate (kg/s), discharge_time and time_to_95_percent (s).
+    #[command(
+        after_help = "Examples:\n  siloflow design --target plateau_flow_rate=0.005 --vary orifice.diameter\n  siloflow design my_silo.toml --target discharge_time=60 --vary orifice.diameter --within 0.004,0.02 --format json"
+    )]
+    Design(DesignArgs),
+}
+
+/// The arguments of `siloflow design`.
+#[derive(Debug, Args)]
+pub struct DesignArgs {
+    #[command(flatten)]
+    pub scene: SceneArg,
+    /// MEASURE=VALUE: initial_flow_rate or plateau_flow_rate (kg/s), discharge_time or
+    /// time_to_95_percent (s).
+    #[arg(long)]
+    pub target: String,
+    /// The numeric field to vary, dotted (e.g. orifice.diameter, silo.fill_height; SI units).
+    #[arg(long)]
+    pub vary: String,
+    /// LO,HI: keep the field within these values (its SI unit); without it, the scan goes out
+    /// from the scene's value by factors of 1.5 while the scene resolves.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    pub within: Option<Vec<f64>>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
+    pub format: SummaryFormat,
 }
 
 /// The fits.

@@ -12,7 +12,7 @@ use crate::args::{
 };
 use crate::failure::Failure;
 use crate::output::FractionTime;
-use crate::{accuracy, dem_deck, figures, fit, fit_report, input, output, sweep, validate};
+use crate::{accuracy, dem_deck, design, figures, fit, fit_report, input, output, sweep, validate};
 
 /// One row of `siloflow discharge`.
 #[derive(Debug, Serialize)]
@@ -312,6 +312,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Completions { shell } => completions(shell),
         Command::Example => output::text(DEFAULT_SCENE.as_bytes()),
         Command::DemDeck(args) => dem_deck::run(&args),
+        Command::Design(args) => design::run(&args),
         Command::Accuracy(args) => {
             for &tolerance in &args.tolerances {
                 input::check_tolerance(tolerance)?;

@@ -8,6 +8,7 @@ mod accuracy;
 mod args;
 mod commands;
 mod dem_deck;
+mod design;
 mod failure;
 mod figures;
 mod files;

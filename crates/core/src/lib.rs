@@ -20,6 +20,7 @@ pub mod budget;
 pub mod builder;
 pub mod chebyshev;
 pub mod curve;
+pub mod design;
 pub mod discharge;
 pub mod endpoint;
 pub mod error;

@@ -8,6 +8,7 @@ use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use siloflow::check::Problem;
+use siloflow::core::design::{Measure, design};
 use siloflow::core::sweep::{Grid, Values, Variation};
 use siloflow::core::{
     Cell, CellKind, CurvePoint, Discharge, PowerBudget, SceneError as CoreSceneError, Summary,
@@ -595,6 +596,31 @@ fn _fit_pressure(
     serde_json::to_string(&fit).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
+/// `design`: the value of field `vary` of `scene` at which `measure` (initial_flow_rate,
+/// plateau_flow_rate, discharge_time, time_to_95_percent) equals `target` (its SI unit), kept
+/// within `within` (lo, hi) if given (docs/model.md §21); the answer as JSON text.
+#[pyfunction]
+#[pyo3(signature = (scene, measure, target, vary, within=None))]
+fn _design(
+    py: Python<'_>,
+    scene: &Scene,
+    measure: &str,
+    target: f64,
+    vary: &str,
+    within: Option<(f64, f64)>,
+) -> PyResult<String> {
+    let measure: Measure = measure.parse().map_err(|_| {
+        PyValueError::new_err(format!(
+            "measure={measure:?}: expected initial_flow_rate, plateau_flow_rate, discharge_time \
+             or time_to_95_percent"
+        ))
+    })?;
+    let answer = py
+        .detach(|| design(&scene.inner, vary, measure, target, within))
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    serde_json::to_string(&answer).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
 /// The extension module.
 #[pymodule]
 fn _siloflow(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -605,6 +631,7 @@ fn _siloflow(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_fit_discharge, m)?)?;
     m.add_function(wrap_pyfunction!(_fit_orifice, m)?)?;
     m.add_function(wrap_pyfunction!(_fit_pressure, m)?)?;
+    m.add_function(wrap_pyfunction!(_design, m)?)?;
     m.add("SceneError", m.py().get_type::<SceneError>())?;
     m.add("SolveError", m.py().get_type::<SolveError>())?;
     m.add("UNITS", {

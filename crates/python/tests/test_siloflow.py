@@ -419,3 +419,30 @@ def test_a_sweep_lets_other_threads_run():
     duration = time.perf_counter() - began
     worker.join()
     assert count > 0.1 * alone * duration, (count, alone, duration)
+
+
+def test_design_inverts_torricelli():
+    # docs/model.md §21 on the inviscid silo: T = 2 rho_b A_s sqrt(z0)/K with
+    # K = sqrt(2 g) r rho_b pi h^2/4, so the orifice for T = 60 s is h + k d with
+    # h = sqrt(4 K/(sqrt(2 g) r rho_b pi)).
+    scene = siloflow.Scene.load(SCENES / "inviscid.toml")
+    g, rho, d_s, z0, target = 9.81, 1475.0, 0.03, 0.3, 60.0
+    k_flow = 2 * rho * math.pi * d_s * d_s / 4 * math.sqrt(z0) / target
+    expected = math.sqrt(4 * k_flow / (math.sqrt(2 * g) * 0.5 * rho * math.pi)) + 1.72e-3
+    answer = siloflow.design(scene, ("discharge_time", target), "orifice.diameter")
+    assert answer["value"] == pytest.approx(expected, rel=1e-9)
+    assert (answer["unit"], answer["measure"], answer["measure_unit"]) == ("m", "discharge_time", "s")
+    with pytest.raises(ValueError, match="out of reach"):
+        siloflow.design(scene, ("discharge_time", target), "orifice.diameter", within=(0.008, 0.01))
+    with pytest.raises(ValueError, match="measure"):
+        siloflow.design(scene, ("flow", 1.0), "orifice.diameter")
+
+
+def test_design_matches_the_command_line():
+    import json
+    scene = siloflow.Scene.default()
+    answer = siloflow.design(scene, ("plateau_flow_rate", 0.005), "orifice.diameter")
+    out = subprocess.run([cli(), "design", "--target", "plateau_flow_rate=0.005", "--vary",
+                          "orifice.diameter", "--format", "json"],
+                         check=True, capture_output=True, text=True).stdout
+    assert json.loads(out) == answer

@@ -18,12 +18,12 @@ import json
 import numpy as np
 
 from siloflow._siloflow import (
-    UNITS, Model, Scene, SceneError, Solution, SolveError, _fit_discharge, _fit_orifice,
+    UNITS, Model, Scene, SceneError, Solution, SolveError, _design, _fit_discharge, _fit_orifice,
     _fit_pressure, _sweep,
 )
 
 __all__ = [
-    "Model", "Scene", "SceneError", "Solution", "SolveError", "UNITS", "fit_discharge",
+    "Model", "Scene", "SceneError", "Solution", "SolveError", "UNITS", "design", "fit_discharge",
     "fit_orifice", "fit_pressure", "from_dict", "sweep", "sweep_chunks", "summary",
 ]
 
@@ -115,6 +115,18 @@ def fit_pressure(scene, masses, sigma_zz_bottom=None, sigma_rr_mean=None):
     floats = lambda values: None if values is None else [float(v) for v in values]
     return _as_dict(_fit_pressure(scene, floats(masses), floats(sigma_zz_bottom),
                                   floats(sigma_rr_mean)))
+
+
+def design(scene, target, vary, within=None):
+    """The value of the numeric field `vary` (dotted, e.g. "orifice.diameter") at which a
+    discharge measure meets `target`, a pair (measure, value) with measure one of
+    "initial_flow_rate", "plateau_flow_rate" (kg/s), "discharge_time", "time_to_95_percent" (s),
+    solved on the model itself (docs/model.md §21); `within` = (lo, hi) keeps the field in that
+    range. The answer as a dict, as `siloflow design --format json` gives it; a target out of
+    reach raises ValueError naming the interval the measure spans."""
+    measure, value = target
+    bounds = None if within is None else (float(within[0]), float(within[1]))
+    return json.loads(_design(scene, str(measure), float(value), str(vary), bounds))
 
 
 def _as_dict(text):

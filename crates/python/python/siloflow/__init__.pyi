@@ -71,6 +71,10 @@ def fit_orifice(
     scene: Scene, sizes: Sequence[float], rates: Sequence[float], model: str = "beverloo",
     free: Sequence[str] = ("k",),
 ) -> Dict[str, Any]: ...
+def design(
+    scene: Scene, target: Tuple[str, float], vary: str,
+    within: Optional[Tuple[float, float]] = None,
+) -> Dict[str, Any]: ...
 def fit_pressure(
     scene: Scene, masses: Sequence[float], sigma_zz_bottom: Optional[Sequence[float]] = None,
     sigma_rr_mean: Optional[Sequence[float]] = None,
