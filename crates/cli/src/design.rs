@@ -55,7 +55,8 @@ pub fn run(args: &DesignArgs) -> Result<(), Failure> {
 }
 
 fn text(d: &Design) -> String {
-    let unit = d.unit;
+    // A pure number shows no unit.
+    let unit = if d.unit == "1" { "" } else { d.unit };
     let mut out = format!(
         "{} = {:.6e} {unit}\n{} = {:.6e} {} (target {:e})\nsearched {} in [{:.4e}, {:.4e}] {unit}, where {} spans [{:.4e}, {:.4e}] {}; {} scenes solved\n",
         d.field,
