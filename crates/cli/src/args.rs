@@ -39,6 +39,10 @@ pub enum Command {
         /// Output format.
         #[arg(long, value_enum, default_value_t = SummaryFormat::Text)]
         format: SummaryFormat,
+        /// Refuse a scene outside what its models were derived or validated for (the warnings
+        /// become an error, exit 2).
+        #[arg(long)]
+        strict: bool,
     },
     /// Q(M) (kg/s) and the base and mean wall stresses (Pa) at given masses (kg), without time
     /// integration: columns mass [kg], height [m], flow_rate [kg/s], sigma_zz_bottom [Pa],

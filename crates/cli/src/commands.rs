@@ -3,6 +3,7 @@
 use serde::Serialize;
 use siloflow::core::{
     CurvePoint, DEFAULT_SCENE, Discharge, EndPoint, Model, PowerBudget, Summary, evenly_spaced,
+    validity,
 };
 use std::io::Write as _;
 
@@ -124,15 +125,12 @@ fn completions(shell: clap_complete::Shell) -> Result<(), Failure> {
     output::text(&script)
 }
 
-/// The load's share of the work on the grains above which `run` says that the paper's balance
-/// misses a forced discharge's end (docs/model.md §19).
-const DOMINANT_LOAD: f64 = 0.5;
-
 fn run_summary(
     scene: &SceneArg,
     solver: &SolverArgs,
     fractions: &[f64],
     format: SummaryFormat,
+    strict: bool,
 ) -> Result<(), Failure> {
     for &fraction in fractions {
         if !(fraction > 0.0 && fraction <= 1.0) {
@@ -143,27 +141,27 @@ fn run_summary(
         }
     }
     let discharge = solve(scene, solver)?;
-    if let Some(note) = &discharge.model().extrapolation {
-        // A closed or full standard error must not stop the run.
-        let _ = writeln!(std::io::stderr(), "siloflow: note: {note}");
-    }
     // The summary first: its evaluation count is the solve's, before any M(t) question.
     let summary = Summary::new(&discharge);
-    // The paper's balance: the whole load on the whole column, through no reach (§19, §20).
-    let model = discharge.model();
-    let papers_balance = model.load_off_footprint() == 0.0 && model.reach_load.is_none();
-    if let (Some(share), true) = (summary.load_energy_share, papers_balance) {
-        if share > DOMINANT_LOAD {
-            let _ = writeln!(
-                std::io::stderr(),
-                "siloflow: note: the load does {:.0} % of the work on the grains; under a \
-                 dominant load the paper's balance misses the DEM's end-of-discharge rate \
-                 (Q_end ~ sqrt(rho_b P) D_o^3/D_s, docs/model.md §19): `[load] transmission = \
-                 \"footprint\"` carries its exponents, and with a bounded head the load through \
-                 it (§20) its rates",
-                100.0 * share
-            );
-        }
+    let warnings = validity::warnings(&discharge, &summary);
+    if strict && !warnings.is_empty() {
+        let listed: Vec<String> = warnings
+            .iter()
+            .map(|w| format!("{} ({})", w.message, w.source))
+            .collect();
+        return Err(Failure::BadInput(format!(
+            "--strict: the scene is outside what its models were validated for: {}",
+            listed.join("; ")
+        )));
+    }
+    for warning in &warnings {
+        // A closed or full standard error must not stop the run.
+        let _ = writeln!(
+            std::io::stderr(),
+            "siloflow: warning: {} ({})",
+            warning.message,
+            warning.source
+        );
     }
     let times: Vec<FractionTime> = fractions
         .iter()
@@ -180,6 +178,11 @@ fn run_summary(
                 object.insert(
                     "times_to_fractions".into(),
                     serde_json::to_value(&times)
+                        .map_err(|e| Failure::Internal(format!("cannot write JSON: {e}")))?,
+                );
+                object.insert(
+                    "warnings".into(),
+                    serde_json::to_value(&warnings)
                         .map_err(|e| Failure::Internal(format!("cannot write JSON: {e}")))?,
                 );
             }
@@ -249,7 +252,8 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
             solver,
             fractions,
             format,
-        } => run_summary(&scene, &solver, &fractions, format),
+            strict,
+        } => run_summary(&scene, &solver, &fractions, format, strict),
         Command::Curve {
             scene,
             masses: selection,

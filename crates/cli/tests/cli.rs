@@ -50,6 +50,36 @@ fn run_json_has_the_documented_fields() {
     assert_eq!(v["arrested"], false);
 }
 
+/// The validity warnings (docs/model.md §22) go to stderr and to JSON's `warnings`, never into
+/// the data: none for the paper's silo, `narrow_silo` for the inviscid example's orifice widened
+/// to 13 mm in its 30 mm silo (2.31 orifices wide, below 2.5).
+#[test]
+fn warnings_reach_stderr_and_json() {
+    let quiet = run_json(&["run", "--format", "json"]);
+    assert_eq!(quiet["warnings"], serde_json::json!([]));
+    let fixture = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/bad/data/strict_narrow_silo.toml"
+    );
+    let out = siloflow()
+        .args(["run", fixture, "--format", "json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["warnings"][0]["code"], "narrow_silo");
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        stderr.starts_with("siloflow: warning: the silo"),
+        "{stderr}"
+    );
+    let csv = siloflow()
+        .args(["discharge", fixture, "--points", "3"])
+        .output()
+        .unwrap();
+    assert!(!String::from_utf8(csv.stdout).unwrap().contains("warning"));
+}
+
 #[test]
 fn example_scene_runs_like_the_default() {
     let example = siloflow().arg("example").output().unwrap();

@@ -216,9 +216,10 @@ fn sweep_rows_equal_individual_runs() {
         .unwrap();
         let run: Value =
             serde_json::from_slice(&ok(&["run", path(&scene), "--format", "json"])).unwrap();
-        // Every summary field; `times_to_fractions` is `run`'s own (its --fractions).
+        // Every summary field; `times_to_fractions` (its --fractions) and `warnings` (never in
+        // data, docs/model.md §22) are `run`'s own.
         for (key, value) in run.as_object().unwrap() {
-            if key != "times_to_fractions" {
+            if key != "times_to_fractions" && key != "warnings" {
                 assert_eq!(&row[key], value, "row {i}, {key}");
             }
         }

@@ -47,6 +47,7 @@ mod scene_text;
 pub mod solver_options;
 pub mod summary;
 pub mod sweep;
+pub mod validity;
 pub mod walls;
 
 pub use balance::{Balance, HeadExpansion};

@@ -7,6 +7,7 @@ use siloflow_pressure::SliceSolution;
 use crate::Balance;
 use crate::friction_head::FrictionHead;
 use crate::geometry::{ConvergingZone, Section};
+use crate::hole::NominalHole;
 use crate::inertia::Inertia;
 use crate::orifice::EffectiveOrifice;
 use crate::reach_load::ReachLoad;
@@ -38,6 +39,8 @@ pub struct Model {
     pub gravity: f64,
     /// The effective orifice (docs/model.md §2).
     pub orifice: EffectiveOrifice,
+    /// The orifice's nominal hole in the base (docs/model.md §2).
+    pub hole: NominalHole,
     /// The stresses of the pressure law (docs/model.md §3).
     pub stresses: SliceSolution,
     /// The effective friction of the dissipation law (docs/model.md §4).

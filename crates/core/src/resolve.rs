@@ -94,6 +94,7 @@ impl Scene {
             particle_density,
             gravity,
             orifice,
+            hole: scene.orifice.hole(&section),
             stresses,
             friction,
             initial_height,

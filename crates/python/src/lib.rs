@@ -394,8 +394,18 @@ impl Solution {
 
     /// The summary of `siloflow run --format json`, as JSON text (see `Solution.summary`).
     fn _summary_json(&self) -> PyResult<String> {
-        serde_json::to_string(&Summary::new(&self.inner))
-            .map_err(|e| PyRuntimeError::new_err(e.to_string()))
+        let summary = Summary::new(&self.inner);
+        let mut value =
+            serde_json::to_value(&summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        if let Some(object) = value.as_object_mut() {
+            let warnings = siloflow::core::validity::warnings(&self.inner, &summary);
+            object.insert(
+                "warnings".into(),
+                serde_json::to_value(warnings)
+                    .map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
+            );
+        }
+        serde_json::to_string(&value).map_err(|e| PyRuntimeError::new_err(e.to_string()))
     }
 }
 
