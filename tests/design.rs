@@ -120,6 +120,34 @@ fn a_tall_column_at_the_compensation_is_designed_by_beverloo_inverted() {
     }
 }
 
+/// The answer carries the validity warnings of the scene there (docs/model.md §22): 50 g/s from
+/// the paper's silo takes a 14.9 mm orifice, 2.02 orifices across the 30 mm silo (below 2.5);
+/// 5 g/s takes 7.0 mm and raises none.
+#[test]
+fn the_answer_carries_the_warnings_of_the_scene_there() {
+    let paper = Scene::paper();
+    let wide = design(
+        &paper,
+        "orifice.diameter",
+        Measure::PlateauFlowRate,
+        0.05,
+        None,
+    )
+    .unwrap();
+    assert!(wide.value > D_S / 2.5, "{wide:?}");
+    let codes: Vec<_> = wide.warnings.iter().map(|w| w.code).collect();
+    assert_eq!(codes, ["narrow_silo"]);
+    let modest = design(
+        &paper,
+        "orifice.diameter",
+        Measure::PlateauFlowRate,
+        0.005,
+        None,
+    )
+    .unwrap();
+    assert!(modest.warnings.is_empty(), "{modest:?}");
+}
+
 /// A target out of reach names the range searched and what the measure spans there; a target
 /// that is not a positive number and a field the scene lacks are refused.
 #[test]

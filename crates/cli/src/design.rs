@@ -74,6 +74,12 @@ fn text(d: &Design) -> String {
         d.measure.unit(),
         d.solves
     );
+    for warning in &d.warnings {
+        out.push_str(&format!(
+            "warning at the answer: {} ({})\n",
+            warning.message, warning.source
+        ));
+    }
     for (lo, hi) in &d.other_brackets {
         out.push_str(&format!(
             "another answer lies between {lo:.4e} and {hi:.4e} {unit}: {} is not monotone in {}\n",

@@ -7,7 +7,8 @@
 use siloflow_check::number;
 
 use crate::fields::{UnknownField, field_unit};
-use crate::{Discharge, Scene};
+use crate::validity::{Warning, warnings};
+use crate::{Discharge, Scene, Summary};
 
 /// A discharge measure a design can aim at.
 #[derive(
@@ -157,6 +158,8 @@ pub struct Design {
     pub other_brackets: Vec<(f64, f64)>,
     /// Scenes solved, scan and root together.
     pub solves: usize,
+    /// The validity warnings of the scene at the answer (docs/model.md §22).
+    pub warnings: Vec<Warning>,
 }
 
 /// A sample of the scan: the field's value and the measure there.
@@ -234,6 +237,7 @@ pub fn design(
             reachable,
             other_brackets: Vec::new(),
             solves,
+            warnings: warnings_at(scene, field, value),
         });
     }
     let brackets: Vec<Bracket> = samples
@@ -277,6 +281,20 @@ pub fn design(
         reachable,
         other_brackets,
         solves,
+        warnings: warnings_at(scene, field, value),
+    })
+}
+
+/// The validity warnings of `scene` with `field` at `value` (none if it does not solve, which
+/// the answer's bracket rules out).
+fn warnings_at(scene: &Scene, field: &str, value: f64) -> Vec<Warning> {
+    let solved = scene
+        .with_fields(&[field], &[value])
+        .ok()
+        .and_then(|s| s.resolve().ok())
+        .and_then(|model| Discharge::solve_with(&model, scene.solver).ok());
+    solved.map_or_else(Vec::new, |discharge| {
+        warnings(&discharge, &Summary::new(&discharge))
     })
 }
 
