@@ -1,5 +1,6 @@
 //! `siloflow fit`: calibrate the model against measurements or DEM runs.
 
+use std::io::Write as _;
 use std::path::Path;
 
 use siloflow::core::Scene;
@@ -132,6 +133,17 @@ fn one_table(common: &Common) -> Result<Option<Table>, Failure> {
 /// `fit orifice`: columns orifice_size (m), flow_rate (kg/s), or `--dem` files named `...Do<N>mm...`.
 pub fn orifice(common: &Common, model: OrificeModel, free_c: bool) -> Result<(), Failure> {
     let (scene, resolved) = input::load_scene(common.scene.as_deref())?;
+    if common.scene.is_none() {
+        // The silo and grains set the rates' bounds and Beverloo's d: say whose they are.
+        let _ = writeln!(
+            std::io::stderr(),
+            "siloflow: note: no --scene: the default scene's silo ({} m across), grains ({} m) \
+             and bulk density ({} kg/m^3) are assumed; give --scene for your own",
+            resolved.section.narrowest_span(),
+            resolved.grain_diameter,
+            resolved.bulk_density
+        );
+    }
     let span = resolved.section.narrowest_span();
     let (mut sizes, mut rates) = (Vec::new(), Vec::new());
     if let Some(table) = one_table(common)? {

@@ -475,16 +475,26 @@ fn _sweep<'py>(
     for (k, (name, kind)) in Summary::FIELDS.iter().zip(Summary::KINDS).enumerate() {
         let cell = |c: &Option<[Cell; Summary::COUNT]>| c.map(|c| c[k]);
         match kind {
-            CellKind::Number | CellKind::Count => {
+            CellKind::Number => {
                 let column: Vec<f64> = cells
                     .iter()
                     .map(|r| match cell(r) {
                         Some(Cell::Number(v)) => v,
-                        Some(Cell::Count(c)) => c as f64,
                         _ => f64::NAN,
                     })
                     .collect();
                 columns.set_item(name, PyArray1::from_vec(py, column))?;
+            }
+            // Whole counts stay integers: None where the point failed (pandas' Int64).
+            CellKind::Count => {
+                let column: Vec<Option<u64>> = cells
+                    .iter()
+                    .map(|r| match cell(r) {
+                        Some(Cell::Count(c)) => Some(c),
+                        _ => None,
+                    })
+                    .collect();
+                columns.set_item(name, column)?;
             }
             CellKind::Flag => {
                 let column: Vec<Option<bool>> = cells

@@ -230,6 +230,7 @@ def read_cli_sweep(tmp_path, specs):
 
 
 def assert_rows_match(frame, rows):
+    import pandas as pd
     assert len(frame) == len(rows)
     for i, row in enumerate(rows):
         for name in ("orifice.diameter", "dissipation.mu", "discharge_time", "initial_flow_rate",
@@ -242,6 +243,13 @@ def assert_rows_match(frame, rows):
         outcome = frame["outcome"].iloc[i]
         assert ("" if outcome is None or outcome != outcome else outcome) == row["outcome"]
         assert frame["error"].iloc[i] == row["error"]
+        # The whole grid's index, in every chunk; evaluations a whole count (None if failed).
+        assert frame["grid_index"].iloc[i] == int(row["grid_index"])
+        evaluations = frame["evaluations"].iloc[i]
+        if row["evaluations"] == "":
+            assert evaluations is pd.NA
+        else:
+            assert evaluations == int(row["evaluations"])
 
 
 VARY = {"orifice.diameter": np.linspace(0.004, 0.035, 12), "dissipation.mu": [0.1, 0.2, 0.3]}
@@ -446,3 +454,21 @@ def test_design_matches_the_command_line():
                           "orifice.diameter", "--format", "json"],
                          check=True, capture_output=True, text=True).stdout
     assert json.loads(out) == answer
+
+
+def test_rates_and_masses_take_numbers_and_sequences():
+    # A number gives a float, a list or a 2-D array an array of its shape, each value the same
+    # as through a 1-D array (issue 33: Model.flow_rate(0.1) raised TypeError).
+    scene = siloflow.Scene.default()
+    model, solution = scene.model(), scene.solve()
+    grid = np.array([0.3, 0.1, 0.01])
+    rates = model.flow_rate(grid)
+    assert isinstance(model.flow_rate(0.1), float)
+    assert model.flow_rate(0.1) == rates[1]
+    assert model.flow_rate([0.3, 0.1, 0.01]).tolist() == rates.tolist()
+    assert model.flow_rate(grid.reshape(3, 1)).shape == (3, 1)
+    times = np.array([0.0, 10.0, 50.0])
+    assert solution.mass_at(10.0) == solution.mass_at(times)[1]
+    assert solution.flow_rate_at([0.0, 10.0, 50.0]).tolist() == solution.flow_rate_at(times).tolist()
+    with pytest.raises(ValueError):
+        model.flow_rate("heavy")

@@ -12,6 +12,7 @@
 `sweep` runs a grid (a pandas DataFrame when pandas is installed); `sweep_chunks` splits one for
 Dask or any pool of processes (see the README's "siloflow from Python").
 """
+import functools
 import itertools
 import json
 
@@ -23,7 +24,8 @@ from siloflow._siloflow import (
 )
 
 __all__ = [
-    "Model", "Scene", "SceneError", "Solution", "SolveError", "UNITS", "design", "fit_discharge",
+    "GridChunk", "Model", "Scene", "SceneError", "Solution", "SolveError", "UNITS", "design",
+    "fit_discharge",
     "fit_orifice", "fit_pressure", "from_dict", "sweep", "sweep_chunks", "summary",
 ]
 
@@ -44,15 +46,34 @@ def summary(solution):
 Solution.summary = summary
 
 
+def _taking_scalars(method):
+    """`method` of an array of masses or times (kg or s) that also takes a number (giving a
+    float back) or any sequence of numbers (giving an array)."""
+    @functools.wraps(method)
+    def wrapped(self, values):
+        array = np.asarray(values, dtype=float)
+        result = method(self, np.ascontiguousarray(np.atleast_1d(array).ravel()))
+        return float(result[0]) if array.ndim == 0 else result.reshape(array.shape)
+    return wrapped
+
+
+Model.flow_rate = _taking_scalars(Model.flow_rate)
+Solution.mass_at = _taking_scalars(Solution.mass_at)
+Solution.flow_rate_at = _taking_scalars(Solution.flow_rate_at)
+
+
 def sweep(scene, vary, as_frame=None):
     """The Cartesian grid of `scene` over `vary` ({dotted field: values}), the last field varying
     fastest: one row per point with grid_index, the varied fields, every summary field and
     error (empty where the point solved). A pandas DataFrame if pandas is installed (or
-    as_frame=True), else a dict of NumPy arrays and lists. The interpreter lock is released
-    while the points are solved, so threads sweep in parallel."""
+    as_frame=True), else a dict of NumPy arrays and lists; whole counts (evaluations) are
+    integers, pandas' nullable Int64 in a frame. A chunk of `sweep_chunks` keeps the whole grid's
+    grid_index. The interpreter lock is released while the points are solved, so threads sweep
+    in parallel."""
     fields = list(vary)
     values = [[float(v) for v in np.atleast_1d(vary[f])] for f in fields]
     columns = _sweep(scene, fields, values)
+    columns["grid_index"] = columns["grid_index"] + getattr(vary, "grid_offset", 0)
     if as_frame is False:
         return columns
     try:
@@ -61,26 +82,45 @@ def sweep(scene, vary, as_frame=None):
         if as_frame:
             raise
         return columns
-    return pd.DataFrame(columns)
+    frame = pd.DataFrame(columns)
+    for name, column in columns.items():
+        if isinstance(column, list) and any(type(v) is int for v in column):
+            frame[name] = pd.array(column, dtype="Int64")
+    return frame
+
+
+class GridChunk(dict):
+    """A `vary` dict for part of a grid, with `grid_offset`: the grid index of its first point
+    in the whole grid."""
+
+    def __init__(self, vary, grid_offset):
+        super().__init__(vary)
+        self.grid_offset = grid_offset
 
 
 def sweep_chunks(vary, chunks):
     """Split the grid of `vary` into about `chunks` sub-grids along its first field, in grid
-    order: each is a `vary` dict of its own, for `sweep` on a worker. Concatenated in order,
-    the chunks' rows are the whole grid's (their grid_index counts within each chunk)."""
+    order: each is a `vary` dict of its own (a GridChunk), for `sweep` on a worker.
+    Concatenated in order, the chunks' rows are the whole grid's, grid_index included."""
     fields = list(vary)
     first = [float(v) for v in np.atleast_1d(vary[fields[0]])]
+    rest = 1
+    for field in fields[1:]:
+        rest *= len(np.atleast_1d(vary[field]))
     size = max(1, -(-len(first) // max(1, chunks)))
     parts = []
     for start in range(0, len(first), size):
         part = dict(vary)
         part[fields[0]] = first[start:start + size]
-        parts.append(part)
+        parts.append(GridChunk(part, start * rest))
     return parts
 
 
 def fit_discharge(scene, runs, free=("mu",), window=(0.95, 0.05)):
-    """Calibrate `free` (some of "mu", "alpha", "k") on measured discharges of `scene`: `runs` is
+    """Calibrate `free` (some of "mu", "alpha", "k", "tan_repose", "head_reach", or of a friction
+    law's "mu_frictionless", "mu_saturated", "k_frictionless", "k_saturated",
+    "reach_frictionless", "reach_saturated", "friction_scale") on measured discharges of
+    `scene`: `runs` is
     a list of (times, masses) pairs (s, kg; or a dict {name: (times, masses)}), each with its
     own time offset, fitted between window[0] and window[1] of its initial mass. Returns a dict:
     parameters {name: {value, stderr, interval95}}, uncertainty (the method: autocorrelation
