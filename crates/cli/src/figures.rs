@@ -243,8 +243,10 @@ fn data_series(path: &Path, x: &str, ys: &[&str], y_scale: f64) -> Result<Vec<Se
         .collect();
     if present.is_empty() {
         return Err(bad(&format!(
-            "none of the columns {} for this figure",
-            ys.join(", ")
+            "this figure draws the column{} {}, and the file has none of them (its columns: {})",
+            if ys.len() == 1 { "" } else { "s" },
+            ys.join(", "),
+            headers.iter().collect::<Vec<_>>().join(",")
         )));
     }
     let mut series: Vec<Series> = present

@@ -59,6 +59,27 @@ fn report(fit: &Fit, format: SummaryFormat, residual_unit: &str) -> Result<(), F
     }
 }
 
+/// TOML `text` with each `key = number` whose number is very small or very large in exponent
+/// form (`tolerance = 1e-12`, not `0.000000000001`): the same value, as a reader writes it.
+fn exponent_floats(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for line in text.lines() {
+        let rewritten = line.split_once(" = ").and_then(|(key, value)| {
+            let parsed = value
+                .trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|_| value.contains('.'))?;
+            let short = siloflow::check::number(parsed);
+            (short.contains('e') && short.parse::<f64>() == Ok(parsed))
+                .then(|| format!("{key} = {short}"))
+        });
+        out.push_str(rewritten.as_deref().unwrap_or(line));
+        out.push('\n');
+    }
+    out
+}
+
 /// Write `scene` with the fitted values of `fields` ((parameter, dotted field)) to
 /// `--write-scene`, if given, headed by comments naming the fit, the data, `window` (fractions of
 /// the initial mass), the residual (in `residual_unit`) and every parameter's uncertainty. The
@@ -81,6 +102,7 @@ fn write_scene(
         .unzip();
     let fitted = scene.with_fields(&names, &values).map_err(model_failure)?;
     let body = toml::to_string(&fitted)
+        .map(|text| exponent_floats(&text))
         .map_err(|e| Failure::Internal(format!("cannot write the fitted scene: {e}")))?;
     Scene::load(&body)
         .map_err(|e| Failure::Internal(format!("the fitted scene does not read back: {e}")))?;

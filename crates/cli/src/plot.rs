@@ -51,13 +51,13 @@ impl Series {
 pub enum Scale {
     /// A linear axis.
     Linear,
-    /// A logarithmic axis, ticks at powers of ten (values below [`LOG_FLOOR`], and so those
-    /// <= 0, left out).
+    /// A logarithmic axis, ticks at powers of ten (values below 1e-300, and so those <= 0, left
+    /// out).
     Log,
     /// Logarithmic where the values are spread over decades (a quarter of the positive ones or
-    /// more lie [`DECADES_FOR_LOG`] decades or more below the largest), none is negative and at
-    /// most [`LOG_DROPPED_SHARE`] of them are 0 (a log axis cannot show them); linear otherwise.
-    /// A quantity that merely ends at 0, such as the mass of an emptying silo, stays linear.
+    /// more lie 2 decades or more below the largest), none is negative and at most 5 % of them
+    /// are 0 (a log axis cannot show them); linear otherwise. A quantity that merely ends at 0,
+    /// such as the mass of an emptying silo, stays linear.
     Auto,
 }
 
@@ -471,6 +471,17 @@ pub fn write_sized(
 
 #[cfg(test)]
 mod tests {
+
+    /// `--x-scale`'s help (the doc comments of [`Scale`]) writes these numbers out: a change
+    /// here must change it too.
+    #[test]
+    fn the_scale_help_states_the_thresholds() {
+        assert_eq!(
+            (DECADES_FOR_LOG, LOG_DROPPED_SHARE, LOG_FLOOR),
+            (2.0, 0.05, 1e-300)
+        );
+    }
+
     use super::*;
 
     /// Values spread over decades turn an automatic axis logarithmic; a negative value, too many

@@ -323,6 +323,9 @@ fn fits_report_json_and_refuse_bad_data() {
     let table: toml::Table = text.parse().unwrap();
     let k = table["orifice"]["k"].as_float().unwrap();
     assert!((k - 1.6).abs() < 1e-8, "{k}");
+    // Small numbers as a reader writes them, the same value.
+    assert!(text.contains("\ntolerance = 1e-12\n"), "{text}");
+    assert_eq!(table["solver"]["tolerance"].as_float(), Some(1e-12));
     let run = run_json(&["run", fitted.to_str().unwrap(), "--format", "json"]);
     assert!((run["effective_orifice_size"].as_f64().unwrap() - (0.006 - 1.6e-3)).abs() < 1e-10);
     // The scene it was given may not be overwritten.
