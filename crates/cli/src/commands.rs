@@ -2,8 +2,8 @@
 
 use serde::Serialize;
 use siloflow::core::{
-    CurvePoint, DEFAULT_SCENE, Discharge, EndPoint, Model, PowerBudget, Summary, evenly_spaced,
-    validity,
+    CurvePoint, DEFAULT_SCENE, Discharge, EndPoint, Model, PowerBudget, Summary, bands,
+    design::Measure, evenly_spaced, validity,
 };
 use std::io::Write as _;
 
@@ -163,6 +163,17 @@ fn run_summary(
             warning.source
         );
     }
+    // 95 % bands where the scene carries its calibration's covariance (docs/model.md §23).
+    let (scene_text, _) = input::load_scene(scene.scene.as_deref())?;
+    let bands = bands::bands(
+        &scene_text,
+        &[
+            Measure::InitialFlowRate,
+            Measure::PlateauFlowRate,
+            Measure::DischargeTime,
+            Measure::TimeTo95Percent,
+        ],
+    );
     let times: Vec<FractionTime> = fractions
         .iter()
         .map(|&fraction| FractionTime {
@@ -185,10 +196,23 @@ fn run_summary(
                     serde_json::to_value(&warnings)
                         .map_err(|e| Failure::Internal(format!("cannot write JSON: {e}")))?,
                 );
+                if let Some(bands) = &bands {
+                    object.insert(
+                        "bands".into(),
+                        serde_json::to_value(bands)
+                            .map_err(|e| Failure::Internal(format!("cannot write JSON: {e}")))?,
+                    );
+                }
             }
             output::json(&value)
         }
-        SummaryFormat::Text => output::summary_text(&scene_name(scene), &summary, &times),
+        SummaryFormat::Text => {
+            output::summary_text(&scene_name(scene), &summary, &times)?;
+            match &bands {
+                Some(bands) => output::bands_text(bands),
+                None => Ok(()),
+            }
+        }
     }
 }
 

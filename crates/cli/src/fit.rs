@@ -4,6 +4,7 @@ use std::io::Write as _;
 use std::path::Path;
 
 use siloflow::core::Scene;
+use siloflow::core::calibration::Calibration;
 use siloflow::fit::data::{DemRun, Table, discharge_series, non_negative};
 use siloflow::fit::discharge::{Curve, fit_discharge};
 use siloflow::fit::orifice::{OrificeModel, OrificeRates, fit_orifice};
@@ -59,6 +60,41 @@ fn report(fit: &Fit, format: SummaryFormat, residual_unit: &str) -> Result<(), F
     }
 }
 
+/// The `[calibration]` table of `fit` for the scene fields it set (`fields`: (parameter,
+/// dotted field)): their covariance s_i s_j r_ij from the fit's standard errors and correlation
+/// (the marginal of the fitted scene fields; a run's own offsets left out), the degrees of
+/// freedom and the uncertainty method (docs/model.md §23).
+fn calibration_of(fit: &Fit, fields: &[(&str, &str)]) -> Option<Calibration> {
+    let index = |name: &str| fit.parameters.iter().position(|(n, _)| n == name);
+    let chosen: Vec<(usize, &str)> = fields
+        .iter()
+        .filter_map(|(parameter, field)| index(parameter).map(|i| (i, *field)))
+        .collect();
+    if chosen.is_empty() {
+        return None;
+    }
+    let stderr = |i: usize| fit.parameters[i].1.stderr;
+    let covariance = chosen
+        .iter()
+        .map(|&(i, _)| {
+            chosen
+                .iter()
+                .map(|&(j, _)| stderr(i) * stderr(j) * fit.correlation[i][j])
+                .collect()
+        })
+        .collect();
+    let method = serde_json::to_value(fit.uncertainty)
+        .ok()
+        .and_then(|v| v["method"].as_str().map(str::to_owned))
+        .unwrap_or_default();
+    Some(Calibration {
+        parameters: chosen.iter().map(|(_, f)| (*f).to_owned()).collect(),
+        covariance,
+        degrees_of_freedom: fit.degrees_of_freedom.max(1.0),
+        method,
+    })
+}
+
 /// TOML `text` with each `key = number` whose number is very small or very large in exponent
 /// form (`tolerance = 1e-12`, not `0.000000000001`): the same value, as a reader writes it.
 fn exponent_floats(text: &str) -> String {
@@ -100,7 +136,8 @@ fn write_scene(
         .iter()
         .filter_map(|(parameter, field)| fit.parameter(parameter).map(|p| (*field, p.value)))
         .unzip();
-    let fitted = scene.with_fields(&names, &values).map_err(model_failure)?;
+    let mut fitted = scene.with_fields(&names, &values).map_err(model_failure)?;
+    fitted.calibration = calibration_of(fit, fields);
     let body = toml::to_string(&fitted)
         .map(|text| exponent_floats(&text))
         .map_err(|e| Failure::Internal(format!("cannot write the fitted scene: {e}")))?;

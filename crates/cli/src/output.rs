@@ -95,6 +95,23 @@ pub struct FractionTime {
     pub time: Option<f64>,
 }
 
+/// The 95 % bands of a calibrated scene as readable text (docs/model.md §23).
+pub fn bands_text(bands: &[siloflow::core::bands::Band]) -> Result<(), Failure> {
+    let mut text = String::from("95 % bands (linearised, from [calibration]):\n");
+    for b in bands {
+        text.push_str(&format!(
+            "  {:<22} {:.6e} {} in [{:.6e}, {:.6e}] (standard error {:.3e})\n",
+            b.measure.to_string(),
+            b.value,
+            b.measure.unit(),
+            b.low,
+            b.high,
+            b.stderr
+        ));
+    }
+    self::text(text.as_bytes())
+}
+
 /// The summary as readable text with units.
 pub fn summary_text(name: &str, s: &Summary, times: &[FractionTime]) -> Result<(), Failure> {
     let optional = |v: Option<f64>, unit: &str| {

@@ -33,6 +33,8 @@ pub enum Measure {
     /// The time to empty, to the arrest, or to 1e-9 M0 when asymptotic (s).
     DischargeTime,
     /// The time until 95 % of M0 has left (s).
+    #[serde(rename = "time_to_95_percent")]
+    #[strum(serialize = "time_to_95_percent")]
     TimeTo95Percent,
 }
 
@@ -438,6 +440,24 @@ mod tests {
         let g = |x: f64| Some(1.0 / x - 4.0);
         let (x, _) = illinois(g, (1.0, -3.0), (0.1, 6.0), 1e-15);
         assert!((x - 0.25).abs() < 1e-14, "{x}");
+    }
+
+    #[test]
+    fn the_measures_are_named_as_the_help_writes_them() {
+        let names: Vec<String> = <Measure as strum::IntoEnumIterator>::iter()
+            .map(|m| m.to_string())
+            .collect();
+        let expected = [
+            "initial_flow_rate",
+            "plateau_flow_rate",
+            "discharge_time",
+            "time_to_95_percent",
+        ];
+        assert_eq!(names, expected);
+        for name in expected {
+            let measure: Measure = name.parse().unwrap();
+            assert_eq!(serde_json::to_value(measure).unwrap(), name);
+        }
     }
 
     #[test]

@@ -15,9 +15,11 @@
 //! ```
 
 pub mod balance;
+pub mod bands;
 pub mod bracket;
 pub mod budget;
 pub mod builder;
+pub mod calibration;
 pub mod chebyshev;
 pub mod curve;
 pub mod design;

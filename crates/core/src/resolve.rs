@@ -35,6 +35,11 @@ impl Scene {
             .and_then(Friction::checked)
             .map_err(|e| e.within("dissipation"))?;
         check_solver_and_balance(scene)?;
+        if let Some(calibration) = &scene.calibration {
+            calibration
+                .checked(|field| scene.field_value(field).ok().flatten().is_some())
+                .map_err(|e| e.within("calibration"))?;
+        }
         let silo_area = section.area();
         let (load_pressure, transmitted, overweight_mass) = applied_load(scene, &section, gravity)?;
         let stresses = SliceSolution {

@@ -6,6 +6,7 @@ use siloflow_dissipation::{DissipationLaw, QuasiStatic};
 use siloflow_pressure::{PressureLaw, Walters};
 
 use crate::SolverOptions;
+use crate::calibration::Calibration;
 use crate::geometry::Section;
 use crate::inertia::BalanceOptions;
 use crate::load::Load;
@@ -46,6 +47,10 @@ pub struct Scene {
     /// Quasi-static (default) or inertial balance (`[balance]`, optional).
     #[serde(default)]
     pub balance: BalanceOptions,
+    /// The fitted fields' covariance (`[calibration]`, optional; docs/model.md §23): the
+    /// predictions' 95 % bands.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub calibration: Option<Calibration>,
 }
 
 /// A flat-bottomed silo with vertical walls and its initial fill (docs/model.md §1): a cylinder
@@ -270,6 +275,7 @@ impl Scene {
             load: None,
             solver: SolverOptions::default(),
             balance: BalanceOptions::default(),
+            calibration: None,
         }
     }
 }

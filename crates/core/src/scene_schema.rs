@@ -12,7 +12,7 @@ pub struct SceneSchema;
 
 /// The tables of a scene: its name and what it holds (empty for a model table), for "missing
 /// table" messages.
-const TABLES: [(&str, &str); 8] = [
+const TABLES: [(&str, &str); 9] = [
     (
         "silo",
         "diameter (m), or type = \"rectangular\" with width and depth (m), and fill_height (m) \
@@ -29,6 +29,11 @@ const TABLES: [(&str, &str); 8] = [
     ("dissipation", ""),
     ("load", ""),
     ("solver", "method, tolerance and max_steps"),
+    (
+        "calibration",
+        "parameters (dotted fields), covariance (their SI units squared), degrees_of_freedom and \
+         method",
+    ),
     (
         "balance",
         "inertia (true or false), kinetic_energy (\"plug_flow\" or \"centre_of_mass\") and \

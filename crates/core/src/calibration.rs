@@ -1,0 +1,80 @@
+//! A scene's `[calibration]` table (docs/model.md §23): the covariance of the fitted fields, as
+//! `fit --write-scene` stores it, from which predictions carry 95 % bands.
+
+use serde::{Deserialize, Serialize};
+use siloflow_check::FieldError;
+
+/// The uncertainty of a calibrated scene's fitted fields.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Calibration {
+    /// The fitted fields, dotted (e.g. `orifice.k`, `dissipation.mu`).
+    pub parameters: Vec<String>,
+    /// Their covariance (SI units of each field squared), in the order of `parameters`.
+    pub covariance: Vec<Vec<f64>>,
+    /// The degrees of freedom of the fit's t quantile.
+    pub degrees_of_freedom: f64,
+    /// How the covariance was estimated (the fit's uncertainty method).
+    pub method: String,
+}
+
+/// The most fitted fields a calibration may carry.
+const MAX_PARAMETERS: usize = 64;
+
+impl Calibration {
+    /// The calibration after checking its shape (field paths relative to `[calibration]`):
+    /// fields the scene gives (`gives` says which), a square symmetric covariance of finite
+    /// numbers with a non-negative diagonal, at least one degree of freedom.
+    pub fn checked(&self, gives: impl Fn(&str) -> bool) -> Result<&Self, FieldError> {
+        let n = self.parameters.len();
+        if n == 0 || n > MAX_PARAMETERS {
+            return Err(FieldError::not_allowed(
+                "parameters",
+                format!("{n} fields"),
+                &format!("1 to {MAX_PARAMETERS} dotted numeric fields of the scene"),
+            ));
+        }
+        for (i, field) in self.parameters.iter().enumerate() {
+            if !gives(field) {
+                return Err(FieldError::not_allowed(
+                    &format!("parameters[{i}]"),
+                    format!("{field:?}"),
+                    "a numeric field the scene gives (e.g. \"orifice.k\")",
+                ));
+            }
+        }
+        if self.covariance.len() != n || self.covariance.iter().any(|row| row.len() != n) {
+            return Err(FieldError::not_allowed(
+                "covariance",
+                format!("{} rows", self.covariance.len()),
+                &format!("{n} rows of {n} numbers, one per parameter"),
+            ));
+        }
+        for i in 0..n {
+            for j in 0..n {
+                let (c, t) = (self.covariance[i][j], self.covariance[j][i]);
+                let allowed = if i == j {
+                    ">= 0, finite (a variance)"
+                } else {
+                    "finite, equal to its transpose (a covariance is symmetric)"
+                };
+                let symmetric = (c - t).abs() <= 1e-12 * c.abs().max(t.abs());
+                if !c.is_finite() || (i == j && c < 0.0) || !symmetric {
+                    return Err(FieldError::new(
+                        &format!("covariance[{i}][{j}]"),
+                        c,
+                        allowed,
+                    ));
+                }
+            }
+        }
+        if !(self.degrees_of_freedom >= 1.0 && self.degrees_of_freedom <= 1e12) {
+            return Err(FieldError::new(
+                "degrees_of_freedom",
+                self.degrees_of_freedom,
+                "in [1, 1e12]",
+            ));
+        }
+        Ok(self)
+    }
+}
