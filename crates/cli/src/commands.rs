@@ -140,7 +140,10 @@ fn run_summary(
             )));
         }
     }
-    let discharge = solve(scene, solver)?;
+    let (loaded, model) = input::load_scene(scene.scene.as_deref())?;
+    let options = input::solver_options(&loaded, solver.method, solver.tolerance)?;
+    let discharge = Discharge::solve_with(&model, options)
+        .map_err(|e| Failure::from_solve(e, options.method))?;
     // The summary first: its evaluation count is the solve's, before any M(t) question.
     let summary = Summary::new(&discharge);
     let warnings = validity::warnings(&discharge, &summary);
@@ -164,9 +167,8 @@ fn run_summary(
         );
     }
     // 95 % bands where the scene carries its calibration's covariance (docs/model.md §23).
-    let (scene_text, _) = input::load_scene(scene.scene.as_deref())?;
     let bands = bands::bands(
-        &scene_text,
+        &loaded,
         &[
             Measure::InitialFlowRate,
             Measure::PlateauFlowRate,
