@@ -3,7 +3,7 @@
 use serde::Serialize;
 use siloflow::core::{
     CurvePoint, DEFAULT_SCENE, Discharge, EndPoint, Model, PowerBudget, Summary, bands,
-    design::Measure, evenly_spaced, validity,
+    evenly_spaced, validity,
 };
 use std::io::Write as _;
 
@@ -167,15 +167,7 @@ fn run_summary(
         );
     }
     // 95 % bands where the scene carries its calibration's covariance (docs/model.md §23).
-    let bands = bands::bands(
-        &loaded,
-        &[
-            Measure::InitialFlowRate,
-            Measure::PlateauFlowRate,
-            Measure::DischargeTime,
-            Measure::TimeTo95Percent,
-        ],
-    );
+    let bands = bands::bands(&loaded, &bands::REPORTED_MEASURES);
     let times: Vec<FractionTime> = fractions
         .iter()
         .map(|&fraction| FractionTime {

@@ -9,6 +9,14 @@ use statrs::distribution::{ContinuousCDF, StudentsT};
 use crate::design::Measure;
 use crate::{Discharge, Scene};
 
+/// The measures `run` and Python's summary give bands of, in their order.
+pub const REPORTED_MEASURES: [Measure; 4] = [
+    Measure::InitialFlowRate,
+    Measure::PlateauFlowRate,
+    Measure::DischargeTime,
+    Measure::TimeTo95Percent,
+];
+
 /// The step of the central differences, in standard errors of the field.
 const STEP_IN_STDERRS: f64 = 1e-2;
 

@@ -8,6 +8,7 @@ use pyo3::exceptions::{PyKeyError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use siloflow::check::Problem;
+use siloflow::core::bands::{Band, REPORTED_MEASURES, bands};
 use siloflow::core::design::{Measure, design};
 use siloflow::core::sweep::{Grid, Values, Variation};
 use siloflow::core::{
@@ -159,9 +160,14 @@ impl Scene {
         if let Some(t) = tolerance {
             options.tolerance = t;
         }
-        let solved = py.detach(|| Discharge::solve_with(&model, options));
+        let scene = &self.inner;
+        let solved = py.detach(|| {
+            let discharge = Discharge::solve_with(&model, options)?;
+            let bands = bands(scene, &REPORTED_MEASURES);
+            Ok::<_, siloflow::core::SolveError>((discharge, bands))
+        });
         solved
-            .map(|inner| Solution { inner })
+            .map(|(inner, bands)| Solution { inner, bands })
             .map_err(|e| SolveError::new_err(e.to_string()))
     }
 
@@ -341,6 +347,8 @@ fn columns<'py, T: serde::Serialize>(py: Python<'py>, rows: &[T]) -> PyResult<Bo
 #[pyclass(module = "siloflow")]
 struct Solution {
     inner: Discharge,
+    /// The 95 % bands of a scene with a `[calibration]` (docs/model.md §23).
+    bands: Option<Vec<Band>>,
 }
 
 #[pymethods]
@@ -404,6 +412,13 @@ impl Solution {
                 serde_json::to_value(warnings)
                     .map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
             );
+            if let Some(bands) = &self.bands {
+                object.insert(
+                    "bands".into(),
+                    serde_json::to_value(bands)
+                        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
+                );
+            }
         }
         serde_json::to_string(&value).map_err(|e| PyRuntimeError::new_err(e.to_string()))
     }

@@ -472,3 +472,30 @@ def test_rates_and_masses_take_numbers_and_sequences():
     assert solution.flow_rate_at([0.0, 10.0, 50.0]).tolist() == solution.flow_rate_at(times).tolist()
     with pytest.raises(ValueError):
         model.flow_rate("heavy")
+
+
+def test_a_calibrated_scene_carries_bands_as_the_command_line_does():
+    # docs/model.md §23: a [calibration] of orifice.k gives the summary's 95 % bands, the same
+    # numbers as `siloflow run --format json` of that scene's text.
+    import json
+    scene = siloflow.Scene.load(SCENES / "inviscid.toml")
+    calibrated = (SCENES / "inviscid.toml").read_text() + (
+        "\n[calibration]\nparameters = [\"orifice.k\"]\ncovariance = [[0.0025]]\n"
+        "degrees_of_freedom = 1000000.0\nmethod = \"given\"\n")
+    path = pathlib.Path(os.environ.get("TMPDIR", "/tmp")) / f"siloflow-bands-{os.getpid()}.toml"
+    path.write_text(calibrated)
+    try:
+        bands = siloflow.Scene.load(path).solve().summary()["bands"]
+        out = subprocess.run([cli(), "run", str(path), "--format", "json"], check=True,
+                             capture_output=True, text=True).stdout
+        assert json.loads(out)["bands"] == bands
+        names = [b["measure"] for b in bands]
+        assert names == ["initial_flow_rate", "plateau_flow_rate", "discharge_time",
+                         "time_to_95_percent"]
+        # Torricelli: s_T = 2 d T s_k/(D_o - k d) (the Rust test's closed form).
+        t = next(b for b in bands if b["measure"] == "discharge_time")
+        expected = 2 * 0.001 * t["value"] * 0.05 / (0.006 - 1.72 * 0.001)
+        assert t["stderr"] == pytest.approx(expected, rel=1e-6)
+    finally:
+        path.unlink()
+    assert "bands" not in scene.solve().summary()
