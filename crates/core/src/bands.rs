@@ -6,8 +6,8 @@
 use serde::Serialize;
 use statrs::distribution::{ContinuousCDF, StudentsT};
 
-use crate::design::Measure;
-use crate::{Discharge, Scene};
+use crate::Scene;
+use crate::design::{Measure, solved_at};
 
 /// The measures `run` and Python's summary give bands of, in their order.
 pub const REPORTED_MEASURES: [Measure; 4] = [
@@ -65,9 +65,7 @@ pub fn measures_at(
     set: &[(&str, f64)],
     measures: &[Measure],
 ) -> Option<Vec<Option<f64>>> {
-    let (fields, values): (Vec<&str>, Vec<f64>) = set.iter().copied().unzip();
-    let model = scene.with_fields(&fields, &values).ok()?.resolve().ok()?;
-    let discharge = Discharge::solve_with(&model, scene.solver).ok()?;
+    let discharge = solved_at(scene, set)?;
     Some(measures.iter().map(|m| m.of(&discharge)).collect())
 }
 

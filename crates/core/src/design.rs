@@ -201,9 +201,7 @@ pub fn design(
     let mut solves = 0;
     let mut measured = |x: f64| -> Option<f64> {
         solves += 1;
-        let model = scene.with_fields(&[field], &[x]).ok()?.resolve().ok()?;
-        let discharge = Discharge::solve_with(&model, scene.solver).ok()?;
-        measure.of(&discharge)
+        measure.of(&solved_at(scene, &[(field, x)])?)
     };
     let samples = scan(start, within, &mut measured);
     let (Some(first), Some(last)) = (samples.first(), samples.last()) else {
@@ -226,51 +224,42 @@ pub fn design(
         (lo.min(s.1), hi.max(s.1))
     });
     let tolerance = DESIGN_TOLERANCE * target;
-    if let Some(&(value, hit)) = samples.iter().find(|s| (s.1 - target).abs() <= tolerance) {
-        return Ok(Design {
-            field: field.to_owned(),
-            value,
-            unit: field_unit(field).unwrap_or("1"),
-            measure,
-            measure_unit: measure.unit(),
-            target,
-            achieved: hit,
-            searched,
-            reachable,
-            other_brackets: Vec::new(),
-            solves,
-            warnings: warnings_at(scene, field, value),
-        });
-    }
     let brackets: Vec<Bracket> = samples
         .windows(2)
         .filter(|w| (w[0].1 - target).signum() != (w[1].1 - target).signum())
         .map(|w| (w[0], w[1]))
         .collect();
-    let Some(nearest) = nearest_bracket(&brackets, start) else {
-        return Err(DesignError::Unreachable(Box::new(OutOfReach {
-            field: field.to_owned(),
-            field_unit: field_unit(field).unwrap_or("1"),
-            measure,
-            target,
-            unit: measure.unit(),
-            lo: searched.0,
-            hi: searched.1,
-            reach_lo: reachable.0,
-            reach_hi: reachable.1,
-        })));
-    };
-    let (value, achieved) = illinois(
-        |x| measured(x).map(|m| m - target),
-        (nearest.0.0, nearest.0.1 - target),
-        (nearest.1.0, nearest.1.1 - target),
-        tolerance,
-    );
-    let other_brackets = brackets
-        .iter()
-        .filter(|b| **b != nearest)
-        .map(|(a, b)| (a.0, b.0))
-        .collect();
+    // A sample on the target is the answer; else the bracket nearest the scene's value, closed.
+    let (value, achieved, other_brackets) =
+        if let Some(&(value, hit)) = samples.iter().find(|s| (s.1 - target).abs() <= tolerance) {
+            (value, hit, Vec::new())
+        } else {
+            let Some(nearest) = nearest_bracket(&brackets, start) else {
+                return Err(DesignError::Unreachable(Box::new(OutOfReach {
+                    field: field.to_owned(),
+                    field_unit: field_unit(field).unwrap_or("1"),
+                    measure,
+                    target,
+                    unit: measure.unit(),
+                    lo: searched.0,
+                    hi: searched.1,
+                    reach_lo: reachable.0,
+                    reach_hi: reachable.1,
+                })));
+            };
+            let (value, miss) = illinois(
+                |x| measured(x).map(|m| m - target),
+                (nearest.0.0, nearest.0.1 - target),
+                (nearest.1.0, nearest.1.1 - target),
+                tolerance,
+            );
+            let others = brackets
+                .iter()
+                .filter(|b| **b != nearest)
+                .map(|(a, b)| (a.0, b.0))
+                .collect();
+            (value, miss + target, others)
+        };
     Ok(Design {
         field: field.to_owned(),
         value,
@@ -278,7 +267,7 @@ pub fn design(
         measure,
         measure_unit: measure.unit(),
         target,
-        achieved: achieved + target,
+        achieved,
         searched,
         reachable,
         other_brackets,
@@ -287,15 +276,19 @@ pub fn design(
     })
 }
 
+/// The discharge of `scene` with the fields `set` ((dotted field, value)) replaced, solved with
+/// its own solver options; `None` where it does not resolve or solve. Design, the bands and the
+/// warnings at an answer all solve through it.
+pub fn solved_at(scene: &Scene, set: &[(&str, f64)]) -> Option<Discharge> {
+    let (fields, values): (Vec<&str>, Vec<f64>) = set.iter().copied().unzip();
+    let model = scene.with_fields(&fields, &values).ok()?.resolve().ok()?;
+    Discharge::solve_with(&model, scene.solver).ok()
+}
+
 /// The validity warnings of `scene` with `field` at `value` (none if it does not solve, which
 /// the answer's bracket rules out).
 fn warnings_at(scene: &Scene, field: &str, value: f64) -> Vec<Warning> {
-    let solved = scene
-        .with_fields(&[field], &[value])
-        .ok()
-        .and_then(|s| s.resolve().ok())
-        .and_then(|model| Discharge::solve_with(&model, scene.solver).ok());
-    solved.map_or_else(Vec::new, |discharge| {
+    solved_at(scene, &[(field, value)]).map_or_else(Vec::new, |discharge| {
         warnings(&discharge, &Summary::new(&discharge))
     })
 }
