@@ -2,7 +2,8 @@
 //! discharge through a cone is a closed form written here (a plateau at K sqrt(z_r), then
 //! t = int rho_b A(u)/(K sqrt(u)) du, a polynomial in sqrt(z)); the rate rises as the hopper
 //! steepens in mass flow and is the flat base's at and beyond the channel's angle; the regime is
-//! Jenike's boundary; the refusals name their fields.
+//! the channel's or Jenike's boundary, a funnel flow's stagnant zone and a shallow hopper's heap
+//! the heap of §15 between a slope and the walls; the refusals name their fields.
 
 mod common;
 
@@ -176,30 +177,103 @@ fn the_rate_rises_as_the_cone_steepens_and_is_the_flat_bases_beyond_the_channel(
     assert!(rel(channel(20.0), expected) < 1e-12);
 }
 
-/// The regime by Leung et al.'s approximation of Jenike's chart: mu_w = tan 20 degrees,
-/// phi_e = 40 degrees give theta_c = 26.99297 degrees (crates/core/src/hopper_flow.rs, by hand).
+/// The mass-flow boundary theta_b (docs/model.md §24) is the channel's angle theta_n: walls
+/// shallower than the flat base's own channel hold a stagnant zone; Jenike's boundary lowers it
+/// where it is steeper: for walls of friction angle 20 degrees and phi_e = 40 degrees, theta_c =
+/// 26.99297 degrees (crates/core/src/hopper_flow.rs, by hand).
 #[test]
-fn the_regime_is_jenikes() {
-    let regime = |theta: f64| {
-        let text = format!("half_angle = {theta}\neffective_friction_angle = 40.0");
-        let mut scene = scene(&text, CLOSURE);
+fn the_regime_is_the_channels_or_jenikes() {
+    let regime = |hopper: &str| {
+        let mut scene = scene(hopper, CLOSURE);
         let walls = format!(
             "type = \"walters\"\ntan_delta = 0.204\nwall_friction = {}",
             20f64.to_radians().tan()
         );
         scene.pressure = toml::from_str(&walls).unwrap();
-        let model = scene.resolve().unwrap();
-        let hopper = model.hopper.unwrap();
-        assert!((hopper.critical_angle().unwrap() - 26.99297).abs() < 1e-5);
-        hopper.regime().unwrap().name()
+        let hopper = scene.resolve().unwrap().hopper.unwrap();
+        (hopper.mass_flow_limit(), hopper.regime().name())
     };
-    assert_eq!(regime(15.0), "mass_flow");
-    assert_eq!(regime(26.9), "mass_flow");
-    assert_eq!(regime(27.1), "funnel_flow");
-    assert_eq!(regime(45.0), "funnel_flow");
-    // Without phi_e, or for a wedge, the regime is not judged.
-    let model = scene("half_angle = 15.0", CLOSURE).resolve().unwrap();
-    assert_eq!(model.hopper.unwrap().regime(), None);
+    let jenike = |theta: f64| {
+        let (limit, name) = regime(&format!(
+            "half_angle = {theta}\neffective_friction_angle = 40.0"
+        ));
+        assert!((limit - 26.99297).abs() < 1e-5, "{limit}");
+        name
+    };
+    assert_eq!(jenike(15.0), "mass_flow");
+    assert_eq!(jenike(26.9), "mass_flow");
+    assert_eq!(jenike(27.1), "funnel_flow");
+    assert_eq!(jenike(45.0), "funnel_flow");
+    // Without phi_e (and for any wedge) the boundary is the channel: 45 degrees by default.
+    let channel = |hopper: &str, limit: f64| {
+        let (found, name) = regime(hopper);
+        assert_eq!(found, limit);
+        name
+    };
+    assert_eq!(channel("half_angle = 45.0", 45.0), "mass_flow");
+    assert_eq!(channel("half_angle = 46.0", 45.0), "funnel_flow");
+    assert_eq!(
+        channel("half_angle = 60.0\nchannel_angle = 61.04", 61.04),
+        "mass_flow"
+    );
+    assert_eq!(
+        channel("half_angle = 75.0\nchannel_angle = 61.04", 61.04),
+        "funnel_flow"
+    );
+    // A channel steeper than Jenike's boundary is the boundary.
+    let (limit, _) =
+        regime("half_angle = 20.0\nchannel_angle = 25.0\neffective_friction_angle = 40.0");
+    assert_eq!(limit, 25.0);
+}
+
+/// The stagnant zone of a funnel flow lies between the channel, rising at cot(theta_n) from the
+/// orifice's edge, and the walls: in a cone ending at the orifice and below the fill, the flat
+/// base's heap of §15 with the slope cot(theta_n) - cot(theta), rho_b pi t L^2 (2R + a)/3
+/// (L = R - a). None in mass flow; none sized where Jenike's boundary alone makes a funnel.
+#[test]
+fn a_funnel_flows_stagnant_zone_is_outside_its_channel() {
+    let zone = |hopper: &str| {
+        let discharge = solve(&scene(hopper, CLOSURE));
+        siloflow::core::Summary::new(&discharge).stagnant_zone_mass
+    };
+    let (r, a) = (0.008, 0.003);
+    let slope = 1.0 / 61.04f64.to_radians().tan() - 1.0 / 75f64.to_radians().tan();
+    let expected = RHO_B * PI * slope * (r - a) * (r - a) * (2.0 * r + a) / 3.0;
+    let found = zone("half_angle = 75.0\nchannel_angle = 61.04").unwrap();
+    assert!(rel(found, expected) < 1e-12, "{found} vs {expected}");
+    assert_eq!(zone("half_angle = 45.0\nchannel_angle = 61.04"), Some(0.0));
+    assert_eq!(
+        zone("half_angle = 45.0\neffective_friction_angle = 40.0\nchannel_angle = 61.04"),
+        None
+    );
+    // At 90 degrees there is no hopper and no zone is reported.
+    assert_eq!(zone("half_angle = 90.0"), None);
+}
+
+/// A hopper keeps a heap (`material.tan_repose`, §15 carried to §24) only where its walls are
+/// shallower than the heap's slope: the mass left is the heap between the slope and the walls,
+/// the outcome `heaped`. As the hopper flattens to 90 degrees its heap tends to the flat base's
+/// closed form.
+#[test]
+fn a_shallow_hoppers_heap_stays() {
+    let heaped = |hopper: &str, slope: f64| {
+        let mut scene = scene(hopper, CLOSURE);
+        scene.material.tan_repose = Some(slope);
+        solve(&scene)
+    };
+    let steep = heaped("half_angle = 45.0\nchannel_angle = 61.04", 0.5);
+    assert_eq!(steep.residual_mass(), 0.0);
+    assert_eq!(steep.outcome(), siloflow::core::Outcome::Emptied);
+    let shallow = heaped("half_angle = 75.0\nchannel_angle = 61.04", 0.5);
+    let (r, a) = (0.008, 0.003);
+    let slope = 0.5 - 1.0 / 75f64.to_radians().tan();
+    let expected = RHO_B * PI * slope * (r - a) * (r - a) * (2.0 * r + a) / 3.0;
+    assert!(rel(shallow.residual_mass(), expected) < 1e-12);
+    assert_eq!(shallow.outcome(), siloflow::core::Outcome::Heaped);
+    // The flat base's heap, pi t L^2 (2R + a)/3, as the cone flattens.
+    let flat = RHO_B * PI * 0.5 * (r - a) * (r - a) * (2.0 * r + a) / 3.0;
+    let nearly_flat = heaped("half_angle = 89.9999\nchannel_angle = 61.04", 0.5);
+    assert!(rel(nearly_flat.residual_mass(), flat) < 1e-5);
 }
 
 /// What the hopper's discharge is not derived for is refused by field; the methods other than

@@ -227,12 +227,15 @@ pub fn summary_text(name: &str, s: &Summary, times: &[FractionTime]) -> Result<(
     }
     if s.flow_regime != "flat_base" {
         let boundary = s.hopper_critical_angle.map_or_else(String::new, |angle| {
-            format!(" (Jenike's boundary {angle:.2} degrees from the vertical)")
+            format!(" (mass-flow boundary {angle:.2} degrees from the vertical)")
         });
         lines.push(format!(
             "flow regime (hopper):       {}{boundary}",
             s.flow_regime.replace('_', " ")
         ));
+        if let Some(zone) = s.stagnant_zone_mass {
+            lines.push(format!("stagnant zone (hopper):     {zone:.6e} kg"));
+        }
     }
     lines.push(format!("method:                     {}", s.method));
     lines.push(format!("flow-rate evaluations:      {}", s.evaluations));

@@ -28,8 +28,8 @@ pub struct HopperSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub outlet: Option<f64>,
     /// phi_e, the effective angle of internal friction (degrees, in [20, 70]): with the walls'
-    /// friction it sets the regime, mass or funnel flow (docs/model.md §24); absent, the regime is
-    /// not judged.
+    /// friction it sets Jenike's mass-flow boundary for a cone, where it is steeper than the
+    /// channel's (docs/model.md §24); absent, the channel's angle alone bounds mass flow.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub effective_friction_angle: Option<f64>,
     /// theta_n, the half-angle of the channel the grains converge in above a flat base (degrees,

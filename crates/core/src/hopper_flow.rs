@@ -104,9 +104,10 @@ impl HopperFlow {
         })
     }
 
-    /// theta_c, the steepest half-angle at which the walls no longer slide (degrees): Jenike's
-    /// mass-flow boundary for a cone; `None` for a wedge or without an effective friction.
-    pub fn critical_angle(&self) -> Option<f64> {
+    /// Jenike's mass-flow boundary for a cone (degrees from the vertical): the steepest
+    /// half-angle at which the walls no longer slide; `None` for a wedge or without an effective
+    /// friction.
+    pub fn jenike_limit(&self) -> Option<f64> {
         match (self.effective_friction_angle, self.geometry.shape) {
             (Some(phi_e), HopperShape::Cone) => Some(conical_mass_flow_limit(
                 phi_e,
@@ -116,16 +117,21 @@ impl HopperFlow {
         }
     }
 
-    /// The regime Jenike's boundary gives, `None` where it is not judged (a wedge, or no
-    /// effective friction angle given): mass flow for theta < theta_c.
-    pub fn regime(&self) -> Option<Regime> {
-        self.critical_angle().map(|limit| {
-            if self.geometry.half_angle < limit {
-                Regime::MassFlow
-            } else {
-                Regime::FunnelFlow
-            }
-        })
+    /// theta_b, the mass-flow boundary (degrees from the vertical, §24): the channel's angle
+    /// theta_n (walls shallower than the flat base's own channel hold a stagnant zone), lowered to
+    /// Jenike's boundary where it is given and steeper.
+    pub fn mass_flow_limit(&self) -> f64 {
+        self.jenike_limit()
+            .map_or(self.channel_angle, |jenike| jenike.min(self.channel_angle))
+    }
+
+    /// Mass flow for theta <= theta_b, funnel flow beyond (§24).
+    pub fn regime(&self) -> Regime {
+        if self.geometry.half_angle <= self.mass_flow_limit() {
+            Regime::MassFlow
+        } else {
+            Regime::FunnelFlow
+        }
     }
 
     /// theta_f = min(theta, theta_n), the half-angle the flow converges at (degrees, §24): the

@@ -201,6 +201,29 @@ impl Model {
         Ok((sigma_v, law.wall_stress(sigma_v)))
     }
 
+    /// A hopper's stagnant zone when the orifice opens (kg, docs/model.md §24): rho_b times the
+    /// volume under the channel's surface, rising at cot(theta_n) from the orifice's edge, and
+    /// above the walls (the heap split of §15 with the channel's slope): 0 in mass flow through
+    /// a hopper that ends at the orifice, a truncated one's flat ring aside; `None`
+    /// without a hopper, for a hole whose heap has no shape here, or where Jenike's boundary
+    /// alone makes the flow a funnel (walls steeper than the channel: a zone not sized).
+    pub fn stagnant_zone_mass(&self) -> Option<f64> {
+        let hopper = self.hopper?;
+        let funnel_by_jenike = hopper.regime() == crate::hopper_flow::Regime::FunnelFlow
+            && hopper.geometry.half_angle <= hopper.channel_angle;
+        if funnel_by_jenike {
+            return None;
+        }
+        let channel_slope = hopper.channel_angle.to_radians().tan().recip();
+        crate::heap::split_in_hopper(
+            &hopper.geometry,
+            self.hole.outline,
+            channel_slope,
+            self.fill_height,
+        )
+        .map(|zone| self.bulk_density * zone.stagnant)
+    }
+
     /// Refuses, naming `hopper.half_angle`, what gives the vertical walls' stresses or energy
     /// budget (`what`: a curve's mean wall stress, the budget), which a hopper's section does
     /// not have (docs/model.md §24).

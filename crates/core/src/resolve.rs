@@ -58,7 +58,7 @@ impl Scene {
             ConvergingZoneKind::Orifice => ConvergingZone::funnel(orifice.funnel_factor),
         };
         let (initial_height, stagnant_mass) =
-            stagnant_heap(scene, &section, fill_height, bulk_density)?;
+            stagnant_heap(scene, &section, hopper.as_ref(), fill_height, bulk_density)?;
         let reach_height = reach_height(scene, orifice.effective_size)?;
         // Under the bounded head a slot's exit is two-dimensional, its effective density
         // sqrt(2/c_o) r (docs/model.md §16); the paper's balance keeps r for every shape.
@@ -89,7 +89,7 @@ impl Scene {
             balance.load_head = load.pressure(0.0) / (bulk_density * gravity);
         }
         if let Some(hopper) = &hopper {
-            check_hopper_scene(scene, hopper, reach_height, &friction, stagnant_mass)?;
+            check_hopper_scene(scene, hopper, reach_height, &friction)?;
         }
         if friction.rheology.is_some() {
             let particle_density = particle_density.ok_or_else(|| {
@@ -374,10 +374,12 @@ fn applied_load(
 }
 
 /// The flowing column's initial height (m) and the stagnant heap's mass (kg) for the fill
-/// `fill_height` (m) (docs/model.md §15): the whole fill and 0 without `material.tan_repose`.
+/// `fill_height` (m) (docs/model.md §15; in a hopper §24): the whole fill and 0 without
+/// `material.tan_repose`.
 fn stagnant_heap(
     scene: &Scene,
     section: &Section,
+    hopper: Option<&HopperFlow>,
     fill_height: f64,
     bulk_density: f64,
 ) -> Result<(f64, f64), FieldError> {
@@ -390,7 +392,11 @@ fn stagnant_heap(
         return Ok((fill_height, 0.0));
     }
     let outline = scene.orifice.hole(section).outline;
-    let split = heap::split(section, outline, slope, fill_height).ok_or_else(|| {
+    let split = match hopper {
+        None => heap::split(section, outline, slope, fill_height),
+        Some(hopper) => heap::split_in_hopper(&hopper.geometry, outline, slope, fill_height),
+    };
+    let split = split.ok_or_else(|| {
         FieldError::not_allowed(
             field,
             siloflow_check::number(slope),
@@ -398,8 +404,12 @@ fn stagnant_heap(
              depth: the stagnant heap has no closed form for other shapes (docs/model.md §15)",
         )
     })?;
-    let area = section.area();
-    Ok((split.flowing / area, bulk_density * split.stagnant))
+    let height = match hopper {
+        None => split.flowing / section.area(),
+        // The flowing column stands on a false floor of the heap's volume in the hopper (§24).
+        Some(hopper) => hopper.geometry.height_of_volume(split.flowing),
+    };
+    Ok((height, bulk_density * split.stagnant))
 }
 
 /// The scene's hopper with its flow (docs/model.md §24), `None` without one or at 90 degrees.
@@ -411,13 +421,12 @@ fn hopper_flow(scene: &Scene) -> Result<Option<HopperFlow>, FieldError> {
 }
 
 /// What a hopper's discharge is derived for (docs/model.md §24): the bounded head of §16 with a
-/// constant friction, no load, no inertia, no stagnant heap; each refusal names its field.
+/// constant friction, no load, no inertia; each refusal names its field.
 fn check_hopper_scene(
     scene: &Scene,
     hopper: &HopperFlow,
     reach_height: f64,
     friction: &Friction,
-    stagnant_mass: f64,
 ) -> Result<(), FieldError> {
     let angle = check::number(hopper.geometry.half_angle);
     let refused = |allowed: &str| FieldError::not_allowed("hopper.half_angle", &angle, allowed);
@@ -437,12 +446,6 @@ fn check_hopper_scene(
         return Err(refused(
             "90 (a flat base) with a rate-dependent dissipation (mu_i): a hopper's discharge is \
              derived for a constant friction (docs/model.md §24)",
-        ));
-    }
-    if stagnant_mass > 0.0 {
-        return Err(refused(
-            "90 (a flat base) with `material.tan_repose`: the heap's closed forms are a flat \
-             base's (docs/model.md §15, §24)",
         ));
     }
     Ok(())

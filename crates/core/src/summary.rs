@@ -106,12 +106,18 @@ pub struct Summary {
     /// Time for Q to reach 99 % of the quasi-static Q(M) after the orifice opens (s), with inertia.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub startup_time: Option<f64>,
-    /// `flat_base`, or through a hopper `mass_flow`, `funnel_flow` or `not_judged` (no
-    /// `hopper.effective_friction_angle`, or a wedge; docs/model.md §24).
+    /// `flat_base`, or through a hopper `mass_flow` or `funnel_flow` (docs/model.md §24).
     pub flow_regime: &'static str,
-    /// theta_c, a cone's mass-flow boundary (degrees from the vertical, docs/model.md §24).
+    /// theta_b, a hopper's mass-flow boundary (degrees from the vertical, docs/model.md §24): the
+    /// channel's angle, or Jenike's boundary where it is steeper.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub hopper_critical_angle: Option<f64>,
+    /// A hopper's stagnant zone when the orifice opens (kg): the grains between the channel
+    /// rising at theta_n from the orifice's edge and the walls, 0 in mass flow (a truncated
+    /// hopper's flat ring aside); absent where its
+    /// shape has no heap (§15) or Jenike's boundary alone makes the flow a funnel (§24).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stagnant_zone_mass: Option<f64>,
     /// The discharge method used (`auto` resolved).
     pub method: Method,
     /// Right-hand sides and Jacobians the discharge solve evaluated.
@@ -120,7 +126,7 @@ pub struct Summary {
 
 impl Summary {
     /// The number of fields.
-    pub const COUNT: usize = 27;
+    pub const COUNT: usize = 28;
 
     /// Every field name, in output order (optional fields included).
     pub const FIELDS: [&'static str; Self::COUNT] = [
@@ -149,6 +155,7 @@ impl Summary {
         "startup_time",
         "flow_regime",
         "hopper_critical_angle",
+        "stagnant_zone_mass",
         "method",
         "evaluations",
     ];
@@ -181,6 +188,7 @@ impl Summary {
         Some("s"),
         None,
         Some("degree"),
+        Some("kg"),
         None,
         Some("1"),
     ];
@@ -191,7 +199,7 @@ impl Summary {
         [
             Number, Number, Number, Number, Number, Number, Number, Number, Number, Number, Number,
             Number, Number, Number, Number, Number, Number, Flag, Name, Number, Number, Number,
-            Number, Name, Number, Name, Count,
+            Number, Name, Number, Number, Name, Count,
         ]
     };
 
@@ -225,6 +233,7 @@ impl Summary {
             optional(self.startup_time),
             Cell::Name(self.flow_regime),
             optional(self.hopper_critical_angle),
+            optional(self.stagnant_zone_mass),
             Cell::Name(self.method.into()),
             Cell::Count(self.evaluations as u64),
         ]
@@ -263,9 +272,10 @@ impl Summary {
             startup_time: discharge.startup_time(),
             flow_regime: match &model.hopper {
                 None => "flat_base",
-                Some(hopper) => hopper.regime().map_or("not_judged", |r| r.name()),
+                Some(hopper) => hopper.regime().name(),
             },
-            hopper_critical_angle: model.hopper.and_then(|h| h.critical_angle()),
+            hopper_critical_angle: model.hopper.map(|h| h.mass_flow_limit()),
+            stagnant_zone_mass: model.stagnant_zone_mass(),
             method: discharge.method(),
             evaluations: discharge.evaluations().system_calls(),
         }
@@ -306,7 +316,7 @@ mod tests {
         // Every field but a hopper's (a hopper takes no inertia, no load: below).
         let flat: Vec<&str> = Summary::FIELDS
             .into_iter()
-            .filter(|f| *f != "hopper_critical_angle")
+            .filter(|f| !["hopper_critical_angle", "stagnant_zone_mass"].contains(f))
             .collect();
         assert_eq!(keys, flat);
         let mut hopper = Scene::paper();
