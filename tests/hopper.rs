@@ -396,9 +396,39 @@ fn a_fit_recovers_the_channel_angle() {
         times,
         masses,
     };
-    let fit = fit_discharge(&[curve], &["channel_angle"], (0.95, 0.05)).unwrap();
+    let fit = fit_discharge(
+        std::slice::from_ref(&curve),
+        &["channel_angle"],
+        (0.95, 0.05),
+    )
+    .unwrap();
     let angle = fit.parameter("channel_angle").unwrap().value;
     assert!((angle - 60.0).abs() < 1e-5, "{angle}");
+    // The geometry too, each from a wrong start: the half-angle (the channel known), then a
+    // truncated cone's outlet (from 12 mm for 9; started below 7.5 mm the fit stops in a local
+    // minimum near 7.3 mm, where the two curves differ by 6e-5 of M0: the outlet is read from
+    // the tail alone).
+    let known = Curve {
+        scene: scene("half_angle = 25.0\nchannel_angle = 60.0", NONE),
+        ..curve.clone()
+    };
+    let fit = fit_discharge(&[known], &["half_angle"], (0.95, 0.05)).unwrap();
+    let angle = fit.parameter("half_angle").unwrap().value;
+    assert!((angle - 15.0).abs() < 1e-5, "{angle}");
+    let truncated = |outlet: f64| scene(&format!("half_angle = 15.0\noutlet = {outlet}"), NONE);
+    let discharge = Discharge::solve_with(&truncated(0.009).resolve().unwrap(), options).unwrap();
+    let end = discharge.discharge_time();
+    let times: Vec<f64> = (0..200).map(|i| end * i as f64 / 199.0).collect();
+    let masses = times.iter().map(|&t| discharge.mass_at(t)).collect();
+    let ring = Curve {
+        scene: truncated(0.012),
+        times,
+        masses,
+        ..curve
+    };
+    let fit = fit_discharge(&[ring], &["outlet"], (0.95, 0.05)).unwrap();
+    let outlet = fit.parameter("outlet").unwrap().value;
+    assert!((outlet - 0.009).abs() < 1e-8, "{outlet}");
 }
 
 /// A hopper whose flow arrests above its outlet (q = 2 mu alpha = 1.2 > 1 and kappa < 0 at

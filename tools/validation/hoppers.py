@@ -10,12 +10,16 @@ golden-section search on the RMS of the plateau and t95 errors); a run in anothe
 predicted at the 16 mm calibration. Measures are `siloflow validate`'s: the
 plateau (a line through M(t) between 80 % and 40 % of M0), t50, t95. The stagnant zone of each
 run is read from its `stagnant.dump` (grains that moved less than a diameter since the
-opening): how many stand against the cone's wall one second after the opening.
+opening): how many stand still, and how far from the walls, against the regime and the stagnant zone the model names at the
+calibrated theta_n (`siloflow run`'s `flow_regime` and `stagnant_zone_mass`, in grains). The DEM
+is taken to show a funnel flow where, at the first frame after the opening, the grains that have
+not moved a diameter form a zone more than one grain layer thick on the walls.
 
 Run: python3 tools/validation/hoppers.py [--all] [--exponent=E] (--all: the runs on disk,
 committed or not; --exponent: the convergence exponent e instead of the default 0.35). Uses the
 release binary.
 """
+import json
 import math
 import pathlib
 import re
@@ -23,7 +27,7 @@ import sys
 import tempfile
 
 from forced import chosen_for, field
-from leave_one_run_out import ROOT, committed, errors
+from leave_one_run_out import ROOT, committed, errors, siloflow
 
 EXPONENT = next((float(a.split("=")[1]) for a in sys.argv if a.startswith("--exponent=")), None)
 
@@ -67,16 +71,18 @@ class Run:
         return errors(scene, self.path)
 
     def stagnant(self):
-        """[(t after the opening (s), grains unmoved against the wall, grains unmoved)] from
-        stagnant.dump (grains that moved less than a diameter since the opening, every second):
-        against the wall when their centre lies within 1.5 d of the cone's (or the cylinder's)
-        surface."""
+        """[(t after the opening (s), grains unmoved against the wall, grains unmoved, the 90th
+        percentile of their distance from the walls (m))] from stagnant.dump (grains that moved
+        less than a diameter since the opening, every second): against the wall when their centre
+        lies within 1.5 d of the cone's (or the cylinder's) surface; the distance is the smaller
+        of the distances normal to the cone and to the cylinder."""
         dump = self.path.parent / "stagnant.dump"
         if not dump.exists():
             return []
         opening = float(next(l for l in self.path.read_text().splitlines()
                              if l and l[0] != "#").split()[0])
         t = math.tan(math.radians(self.angle))
+        cos = math.cos(math.radians(self.angle))
         outlet = self.orifice * 1e-3 / 2
         frames = []
         for frame in dump.read_text().split("ITEM: TIMESTEP")[1:]:
@@ -86,8 +92,40 @@ class Run:
             rows = [[float(x) for x in l.split()] for l in lines[start:]]
             wall = sum(1 for r in rows
                        if abs(math.hypot(r[1], r[2]) - min(outlet + r[3] * t, self.radius)) < 1.5e-3)
-            frames.append((time, wall, len(rows)))
+            distances = sorted(
+                min(self.radius - rho, (outlet + r[3] * t - rho) * cos
+                    if outlet + r[3] * t < self.radius else math.inf)
+                for r in rows for rho in [math.hypot(r[1], r[2])])
+            p90 = distances[int(0.9 * (len(distances) - 1))] if distances else 0.0
+            frames.append((time, wall, len(rows), p90))
         return frames
+
+    def grains(self):
+        """The grains in the silo when the orifice opens, and when the run ends."""
+        rows = [l.split() for l in self.path.read_text().splitlines() if l and l[0] != "#"]
+        return int(rows[0][1]), int(rows[-1][1])
+
+    def predicted(self, channel_angle, work):
+        """The regime and the stagnant zone (grains) the model names at `channel_angle`."""
+        scene = pathlib.Path(work) / f"{self.name}.toml"
+        scene.write_text(closure_scene(self.scene, channel_angle, EXPONENT))
+        summary = json.loads(siloflow("run", scene, "--format", "json"))
+        grain = 2500.0 * math.pi / 6 * 1e-9
+        zone = summary.get("stagnant_zone_mass")
+        return summary["flow_regime"], None if zone is None else zone / grain
+
+
+def dem_regime(run):
+    """The DEM's regime at the first frame after the opening (0.2-0.3 s, the column come down by
+    2-5 diameters): funnel flow where the grains that have not moved a diameter form a zone more
+    than one layer thick on the walls (the 90th percentile of their centres' distance from the
+    walls above 1.5 d: a layer touching a wall has its centres at d/2, a second at about 1.3 d),
+    mass flow otherwise; with that frame (None without a dump)."""
+    frames = [f for f in run.stagnant() if f[0] > 0]
+    if not frames:
+        return None, None
+    frame = frames[0]
+    return ("funnel_flow" if frame[3] > 1.5e-3 else "mass_flow"), frame
 
 
 def rms(values):
@@ -140,8 +178,21 @@ def main():
                   f"| {three(r.errors(best, work))} | {out} |")
         print("\nGrains unmoved (less than a diameter) against the wall, of all unmoved, after the opening:")
         for r in found:
-            frames = ", ".join(f"{w} of {n} at {t:.2f} s" for t, w, n in r.stagnant() if t > 0)
+            frames = ", ".join(f"{w} of {n} at {t:.2f} s" for t, w, n, _ in r.stagnant() if t > 0)
             print(f"- {r.name}: {frames or 'no dump'}")
+        print(f"\n| run | model at theta_n = {best:.2f}: regime, stagnant zone (grains) "
+              f"| DEM: grains not moved a diameter, their distance from the walls (90 %) "
+              f"| DEM's regime | grains left at the end |")
+        print("|---|---|---|---|---|")
+        for r in found:
+            regime, zone = r.predicted(best, work)
+            shown_zone = "not sized" if zone is None else f"{zone:.0f}"
+            dem, frame = dem_regime(r)
+            still = ("no dump" if frame is None
+                     else f"{frame[2]} at {frame[0]:.2f} s, {1e3 * frame[3]:.2f} mm")
+            total, left = r.grains()
+            print(f"| {r.name} | {regime}, {shown_zone} | {still} | {dem or '-'} "
+                  f"| {left} of {total} |")
 
 
 def validated_plateau(run, work):

@@ -333,6 +333,8 @@ pub enum FitCommand {
         /// lambda h tall, §16); the scene must give a starting value for the last two. With a
         /// friction law (§18): any of mu_frictionless, mu_saturated, k_frictionless, k_saturated,
         /// reach_frictionless, reach_saturated, friction_scale, each run at its own friction.
+        /// With a `[hopper]` (§24): channel_angle (degrees), convergence_exponent, half_angle
+        /// (degrees), outlet (m; the scene must give it).
         #[arg(long, value_delimiter = ',', default_value = "mu")]
         free: Vec<String>,
         /// The window, as fractions of each data set's initial mass: HIGH,LOW (e.g. 0.95,0.05).

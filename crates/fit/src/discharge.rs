@@ -22,7 +22,7 @@ pub struct Curve {
 pub(crate) type Window = (f64, Vec<(f64, f64)>);
 
 /// A fitted parameter: its name and dotted scene field.
-pub const FREE_PARAMETERS: [(&str, &str); 14] = [
+pub const FREE_PARAMETERS: [(&str, &str); 16] = [
     ("mu", "dissipation.mu"),
     ("alpha", "dissipation.alpha"),
     ("k", "orifice.k"),
@@ -37,6 +37,8 @@ pub const FREE_PARAMETERS: [(&str, &str); 14] = [
     ("friction_scale", "dissipation.friction_scale"),
     ("channel_angle", "hopper.channel_angle"),
     ("convergence_exponent", "hopper.convergence_exponent"),
+    ("half_angle", "hopper.half_angle"),
+    ("outlet", "hopper.outlet"),
 ];
 
 /// Fit the named `free` parameters (of `mu`, `alpha`, `k`, `tan_repose`, `head_reach`) shared by every curve, and one time
@@ -96,7 +98,8 @@ pub(crate) fn fields_of(free: &[&str]) -> Result<Vec<&'static str>, FitError> {
                 allowed: "some of mu, alpha, k, tan_repose, head_reach, or of a friction law's \
                           mu_frictionless, mu_saturated, k_frictionless, k_saturated, \
                           reach_frictionless, reach_saturated, friction_scale, or of a hopper's \
-                          channel_angle, convergence_exponent",
+                          channel_angle, convergence_exponent, half_angle, outlet (its \
+                          effective_friction_angle sets the regime, not the discharge)",
             })
         })
         .collect()
@@ -176,6 +179,7 @@ fn start_example(field: &str) -> &'static str {
         "hopper.convergence_exponent" => {
             "convergence_exponent = 0.35 in [hopper], docs/model.md §24"
         }
+        "hopper.outlet" => "outlet = 0.008 in [hopper], docs/model.md §24",
         _ => "the field with a value in its range",
     }
 }
