@@ -117,8 +117,8 @@ fn sweep_row(c: &mut Criterion) {
 }
 
 /// A hopper's solve against the flat base's (docs/model.md §24): the 16 mm silo of the DEM runs
-/// under the chosen closure, flat and with a 15 degree cone; the discharge time and M(t) at 100
-/// times.
+/// under the chosen closure, flat, with a 15 degree cone (mass flow), and with a 75 degree cone
+/// keeping a heap (funnel flow, `tan_repose` 0.5); the discharge time and M(t) at 100 times.
 fn hopper(c: &mut Criterion) {
     let flat = Scene::from_toml(include_str!(
         "../../../examples/scenes/dem_16mm_orifice_zone.toml"
@@ -129,8 +129,18 @@ fn hopper(c: &mut Criterion) {
         half_angle: 15.0,
         ..siloflow_core::hopper::HopperSpec::flat()
     });
+    let mut shallow = cone.clone();
+    shallow.hopper = Some(siloflow_core::hopper::HopperSpec {
+        half_angle: 75.0,
+        ..siloflow_core::hopper::HopperSpec::flat()
+    });
+    shallow.material.tan_repose = Some(0.5);
     let mut group = c.benchmark_group("hopper");
-    for (name, scene) in [("flat_base", flat), ("cone_15deg", cone)] {
+    for (name, scene) in [
+        ("flat_base", flat),
+        ("cone_15deg", cone),
+        ("cone_75deg_heap", shallow),
+    ] {
         let model = scene.resolve().unwrap();
         group.bench_function(name, |b| b.iter(|| black_box(solve_and_sample(&model))));
     }
