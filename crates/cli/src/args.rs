@@ -210,6 +210,12 @@ pub enum Command {
         after_help = "Example:\n  siloflow example > my_silo.toml && siloflow run my_silo.toml"
     )]
     Example,
+    /// Serve the JSON API of run, discharge and curve over HTTP on this machine (POST a scene's
+    /// TOML or JSON to /api/solve, /api/discharge?points=N, /api/curve?points=N); Ctrl-C stops.
+    #[command(
+        after_help = "Example:\n  siloflow serve --port 8080\n  curl --data-binary @examples/scenes/dem_16mm.toml http://127.0.0.1:8080/api/solve"
+    )]
+    Serve(ServeArgs),
     /// Write a LIGGGHTS deck that simulates the scene (settle, then discharge, with the base
     /// meshes): the silo (a cylinder, or a box walled or periodic in depth), the orifice
     /// (circle, square or slot), the fill as a grain count, the grains' diameter and density
@@ -575,4 +581,15 @@ pub struct DemDeckArgs {
     /// N x 10^5), N an integer in [1, 10000]; without it, the packing of the project's runs.
     #[arg(long, value_name = "N")]
     pub replicate: Option<u32>,
+}
+
+/// `siloflow serve`.
+#[derive(Debug, Args)]
+pub struct ServeArgs {
+    /// The TCP port to listen on; 0 lets the system choose (the address is printed).
+    #[arg(long, default_value_t = 8080)]
+    pub port: u16,
+    /// The address to bind: this machine only by default; another address serves the network.
+    #[arg(long, default_value = "127.0.0.1")]
+    pub bind: std::net::IpAddr,
 }

@@ -1,10 +1,7 @@
 //! The subcommands: each reads its scene, computes, and streams its output.
 
 use serde::Serialize;
-use siloflow::core::{
-    CurvePoint, DEFAULT_SCENE, Discharge, EndPoint, Model, PowerBudget, Summary, bands,
-    evenly_spaced, validity,
-};
+use siloflow::core::{DEFAULT_SCENE, Discharge, EndPoint, Model, PowerBudget, evenly_spaced};
 use std::io::Write as _;
 
 use crate::args::{
@@ -12,41 +9,10 @@ use crate::args::{
     TableFormat,
 };
 use crate::failure::Failure;
-use crate::output::FractionTime;
-use crate::{accuracy, dem_deck, design, figures, fit, fit_report, input, output, sweep, validate};
-
-/// One row of `siloflow discharge`.
-#[derive(Debug, Serialize)]
-struct DischargeRow {
-    time: f64,
-    mass: f64,
-    flow_rate: f64,
-}
-
-/// The 95 % band of a row's flow rate, where the scene carries a `[calibration]`
-/// (docs/model.md §23): empty where it is not defined.
-#[derive(Debug, Serialize)]
-struct FlowRateBand {
-    flow_rate_low: Option<f64>,
-    flow_rate_high: Option<f64>,
-}
-
-/// The 95 % bands of a `siloflow discharge` row (docs/model.md §23).
-#[derive(Debug, Serialize)]
-struct DischargeBand {
-    mass_low: Option<f64>,
-    mass_high: Option<f64>,
-    flow_rate_low: Option<f64>,
-    flow_rate_high: Option<f64>,
-}
-
-/// A band's ends about `value`, cut at 0 (a mass or a flow rate); `None` where it has no band.
-fn ends(value: f64, spread: Option<bands::Spread>) -> (Option<f64>, Option<f64>) {
-    spread.map_or((None, None), |s| {
-        let (low, high) = s.about(value, 0.0);
-        (Some(low), Some(high))
-    })
-}
+use crate::{
+    accuracy, dem_deck, design, figures, fit, fit_report, input, output, reports, serve, sweep,
+    validate,
+};
 
 /// One row of `siloflow pressure`.
 #[derive(Debug, Serialize)]
@@ -150,23 +116,15 @@ fn run_summary(
     format: SummaryFormat,
     strict: bool,
 ) -> Result<(), Failure> {
-    for &fraction in fractions {
-        if !(fraction > 0.0 && fraction <= 1.0) {
-            return Err(Failure::BadInput(format!(
-                "--fractions: {} is not a share of the initial mass in (0, 1]",
-                siloflow::check::number(fraction)
-            )));
-        }
-    }
+    reports::check_fractions(fractions)?;
     let (loaded, model) = input::load_scene(scene.scene.as_deref())?;
     let options = input::solver_options(&loaded, solver.method, solver.tolerance)?;
     let discharge = Discharge::solve_with(&model, options)
         .map_err(|e| Failure::from_solve(e, options.method))?;
-    // The summary first: its evaluation count is the solve's, before any M(t) question.
-    let summary = Summary::new(&discharge);
-    let warnings = validity::warnings(&discharge, &summary);
-    if strict && !warnings.is_empty() {
-        let listed: Vec<String> = warnings
+    let report = reports::RunReport::new(&loaded, &discharge, fractions);
+    if strict && !report.warnings.is_empty() {
+        let listed: Vec<String> = report
+            .warnings
             .iter()
             .map(|w| format!("{} ({})", w.message, w.source))
             .collect();
@@ -175,7 +133,7 @@ fn run_summary(
             listed.join("; ")
         )));
     }
-    for warning in &warnings {
+    for warning in &report.warnings {
         // A closed or full standard error must not stop the run.
         let _ = writeln!(
             std::io::stderr(),
@@ -184,43 +142,11 @@ fn run_summary(
             warning.source
         );
     }
-    // 95 % bands where the scene carries its calibration's covariance (docs/model.md §23).
-    let bands = bands::bands(&loaded, &bands::REPORTED_MEASURES);
-    let times: Vec<FractionTime> = fractions
-        .iter()
-        .map(|&fraction| FractionTime {
-            fraction,
-            time: discharge.time_to_discharge(fraction),
-        })
-        .collect();
     match format {
-        SummaryFormat::Json => {
-            let mut value = serde_json::to_value(&summary)
-                .map_err(|e| Failure::Internal(format!("cannot write JSON: {e}")))?;
-            if let Some(object) = value.as_object_mut() {
-                object.insert(
-                    "times_to_fractions".into(),
-                    serde_json::to_value(&times)
-                        .map_err(|e| Failure::Internal(format!("cannot write JSON: {e}")))?,
-                );
-                object.insert(
-                    "warnings".into(),
-                    serde_json::to_value(&warnings)
-                        .map_err(|e| Failure::Internal(format!("cannot write JSON: {e}")))?,
-                );
-                if let Some(bands) = &bands {
-                    object.insert(
-                        "bands".into(),
-                        serde_json::to_value(bands)
-                            .map_err(|e| Failure::Internal(format!("cannot write JSON: {e}")))?,
-                    );
-                }
-            }
-            output::json(&value)
-        }
+        SummaryFormat::Json => output::json(&report.json()?),
         SummaryFormat::Text => {
-            output::summary_text(&scene_name(scene), &summary, &times)?;
-            match &bands {
+            output::summary_text(&scene_name(scene), &report.summary, &report.times)?;
+            match &report.bands {
                 Some(bands) => output::bands_text(bands),
                 None => Ok(()),
             }
@@ -232,21 +158,7 @@ fn curve(scene: &SceneArg, selection: MassSelection, format: TableFormat) -> Res
     let (loaded, model) = input::load_scene(scene.scene.as_deref())?;
     input::vertical_walls_only(&model, "`siloflow curve` (its stress columns)")?;
     let masses = masses(&model, selection)?;
-    let points = masses.iter().map(|&m| CurvePoint::at(&model, m));
-    match bands::flow_rate_bands(&loaded, &masses) {
-        None => output::table(points, format),
-        Some(spreads) => output::table(
-            points.zip(spreads).map(|(point, spread)| {
-                let (flow_rate_low, flow_rate_high) = ends(point.flow_rate, spread);
-                let band = FlowRateBand {
-                    flow_rate_low,
-                    flow_rate_high,
-                };
-                (point, band)
-            }),
-            format,
-        ),
-    }
+    output::to_stdout(|out| reports::write_curve(out, &loaded, &model, &masses, format))
 }
 
 fn budget(scene: &SceneArg, selection: MassSelection, format: TableFormat) -> Result<(), Failure> {
@@ -296,31 +208,9 @@ fn discharge(
             times
         }
     };
-    let rows = times.iter().map(|&time| DischargeRow {
-        time,
-        mass: discharge.mass_at(time),
-        flow_rate: discharge.flow_rate_at(time),
-    });
     // The bands solve the perturbed scenes as the rows were solved.
     loaded.solver = options;
-    match bands::discharge_bands(&loaded, &times) {
-        None => output::table(rows, format),
-        Some((masses, rates)) => output::table(
-            rows.zip(masses.into_iter().zip(rates))
-                .map(|(row, (mass, rate))| {
-                    let (mass_low, mass_high) = ends(row.mass, mass);
-                    let (flow_rate_low, flow_rate_high) = ends(row.flow_rate, rate);
-                    let band = DischargeBand {
-                        mass_low,
-                        mass_high,
-                        flow_rate_low,
-                        flow_rate_high,
-                    };
-                    (row, band)
-                }),
-            format,
-        ),
-    }
+    output::to_stdout(|out| reports::write_discharge(out, &loaded, &discharge, &times, format))
 }
 
 /// Run the command line.
@@ -403,6 +293,7 @@ pub fn run(cli: Cli) -> Result<(), Failure> {
         Command::Validate(args) => validate::run(&args),
         Command::Completions { shell } => completions(shell),
         Command::Example => output::text(DEFAULT_SCENE.as_bytes()),
+        Command::Serve(args) => serve::run(&args),
         Command::DemDeck(args) => dem_deck::run(&args),
         Command::Design(args) => design::run(&args),
         Command::Accuracy(args) => {

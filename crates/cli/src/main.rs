@@ -19,8 +19,10 @@ mod input;
 mod output;
 mod page;
 mod plot;
+mod reports;
 mod rich_text;
 mod sampling;
+mod serve;
 mod sweep;
 mod validate;
 

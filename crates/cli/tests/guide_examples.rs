@@ -2,7 +2,8 @@
 //! order written, from a copy of the repository's root (the examples and the DEM runs linked in,
 //! an empty `docs/` for the figures they write); the lines of the `text` block printed under a
 //! command block must appear, in their order, in what its commands print. A line of a `sh` block
-//! that is not a `siloflow` command must be one of [`RUN_ELSEWHERE`], which name where it is run.
+//! that is not a `siloflow` command, or one that runs until stopped (`serve`), must be one of
+//! [`RUN_ELSEWHERE`], which name where it is run.
 //! `SILOFLOW_BLESS=1` rewrites each shown line that changed by the printed line of the same words
 //! (its numbers aside), for a review with `git diff`.
 
@@ -10,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// Shell lines of the documents that this test does not run, and what runs them.
-const RUN_ELSEWHERE: [(&str, &str); 5] = [
+const RUN_ELSEWHERE: [(&str, &str); 7] = [
     (
         "cargo run --release -- run",
         "the README's first command: .ci/run runs it",
@@ -30,6 +31,14 @@ const RUN_ELSEWHERE: [(&str, &str); 5] = [
     (
         "python examples/python/fig6.py fig6.png",
         "crates/python/tests: test_the_fig6_example_draws_its_figure",
+    ),
+    (
+        "siloflow serve --port 8080",
+        "crates/cli/tests/serve.rs starts the server (it runs until interrupted)",
+    ),
+    (
+        "curl --data-binary @examples/scenes/dem_16mm.toml http://127.0.0.1:8080/api/solve",
+        "crates/cli/tests/serve.rs: each_route_replies_what_the_command_prints",
     ),
 ];
 
@@ -196,15 +205,15 @@ fn every_command_of_the_readme_and_the_guide_prints_what_they_show() {
         for example in examples(document, &text) {
             let mut printed = String::new();
             for command in &example.commands {
-                if command.starts_with("siloflow ") || command == "siloflow" {
+                let elsewhere = RUN_ELSEWHERE.iter().any(|(line, _)| line == command);
+                if !elsewhere && (command.starts_with("siloflow ") || command == "siloflow") {
                     printed.push_str(&run(&example, command, dir.path()));
                     ran += 1;
                 } else {
                     assert!(
-                        RUN_ELSEWHERE.iter().any(|(line, _)| line == command),
+                        elsewhere,
                         "{}:{}: `{command}` is neither a siloflow command nor run elsewhere",
-                        example.document,
-                        example.line
+                        example.document, example.line
                     );
                 }
             }

@@ -1,0 +1,230 @@
+//! The routes. POST a scene (its TOML, or its tables as JSON with `Content-Type:
+//! application/json`) and get what the command's `--format json` prints:
+//!
+//! - `/api/solve`: `siloflow run`'s object (the summary, the times to half and 95 % of M0, the
+//!   warnings, the bands of a calibrated scene);
+//! - `/api/discharge?points=N`: `siloflow discharge --points N`'s rows, t from 0 to the end;
+//! - `/api/curve?points=N`: `siloflow curve --points N`'s rows, M from M0 to the end.
+//!
+//! Errors are JSON (`reply::ErrorBody`). The work of a request runs on a bounded pool of
+//! [`SOLVERS`] threads, each reply within [`REPLY_TIME`].
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use axum::Router;
+use axum::body::Bytes;
+use axum::extract::rejection::{BytesRejection, QueryRejection};
+use axum::extract::{DefaultBodyLimit, Query, State};
+use axum::http::{HeaderMap, StatusCode, header};
+use axum::routing::post;
+use serde::Deserialize;
+use siloflow::core::{Discharge, EndPoint, Model, Scene, evenly_spaced};
+use tokio::sync::Semaphore;
+
+use super::SOLVERS;
+use super::reply::{ApiError, Json};
+use crate::args::TableFormat;
+use crate::input::{self, MAX_SCENE_BYTES};
+use crate::reports::{self, RunReport};
+
+/// The largest request body (bytes): a scene file's limit.
+pub const MAX_BODY_BYTES: usize = MAX_SCENE_BYTES as usize;
+
+/// The most rows a table reply holds.
+pub const MAX_ROWS: u64 = 100_000;
+
+/// The rows of a table reply unless `points` says otherwise.
+pub const DEFAULT_ROWS: u64 = 200;
+
+/// The longest a request waits for its reply, queueing included.
+pub const REPLY_TIME: Duration = Duration::from_secs(20);
+
+/// `run`'s default shares of M0 (t50 and t95).
+const FRACTIONS: [f64; 2] = [0.5, 0.95];
+
+/// The solves allowed to run at once, shared by the routes.
+#[derive(Clone)]
+struct Pool(Arc<Semaphore>);
+
+/// The routes, their body limit and their pool.
+pub fn router() -> Router {
+    Router::new()
+        .route("/api/solve", post(solve))
+        .route("/api/discharge", post(discharge))
+        .route("/api/curve", post(curve))
+        .fallback(not_found)
+        .layer(DefaultBodyLimit::max(MAX_BODY_BYTES))
+        .with_state(Pool(Arc::new(Semaphore::new(SOLVERS))))
+}
+
+async fn not_found() -> ApiError {
+    ApiError::plain(
+        StatusCode::NOT_FOUND,
+        "not_found",
+        "no such route: POST a scene to /api/solve, /api/discharge or /api/curve".into(),
+    )
+}
+
+/// `?points=N`, the rows of a table reply.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Rows {
+    points: Option<u64>,
+}
+
+async fn solve(
+    State(pool): State<Pool>,
+    headers: HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Json, ApiError> {
+    let text = scene_text(&headers, body)?;
+    pooled(pool, move || {
+        let (scene, model) = load(&text)?;
+        let discharge = solved(&scene, &model)?;
+        let report = RunReport::new(&scene, &discharge, &FRACTIONS);
+        to_json(&report.json()?)
+    })
+    .await
+}
+
+async fn discharge(
+    State(pool): State<Pool>,
+    headers: HeaderMap,
+    rows: Result<Query<Rows>, QueryRejection>,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Json, ApiError> {
+    let count = row_count(rows)?;
+    let text = scene_text(&headers, body)?;
+    pooled(pool, move || {
+        // The bands solve the perturbed scenes by the scene's own solver table, as the rows.
+        let (scene, model) = load(&text)?;
+        let discharge = solved(&scene, &model)?;
+        let times = evenly_spaced(0.0, discharge.discharge_time(), count);
+        let mut out = Vec::new();
+        reports::write_discharge(&mut out, &scene, &discharge, &times, TableFormat::Json)?;
+        Ok(Json(out))
+    })
+    .await
+}
+
+async fn curve(
+    State(pool): State<Pool>,
+    headers: HeaderMap,
+    rows: Result<Query<Rows>, QueryRejection>,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Json, ApiError> {
+    let count = row_count(rows)?;
+    let text = scene_text(&headers, body)?;
+    pooled(pool, move || {
+        let (scene, model) = load(&text)?;
+        input::vertical_walls_only(&model, "/api/curve (its stress columns)")?;
+        let end = model.silo_mass(EndPoint::of(&model).height);
+        let masses = evenly_spaced(model.initial_silo_mass(), end, count);
+        let mut out = Vec::new();
+        reports::write_curve(&mut out, &scene, &model, &masses, TableFormat::Json)?;
+        Ok(Json(out))
+    })
+    .await
+}
+
+/// The rows asked for, in [1, MAX_ROWS].
+fn row_count(rows: Result<Query<Rows>, QueryRejection>) -> Result<usize, ApiError> {
+    let Query(rows) = rows.map_err(|e| {
+        ApiError::bad_input(format!(
+            "the query: {e} (it takes points=N, N in [1, {MAX_ROWS}])"
+        ))
+    })?;
+    let count = rows.points.unwrap_or(DEFAULT_ROWS);
+    if !(1..=MAX_ROWS).contains(&count) {
+        return Err(ApiError::bad_input(format!(
+            "points = {count} is out of range: it must be in [1, {MAX_ROWS}] (rows)"
+        )));
+    }
+    usize::try_from(count).map_err(|_| ApiError::bad_input(format!("points = {count}")))
+}
+
+/// The scene's TOML: the body as it is, or its JSON tables written as TOML.
+fn scene_text(
+    headers: &HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<String, ApiError> {
+    let body = body.map_err(|e| {
+        let status = e.status();
+        let kind = if status == StatusCode::PAYLOAD_TOO_LARGE {
+            "too_large"
+        } else {
+            "bad_input"
+        };
+        ApiError::plain(
+            status,
+            kind,
+            format!("the request's body: {e} (a scene of at most {MAX_BODY_BYTES} bytes)"),
+        )
+    })?;
+    let json = headers
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|v| v.starts_with("application/json"));
+    if json {
+        let tables: serde_json::Value = serde_json::from_slice(&body)
+            .map_err(|e| ApiError::bad_input(format!("the scene's JSON: {e}")))?;
+        toml::to_string(&tables).map_err(|e| {
+            ApiError::bad_input(format!("the scene's JSON is not a scene's tables: {e}"))
+        })
+    } else {
+        String::from_utf8(body.to_vec())
+            .map_err(|e| ApiError::bad_input(format!("the scene is not UTF-8 text: {e}")))
+    }
+}
+
+/// The scene of `text`, resolved; its errors with their field, value and place.
+fn load(text: &str) -> Result<(Scene, Model), ApiError> {
+    Scene::load(text).map_err(|e| ApiError::scene(&e))
+}
+
+/// The discharge by the scene's own solver table.
+fn solved(scene: &Scene, model: &Model) -> Result<Discharge, ApiError> {
+    let options = input::solver_options(scene, None, None)?;
+    Ok(Discharge::solve_with(model, options)
+        .map_err(|e| crate::failure::Failure::from_solve(e, options.method))?)
+}
+
+fn to_json(value: &serde_json::Value) -> Result<Json, ApiError> {
+    serde_json::to_vec_pretty(value)
+        .map(Json)
+        .map_err(|e| crate::failure::Failure::Internal(format!("cannot write JSON: {e}")).into())
+}
+
+/// `work` on the pool: it waits for one of the [`SOLVERS`] permits and runs on a blocking
+/// thread, the whole within [`REPLY_TIME`] (a reply that would take longer is `busy`, 503).
+async fn pooled(
+    pool: Pool,
+    work: impl FnOnce() -> Result<Json, ApiError> + Send + 'static,
+) -> Result<Json, ApiError> {
+    let busy = || {
+        ApiError::plain(
+            StatusCode::SERVICE_UNAVAILABLE,
+            "busy",
+            format!(
+                "no reply within {} s: the server is busy, try again",
+                REPLY_TIME.as_secs()
+            ),
+        )
+    };
+    let run = async move {
+        let permit = pool.0.acquire_owned().await.map_err(|_| busy())?;
+        let done = tokio::task::spawn_blocking(move || {
+            let reply = work();
+            drop(permit);
+            reply
+        })
+        .await;
+        done.unwrap_or_else(|e| {
+            Err(crate::failure::Failure::Internal(format!("the solve failed: {e}")).into())
+        })
+    };
+    tokio::time::timeout(REPLY_TIME, run)
+        .await
+        .unwrap_or_else(|_| Err(busy()))
+}

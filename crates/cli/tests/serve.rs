@@ -1,0 +1,275 @@
+//! `siloflow serve` by HTTP on loopback: each route's JSON is the command's `--format json` for
+//! the same scene; every bad scene of the fixtures is a 400 whose message, field and place are
+//! the command line's; bodies too large, unknown routes, bad queries and random bytes get JSON
+//! errors, never a dropped connection; 200 concurrent solves all succeed.
+
+mod common;
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::{SocketAddr, TcpStream};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+
+use common::siloflow;
+
+/// A server on a port of the system's choosing, stopped when dropped.
+struct Server {
+    child: Child,
+    address: SocketAddr,
+}
+
+impl Server {
+    fn start() -> Self {
+        let mut child = Command::new(assert_cmd::cargo::cargo_bin("siloflow"))
+            .args(["serve", "--port", "0"])
+            .stdout(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut line = String::new();
+        BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut line)
+            .unwrap();
+        // "siloflow: serving http://127.0.0.1:PORT/ (Ctrl-C stops)"
+        let address = line
+            .split("http://")
+            .nth(1)
+            .and_then(|rest| rest.split('/').next())
+            .unwrap_or_else(|| panic!("no address in {line:?}"))
+            .parse()
+            .unwrap();
+        Self { child, address }
+    }
+
+    /// POST `body` to `path` with `content_type`: the status and the body.
+    fn post(&self, path: &str, content_type: &str, body: &[u8]) -> (u16, String) {
+        let mut stream = TcpStream::connect(self.address).unwrap();
+        let head = format!(
+            "POST {path} HTTP/1.1\r\nHost: localhost\r\nContent-Type: {content_type}\r\n\
+             Content-Length: {}\r\nConnection: close\r\n\r\n",
+            body.len()
+        );
+        stream.write_all(head.as_bytes()).unwrap();
+        // A server that refuses early may close before it has read everything.
+        let _ = stream.write_all(body);
+        let mut reply = Vec::new();
+        stream.read_to_end(&mut reply).unwrap();
+        let reply = String::from_utf8(reply).unwrap();
+        let (head, body) = reply
+            .split_once("\r\n\r\n")
+            .unwrap_or_else(|| panic!("no reply head: {reply:?}"));
+        let status = head.split(' ').nth(1).unwrap().parse().unwrap();
+        (status, body.to_owned())
+    }
+
+    fn scene(&self, path: &str, scene: &Path) -> (u16, serde_json::Value) {
+        let (status, body) = self.post(path, "text/plain", &std::fs::read(scene).unwrap());
+        (status, serde_json::from_str(&body).unwrap())
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The command's JSON for `args`.
+fn command_json(args: &[&str]) -> serde_json::Value {
+    let output = siloflow().args(args).output().unwrap();
+    assert!(output.status.success(), "{args:?}");
+    serde_json::from_slice(&output.stdout).unwrap()
+}
+
+#[test]
+fn each_route_replies_what_the_command_prints() {
+    let server = Server::start();
+    for name in [
+        "dem_16mm.toml",
+        "dem_16mm_hopper.toml",
+        "dem_16mm_heap.toml",
+        "quasi_2d_slot.toml",
+        "mu_i.toml",
+    ] {
+        let scene = root().join("examples/scenes").join(name);
+        let path = scene.to_str().unwrap();
+        let (status, solved) = server.scene("/api/solve", &scene);
+        assert_eq!(status, 200, "{name}: {solved}");
+        assert_eq!(
+            solved,
+            command_json(&["run", path, "--format", "json"]),
+            "{name}"
+        );
+        let (status, rows) = server.scene("/api/discharge?points=7", &scene);
+        assert_eq!(status, 200, "{name}: {rows}");
+        let expected = command_json(&["discharge", path, "--points", "7", "--format", "json"]);
+        assert_eq!(rows, expected, "{name}");
+        if name != "dem_16mm_hopper.toml" {
+            let (status, rows) = server.scene("/api/curve?points=5", &scene);
+            assert_eq!(status, 200, "{name}: {rows}");
+            let expected = command_json(&["curve", path, "--points", "5", "--format", "json"]);
+            assert_eq!(rows, expected, "{name}");
+        }
+    }
+    // The same scene's tables as JSON.
+    let toml_text = std::fs::read_to_string(root().join("examples/scenes/dem_16mm.toml")).unwrap();
+    let tables: toml::Value = toml::from_str(&toml_text).unwrap();
+    let (status, body) = server.post(
+        "/api/solve",
+        "application/json",
+        serde_json::to_string(&tables).unwrap().as_bytes(),
+    );
+    assert_eq!(status, 200, "{body}");
+    let from_json: serde_json::Value = serde_json::from_str(&body).unwrap();
+    let (_, from_toml) = server.scene("/api/solve", &root().join("examples/scenes/dem_16mm.toml"));
+    assert_eq!(from_json, from_toml);
+}
+
+/// Every bad scene of `tests/fixtures/bad/scenes` is refused with the command line's message
+/// (what follows `NAME.toml:LINE:COLUMN: ` in its `.expected`, or the solver's message), at the
+/// same line and column.
+#[test]
+fn bad_scenes_are_refused_with_the_command_lines_message() {
+    let server = Server::start();
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/bad/scenes");
+    let mut cases: Vec<PathBuf> = std::fs::read_dir(&folder)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    cases.sort();
+    assert!(cases.len() > 50);
+    for case in &cases {
+        let expected = std::fs::read_to_string(case.with_extension("expected")).unwrap();
+        let name = case.file_name().unwrap().to_str().unwrap();
+        let printed = expected
+            .lines()
+            .find_map(|l| l.strip_prefix("siloflow: error: "))
+            .unwrap_or_else(|| panic!("{name}: {expected}"));
+        let (status, reply) = server.scene("/api/solve", case);
+        assert_eq!(status, 400, "{name}: {reply}");
+        let error = &reply["error"];
+        assert_eq!(error["kind"], "bad_input", "{name}");
+        let message = error["message"].as_str().unwrap();
+        // A scene error is located in its file; a solver's (the scene loaded) is not.
+        let place = match (error["line"].as_u64(), error["column"].as_u64()) {
+            (Some(line), Some(column)) => format!("{name}:{line}:{column}: "),
+            _ if printed.starts_with(&format!("{name}: ")) => format!("{name}: "),
+            _ => String::new(),
+        };
+        assert_eq!(format!("{place}{message}"), printed, "{name}");
+        if let Some(field) = error["field"].as_str() {
+            assert!(message.contains(field), "{name}: {field} not in {message}");
+        }
+    }
+}
+
+#[test]
+fn what_is_not_a_scene_gets_a_json_error() {
+    let server = Server::start();
+    let error = |path: &str, body: &[u8]| {
+        let (status, reply) = server.post(path, "text/plain", body);
+        let value: serde_json::Value =
+            serde_json::from_str(&reply).unwrap_or_else(|_| panic!("{path}: {reply:?}"));
+        (status, value["error"]["kind"].as_str().unwrap().to_owned())
+    };
+    let scene = std::fs::read(root().join("examples/scenes/dem_16mm.toml")).unwrap();
+    assert_eq!(
+        error("/api/solve", &vec![b'a'; 2 << 20]),
+        (413, "too_large".into())
+    );
+    assert_eq!(error("/api/nothing", &scene), (404, "not_found".into()));
+    assert_eq!(
+        error("/api/curve?points=0", &scene),
+        (400, "bad_input".into())
+    );
+    assert_eq!(
+        error("/api/curve?points=1e9", &scene),
+        (400, "bad_input".into())
+    );
+    assert_eq!(
+        error("/api/curve?rows=5", &scene),
+        (400, "bad_input".into())
+    );
+    assert_eq!(
+        error("/api/solve", &[0xff, 0xfe, 0]),
+        (400, "bad_input".into())
+    );
+    assert_eq!(
+        error("/api/solve", &vec![0; 4096]),
+        (400, "bad_input".into())
+    );
+    let (status, reply) = server.post("/api/solve", "application/json", b"[1, null]");
+    assert_eq!(status, 400, "{reply}");
+    // A hopper's curve is refused by field, as the command refuses it.
+    let hopper = root().join("examples/scenes/dem_16mm_hopper.toml");
+    let (status, reply) = server.scene("/api/curve", &hopper);
+    assert_eq!(status, 400);
+    assert!(
+        reply["error"]["message"]
+            .as_str()
+            .unwrap()
+            .contains("hopper.half_angle")
+    );
+}
+
+/// Random bodies (mutations of a scene: bytes cut, repeated, flipped) are each a reply with a
+/// status of 200, 400 or 413 and a JSON body; the server answers a valid scene afterwards.
+#[test]
+fn random_bodies_never_break_the_server() {
+    use rand::{Rng, SeedableRng};
+    let server = Server::start();
+    let scene = std::fs::read(root().join("examples/scenes/dem_16mm.toml")).unwrap();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(34);
+    for _ in 0..300 {
+        let mut body = scene.clone();
+        for _ in 0..rng.random_range(1..8) {
+            let at = rng.random_range(0..body.len());
+            match rng.random_range(0..3) {
+                0 => body[at] = rng.random(),
+                1 => body.truncate(at.max(1)),
+                _ => {
+                    let piece = body[at..].to_vec();
+                    body.extend_from_slice(&piece);
+                }
+            }
+        }
+        let path = [
+            "/api/solve",
+            "/api/discharge?points=3",
+            "/api/curve?points=3",
+        ][rng.random_range(0..3)];
+        let (status, reply) = server.post(path, "text/plain", &body);
+        assert!([200, 400, 413].contains(&status), "{status}: {reply}");
+        let _: serde_json::Value =
+            serde_json::from_str(&reply).unwrap_or_else(|_| panic!("{status}: {reply:?}"));
+    }
+    let (status, _) = server.post("/api/solve", "text/plain", &scene);
+    assert_eq!(status, 200);
+}
+
+/// 200 solves at once on loopback: every one succeeds, with the same flow rate.
+#[test]
+fn two_hundred_concurrent_solves_all_succeed() {
+    let server = Server::start();
+    let scene = std::fs::read(root().join("examples/scenes/dem_16mm.toml")).unwrap();
+    let rates: Vec<f64> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..200)
+            .map(|_| {
+                scope.spawn(|| {
+                    let (status, body) = server.post("/api/solve", "text/plain", &scene);
+                    assert_eq!(status, 200, "{body}");
+                    let value: serde_json::Value = serde_json::from_str(&body).unwrap();
+                    value["initial_flow_rate"].as_f64().unwrap()
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert_eq!(rates.len(), 200);
+    assert!(rates.iter().all(|&r| r == rates[0] && r > 0.0));
+}
