@@ -1,5 +1,5 @@
-//! `siloflow serve` by HTTP on loopback: each route's JSON is the command's `--format json` for
-//! the same scene; every bad scene of the fixtures is a 400 whose message, field and place are
+//! `siloflow serve` by HTTP on loopback: the page stands alone; each route's JSON is the command's
+//! `--format json` for the same scene; every bad scene of the fixtures is a 400 whose message, field and place are
 //! the command line's; bodies too large, unknown routes, bad queries and random bytes get JSON
 //! errors, never a dropped connection; 200 concurrent solves all succeed.
 
@@ -42,9 +42,18 @@ impl Server {
 
     /// POST `body` to `path` with `content_type`: the status and the body.
     fn post(&self, path: &str, content_type: &str, body: &[u8]) -> (u16, String) {
+        self.request("POST", path, content_type, body)
+    }
+
+    /// GET `path`: the status and the body.
+    fn get(&self, path: &str) -> (u16, String) {
+        self.request("GET", path, "text/plain", b"")
+    }
+
+    fn request(&self, method: &str, path: &str, content_type: &str, body: &[u8]) -> (u16, String) {
         let mut stream = TcpStream::connect(self.address).unwrap();
         let head = format!(
-            "POST {path} HTTP/1.1\r\nHost: localhost\r\nContent-Type: {content_type}\r\n\
+            "{method} {path} HTTP/1.1\r\nHost: localhost\r\nContent-Type: {content_type}\r\n\
              Content-Length: {}\r\nConnection: close\r\n\r\n",
             body.len()
         );
@@ -127,6 +136,47 @@ fn each_route_replies_what_the_command_prints() {
     let from_json: serde_json::Value = serde_json::from_str(&body).unwrap();
     let (_, from_toml) = server.scene("/api/solve", &root().join("examples/scenes/dem_16mm.toml"));
     assert_eq!(from_json, from_toml);
+}
+
+/// The page is one document with no resource from elsewhere; it starts from the default scene
+/// (`siloflow example`) and builds its form from `/api/fields`.
+#[test]
+fn the_page_stands_alone_and_its_form_has_the_scenes_fields() {
+    let server = Server::start();
+    let (status, page) = server.get("/");
+    assert_eq!(status, 200);
+    assert!(page.starts_with("<!doctype html>"));
+    for outside in [
+        "src=\"http",
+        "href=\"http",
+        "src='http",
+        "@import",
+        "url(http",
+    ] {
+        assert!(!page.contains(outside), "{outside}");
+    }
+    let (status, default) = server.get("/api/default");
+    assert_eq!(status, 200);
+    let example = siloflow().arg("example").output().unwrap().stdout;
+    assert_eq!(default.as_bytes(), example.as_slice());
+    let (status, fields) =
+        server.scene("/api/fields", &root().join("examples/scenes/dem_16mm.toml"));
+    assert_eq!(status, 200);
+    let diameter = fields
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["field"] == "orifice.diameter")
+        .unwrap();
+    assert_eq!(diameter["unit"], "m");
+    assert_eq!(diameter["value"], 0.006);
+    // A value out of range is still listed (the solve refuses it, at its field).
+    let text = std::fs::read_to_string(root().join("examples/scenes/dem_16mm.toml")).unwrap();
+    let bad = text.replacen("diameter = 0.006", "diameter = -1.0", 1);
+    assert_ne!(bad, text);
+    let (status, fields) = server.post("/api/fields", "text/plain", bad.as_bytes());
+    assert_eq!(status, 200, "{fields}");
+    assert!(fields.contains("\"value\":-1.0"), "{fields}");
 }
 
 /// Every bad scene of `tests/fixtures/bad/scenes` is refused with the command line's message

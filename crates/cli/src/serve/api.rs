@@ -4,7 +4,12 @@
 //! - `/api/solve`: `siloflow run`'s object (the summary, the times to half and 95 % of M0, the
 //!   warnings, the bands of a calibrated scene);
 //! - `/api/discharge?points=N`: `siloflow discharge --points N`'s rows, t from 0 to the end;
-//! - `/api/curve?points=N`: `siloflow curve --points N`'s rows, M from M0 to the end.
+//! - `/api/curve?points=N`: `siloflow curve --points N`'s rows, M from M0 to the end;
+//! - `/api/fields`: the scene's numeric fields (dotted), each with its SI unit and value, for the
+//!   page's form.
+//!
+//! `GET /` is the page (`page.html`, embedded: it needs no other resource) and `GET /api/default`
+//! the default scene's TOML.
 //!
 //! Errors are JSON (`reply::ErrorBody`). The work of a request runs on a bounded pool of
 //! [`SOLVERS`] threads, each reply within [`REPLY_TIME`].
@@ -17,9 +22,11 @@ use axum::body::Bytes;
 use axum::extract::rejection::{BytesRejection, QueryRejection};
 use axum::extract::{DefaultBodyLimit, Query, State};
 use axum::http::{HeaderMap, StatusCode, header};
-use axum::routing::post;
-use serde::Deserialize;
-use siloflow::core::{Discharge, EndPoint, Model, Scene, evenly_spaced};
+use axum::response::Html;
+use axum::routing::{get, post};
+use serde::{Deserialize, Serialize};
+use siloflow::core::fields::field_unit;
+use siloflow::core::{DEFAULT_SCENE, Discharge, EndPoint, Model, Scene, evenly_spaced};
 use tokio::sync::Semaphore;
 
 use super::SOLVERS;
@@ -50,6 +57,9 @@ struct Pool(Arc<Semaphore>);
 /// The routes, their body limit and their pool.
 pub fn router() -> Router {
     Router::new()
+        .route("/", get(Html(include_str!("page.html"))))
+        .route("/api/default", get(DEFAULT_SCENE))
+        .route("/api/fields", post(fields))
         .route("/api/solve", post(solve))
         .route("/api/discharge", post(discharge))
         .route("/api/curve", post(curve))
@@ -62,8 +72,39 @@ async fn not_found() -> ApiError {
     ApiError::plain(
         StatusCode::NOT_FOUND,
         "not_found",
-        "no such route: POST a scene to /api/solve, /api/discharge or /api/curve".into(),
+        "no such route: POST a scene to /api/solve, /api/discharge, /api/curve or /api/fields; \
+         GET / for the page"
+            .into(),
     )
+}
+
+/// One numeric field of a scene, for the page's form.
+#[derive(Debug, Serialize)]
+struct Field {
+    /// Dotted, `orifice.diameter`.
+    field: String,
+    /// Its SI unit (`1` for a pure number).
+    unit: Option<&'static str>,
+    /// Its value; `None` for an optional field not given.
+    value: Option<f64>,
+}
+
+async fn fields(headers: HeaderMap, body: Result<Bytes, BytesRejection>) -> Result<Json, ApiError> {
+    let text = scene_text(&headers, body)?;
+    // The fields of the scene as written, its values unchecked (the solve checks them).
+    let scene = Scene::from_toml(&text).map_err(|e| ApiError::scene(&e))?;
+    let listed: Vec<Field> = scene
+        .numeric_fields()
+        .into_iter()
+        .map(|field| Field {
+            unit: field_unit(&field),
+            value: scene.field_value(&field).ok().flatten(),
+            field,
+        })
+        .collect();
+    serde_json::to_vec(&listed)
+        .map(Json)
+        .map_err(|e| crate::failure::Failure::Internal(format!("cannot write JSON: {e}")).into())
 }
 
 /// `?points=N`, the rows of a table reply.
