@@ -135,18 +135,7 @@ async fn discharge(
     rows: Result<Query<Rows>, QueryRejection>,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Json, ApiError> {
-    let count = row_count(rows)?;
-    let text = scene_text(&headers, body)?;
-    pooled(pool, move || {
-        // The bands solve the perturbed scenes by the scene's own solver table, as the rows.
-        let (scene, model) = load(&text)?;
-        let discharge = solved(&scene, &model)?;
-        let times = evenly_spaced(0.0, discharge.discharge_time(), count);
-        let mut out = Vec::new();
-        reports::write_discharge(&mut out, &scene, &discharge, &times, TableFormat::Json)?;
-        Ok(Json(out))
-    })
-    .await
+    table(pool, &headers, rows, body, discharge_rows).await
 }
 
 async fn curve(
@@ -155,18 +144,56 @@ async fn curve(
     rows: Result<Query<Rows>, QueryRejection>,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Json, ApiError> {
+    table(pool, &headers, rows, body, curve_rows).await
+}
+
+/// A table reply: `write` the rows of the scene in the body, as many as the query asks, on the
+/// pool.
+async fn table(
+    pool: Pool,
+    headers: &HeaderMap,
+    rows: Result<Query<Rows>, QueryRejection>,
+    body: Result<Bytes, BytesRejection>,
+    write: fn(&str, usize, &mut Vec<u8>) -> Result<(), ApiError>,
+) -> Result<Json, ApiError> {
     let count = row_count(rows)?;
-    let text = scene_text(&headers, body)?;
+    let text = scene_text(headers, body)?;
     pooled(pool, move || {
-        let (scene, model) = load(&text)?;
-        input::vertical_walls_only(&model, "/api/curve (its stress columns)")?;
-        let end = model.silo_mass(EndPoint::of(&model).height);
-        let masses = evenly_spaced(model.initial_silo_mass(), end, count);
         let mut out = Vec::new();
-        reports::write_curve(&mut out, &scene, &model, &masses, TableFormat::Json)?;
+        write(&text, count, &mut out)?;
         Ok(Json(out))
     })
     .await
+}
+
+/// `discharge --points count`'s rows, t from 0 to the end.
+fn discharge_rows(text: &str, count: usize, out: &mut Vec<u8>) -> Result<(), ApiError> {
+    // The bands solve the perturbed scenes by the scene's own solver table, as the rows.
+    let (scene, model) = load(text)?;
+    let discharge = solved(&scene, &model)?;
+    let times = evenly_spaced(0.0, discharge.discharge_time(), count);
+    Ok(reports::write_discharge(
+        out,
+        &scene,
+        &discharge,
+        &times,
+        TableFormat::Json,
+    )?)
+}
+
+/// `curve --points count`'s rows, M from M0 to the end.
+fn curve_rows(text: &str, count: usize, out: &mut Vec<u8>) -> Result<(), ApiError> {
+    let (scene, model) = load(text)?;
+    input::vertical_walls_only(&model, "/api/curve (its stress columns)")?;
+    let end = model.silo_mass(EndPoint::of(&model).height);
+    let masses = evenly_spaced(model.initial_silo_mass(), end, count);
+    Ok(reports::write_curve(
+        out,
+        &scene,
+        &model,
+        &masses,
+        TableFormat::Json,
+    )?)
 }
 
 /// The rows asked for, in [1, MAX_ROWS].
