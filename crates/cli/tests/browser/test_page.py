@@ -15,6 +15,7 @@ import pytest
 from selenium import webdriver
 from selenium.webdriver.chrome.service import Service
 from selenium.webdriver.common.by import By
+from selenium.common.exceptions import StaleElementReferenceException
 from selenium.webdriver.support.ui import WebDriverWait
 
 ROOT = pathlib.Path(__file__).resolve().parents[4]
@@ -50,13 +51,19 @@ def browser(tmp_path):
     driver.quit()
 
 
+def wait(browser, poll=0.1):
+    """A wait of at most 20 s that reads again an element the page has just redrawn."""
+    return WebDriverWait(browser, 20, poll_frequency=poll,
+                         ignored_exceptions=(StaleElementReferenceException,))
+
+
 def cli(*args):
     return subprocess.run([str(BINARY), *args], check=True, capture_output=True,
                           text=True).stdout
 
 
 def field(browser, name):
-    return WebDriverWait(browser, 20).until(
+    return wait(browser).until(
         lambda b: b.find_element(By.CSS_SELECTOR, f'input[data-field="{name}"]'))
 
 
@@ -68,7 +75,7 @@ def shown_rate(browser):
 def test_the_page_redraws_to_the_command_lines_number(server, browser, tmp_path):
     browser.get(server)
     diameter = field(browser, "orifice.diameter")
-    WebDriverWait(browser, 20).until(lambda b: b.find_elements(By.ID, "initial-flow-rate"))
+    wait(browser).until(lambda b: b.find_elements(By.ID, "initial-flow-rate"))
     default = json.loads(cli("run", "--format", "json"))["initial_flow_rate"]
     assert shown_rate(browser) == pytest.approx(default, rel=1e-4)
     curve_before = browser.find_element(By.CSS_SELECTOR, "#rate path.curve").get_attribute("d")
@@ -88,7 +95,7 @@ def test_the_page_redraws_to_the_command_lines_number(server, browser, tmp_path)
         expected = json.loads(done.stdout)["initial_flow_rate"]
         return expected != default and shown_rate(b) == pytest.approx(expected, rel=1e-4)
 
-    WebDriverWait(browser, 20, poll_frequency=0.05).until(redrawn)
+    wait(browser, 0.05).until(redrawn)
     # The page's own clock, from the last keystroke to the figure drawn (a 250 ms debounce in it).
     print(f"edit to redrawn figure: {browser.find_element(By.TAG_NAME, 'body').get_attribute('data-redraw-ms')} ms "
           f"(page); {time.monotonic() - started:.3f} s from the first keystroke (test)")
@@ -100,7 +107,7 @@ def test_the_page_redraws_to_the_command_lines_number(server, browser, tmp_path)
     # The TOML downloaded is the scene shown, and the command line reads it back.
     browser.find_element(By.ID, "download-toml").click()
     downloaded = tmp_path / "scene.toml"
-    WebDriverWait(browser, 20).until(lambda b: downloaded.exists())
+    wait(browser).until(lambda b: downloaded.exists())
     back = json.loads(cli("run", str(downloaded), "--format", "json"))["initial_flow_rate"]
     assert back == pytest.approx(shown_rate(browser), rel=1e-4)
 
@@ -110,8 +117,34 @@ def test_a_bad_value_is_shown_at_its_field(server, browser):
     diameter = field(browser, "orifice.diameter")
     diameter.clear()
     diameter.send_keys("-1")
-    note = WebDriverWait(browser, 20).until(
+    note = wait(browser).until(
         lambda b: b.find_element(By.CSS_SELECTOR, ".field-error"))
     assert "orifice.diameter" in note.text
     assert note.find_element(By.XPATH, "..").find_element(By.TAG_NAME, "input") \
         .get_attribute("data-field") == "orifice.diameter"
+
+
+def heads(browser):
+    """The summary's column heads."""
+    rows = browser.find_element(By.ID, "summary").find_elements(By.TAG_NAME, "tr")
+    return [c.text for c in rows[0].find_elements(By.TAG_NAME, "td")] if rows else []
+
+
+def test_a_second_scene_is_compared_with_the_first(server, browser):
+    browser.get(server)
+    field(browser, "orifice.diameter")
+    wait(browser).until(lambda b: b.find_elements(By.ID, "initial-flow-rate"))
+    default = shown_rate(browser)
+    browser.find_element(By.CSS_SELECTOR, '.tab[data-slot="1"]').click()
+    # The form is rebuilt for scene B once its solve is back (its column in the summary).
+    wait(browser).until(lambda b: len(heads(b)) == 3)
+    diameter = field(browser, "orifice.diameter")
+    diameter.clear()
+    diameter.send_keys("0.009")
+    # Two curves in each figure, and the summary's columns A and B, B's rate the edited one.
+    wait(browser).until(
+        lambda b: len(b.find_elements(By.CSS_SELECTOR, "#rate path.curve")) == 2
+        and shown_rate(b) > 1.5 * default)
+    assert heads(browser) == ["", "A", "B"]
+    browser.find_element(By.CSS_SELECTOR, '.tab[data-slot="0"]').click()
+    wait(browser).until(lambda b: shown_rate(b) == pytest.approx(default, rel=1e-9))
