@@ -138,6 +138,62 @@ fn each_route_replies_what_the_command_prints() {
     assert_eq!(from_json, from_toml);
 }
 
+/// `/api/validate` is `siloflow validate --dem RUN --format json` for a run sent as text; what
+/// is not a scene and a run is a JSON error.
+#[test]
+fn a_run_sent_is_validated_as_the_command_validates_its_file() {
+    let server = Server::start();
+    for (scene, run) in [
+        (
+            "examples/scenes/dem_16mm_orifice_zone.toml",
+            "tests/data/dem/liggghts_mu0.5_Do6mm.txt",
+        ),
+        (
+            "examples/scenes/dem_16mm_hopper.toml",
+            "tests/data/dem/hopper/cone15deg_Do6mm/liggghts_mu0.5_Do6mm.txt",
+        ),
+    ] {
+        let (scene, run) = (root().join(scene), root().join(run));
+        let body = serde_json::json!({
+            "scene": std::fs::read_to_string(&scene).unwrap(),
+            "dem": std::fs::read_to_string(&run).unwrap(),
+            "name": run.file_name().unwrap().to_str().unwrap(),
+        });
+        let (status, reply) = server.post(
+            "/api/validate",
+            "application/json",
+            body.to_string().as_bytes(),
+        );
+        assert_eq!(status, 200, "{reply}");
+        let expected = command_json(&[
+            "validate",
+            scene.to_str().unwrap(),
+            "--dem",
+            run.to_str().unwrap(),
+            "--format",
+            "json",
+        ]);
+        assert_eq!(
+            serde_json::from_str::<serde_json::Value>(&reply).unwrap(),
+            expected
+        );
+    }
+    let scene = std::fs::read_to_string(root().join("examples/scenes/dem_16mm.toml")).unwrap();
+    for body in [
+        serde_json::json!({"scene": scene, "dem": "not a run"}).to_string(),
+        serde_json::json!({"scene": "x =", "dem": ""}).to_string(),
+        serde_json::json!({"scene": scene}).to_string(),
+        "{".to_owned(),
+    ] {
+        let (status, reply) = server.post("/api/validate", "application/json", body.as_bytes());
+        assert_eq!(status, 400, "{body}: {reply}");
+        let value: serde_json::Value = serde_json::from_str(&reply).unwrap();
+        assert_eq!(value["error"]["kind"], "bad_input");
+    }
+    let (status, _) = server.post("/api/validate", "application/json", &vec![b' '; 33 << 20]);
+    assert_eq!(status, 413);
+}
+
 /// The page is one document with no resource from elsewhere; it starts from the default scene
 /// (`siloflow example`) and builds its form from `/api/fields`.
 #[test]

@@ -331,6 +331,19 @@ impl DemRun {
     pub fn read_for(path: &Path, scene: &Scene) -> Result<Self, FitError> {
         let text = siloflow_input::text_file::read_text(path, MAX_DATA_BYTES, "a LIGGGHTS run")
             .map_err(|e| bad(e.to_string()))?;
+        Self::parse_for(path, &text, scene)
+    }
+
+    /// [`Self::read_for`] on a run's text `text`, named `path` in messages (a run sent to the
+    /// server rather than read from a file).
+    pub fn parse_for(path: &Path, text: &str, scene: &Scene) -> Result<Self, FitError> {
+        if text.len() as u64 > MAX_DATA_BYTES {
+            return Err(bad(format!(
+                "{}: {} bytes, more than a LIGGGHTS run's {MAX_DATA_BYTES}",
+                path.display(),
+                text.len()
+            )));
+        }
         let title = text
             .lines()
             .map(str::trim)
@@ -340,7 +353,7 @@ impl DemRun {
             .to_ascii_lowercase();
         let silo_area = scene.silo.section().map_err(|e| bad(e.to_string()))?.area();
         if title.contains("mass_crossed") || title.contains("massflow") {
-            return Self::from_massflow(path, &text, scene);
+            return Self::from_massflow(path, text, scene);
         }
         if !(title.is_empty() || title.contains("grains_inside")) {
             return Err(bad(format!(
@@ -363,7 +376,7 @@ impl DemRun {
         let hopper = scene.hopper().map_err(|e| bad(e.to_string()))?;
         let run = Self::from_print(
             path,
-            &text,
+            text,
             grain_mass,
             silo_area,
             hopper,

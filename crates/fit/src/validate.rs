@@ -121,7 +121,15 @@ impl MeasuredRun {
     /// A LIGGGHTS run (`fix print` output of a `dem-deck` deck, or the seed runs' format), its
     /// scene derived from `scene` (docs/model.md §13).
     pub fn dem(path: &Path, scene: &Scene) -> Result<Self, FitError> {
-        let run = DemRun::read_for(path, scene)?;
+        Self::of_dem(path, DemRun::read_for(path, scene)?, scene)
+    }
+
+    /// A LIGGGHTS run's text `text` (see [`Self::dem`]), named `path` in messages.
+    pub fn dem_text(path: &Path, text: &str, scene: &Scene) -> Result<Self, FitError> {
+        Self::of_dem(path, DemRun::parse_for(path, text, scene)?, scene)
+    }
+
+    fn of_dem(path: &Path, run: DemRun, scene: &Scene) -> Result<Self, FitError> {
         Ok(Self {
             name: name_of(path),
             scene: run.scene(scene)?,

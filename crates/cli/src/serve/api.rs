@@ -6,7 +6,9 @@
 //! - `/api/discharge?points=N`: `siloflow discharge --points N`'s rows, t from 0 to the end;
 //! - `/api/curve?points=N`: `siloflow curve --points N`'s rows, M from M0 to the end;
 //! - `/api/fields`: the scene's numeric fields (dotted), each with its SI unit and value, for the
-//!   page's form.
+//!   page's form;
+//! - `/api/validate`: `{"scene": TOML, "dem": a LIGGGHTS run's text, "name": optional}`, and
+//!   `siloflow validate --dem RUN --format json`'s array back.
 //!
 //! `GET /` is the page (`page.html`, embedded: it needs no other resource) and `GET /api/default`
 //! the default scene's TOML.
@@ -34,9 +36,13 @@ use super::reply::{ApiError, Json};
 use crate::args::TableFormat;
 use crate::input::{self, MAX_SCENE_BYTES};
 use crate::reports::{self, RunReport};
+use siloflow::fit::validate::{MeasuredRun, validated};
 
 /// The largest request body (bytes): a scene file's limit.
 pub const MAX_BODY_BYTES: usize = MAX_SCENE_BYTES as usize;
+
+/// The largest body of `/api/validate` (bytes): a scene and a LIGGGHTS run's series.
+pub const MAX_RUN_BODY_BYTES: usize = 32 << 20;
 
 /// The most rows a table reply holds.
 pub const MAX_ROWS: u64 = 100_000;
@@ -63,6 +69,10 @@ pub fn router() -> Router {
         .route("/api/solve", post(solve))
         .route("/api/discharge", post(discharge))
         .route("/api/curve", post(curve))
+        .route(
+            "/api/validate",
+            post(validate).layer(DefaultBodyLimit::max(MAX_RUN_BODY_BYTES)),
+        )
         .fallback(not_found)
         .layer(DefaultBodyLimit::max(MAX_BODY_BYTES))
         .with_state(Pool(Arc::new(Semaphore::new(SOLVERS))))
@@ -72,8 +82,8 @@ async fn not_found() -> ApiError {
     ApiError::plain(
         StatusCode::NOT_FOUND,
         "not_found",
-        "no such route: POST a scene to /api/solve, /api/discharge, /api/curve or /api/fields; \
-         GET / for the page"
+        "no such route: POST a scene to /api/solve, /api/discharge, /api/curve or /api/fields, \
+         a scene and a run to /api/validate; GET / for the page"
             .into(),
     )
 }
@@ -105,6 +115,44 @@ async fn fields(headers: HeaderMap, body: Result<Bytes, BytesRejection>) -> Resu
     serde_json::to_vec(&listed)
         .map(Json)
         .map_err(|e| crate::failure::Failure::Internal(format!("cannot write JSON: {e}")).into())
+}
+
+/// `/api/validate`'s body.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Validation {
+    /// The scene's TOML.
+    scene: String,
+    /// The LIGGGHTS run's series, as `siloflow validate --dem` reads it from a file.
+    dem: String,
+    /// The run's name in the reply (its file's name); `run` by default.
+    name: Option<String>,
+}
+
+async fn validate(
+    State(pool): State<Pool>,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Json, ApiError> {
+    let body = body.map_err(|e| body_error(&e, MAX_RUN_BODY_BYTES))?;
+    let asked: Validation = serde_json::from_slice(&body).map_err(|e| {
+        ApiError::bad_input(format!(
+            "the request's JSON: {e} (it takes {{\"scene\": TOML, \"dem\": a run's text, \
+             \"name\": optional}})"
+        ))
+    })?;
+    pooled(pool, move || {
+        let (scene, _) = load(&asked.scene)?;
+        let name = asked.name.unwrap_or_else(|| "run".to_owned());
+        let run = MeasuredRun::dem_text(std::path::Path::new(&name), &asked.dem, &scene)
+            .map_err(|e| ApiError::bad_input(e.to_string()))?;
+        let checked = validated(&run).map_err(|e| ApiError::bad_input(e.to_string()))?;
+        serde_json::to_vec_pretty(&[checked])
+            .map(Json)
+            .map_err(|e| {
+                crate::failure::Failure::Internal(format!("cannot write JSON: {e}")).into()
+            })
+    })
+    .await
 }
 
 /// `?points=N`, the rows of a table reply.
@@ -217,19 +265,7 @@ fn scene_text(
     headers: &HeaderMap,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<String, ApiError> {
-    let body = body.map_err(|e| {
-        let status = e.status();
-        let kind = if status == StatusCode::PAYLOAD_TOO_LARGE {
-            "too_large"
-        } else {
-            "bad_input"
-        };
-        ApiError::plain(
-            status,
-            kind,
-            format!("the request's body: {e} (a scene of at most {MAX_BODY_BYTES} bytes)"),
-        )
-    })?;
+    let body = body.map_err(|e| body_error(&e, MAX_BODY_BYTES))?;
     let json = headers
         .get(header::CONTENT_TYPE)
         .and_then(|v| v.to_str().ok())
@@ -244,6 +280,21 @@ fn scene_text(
         String::from_utf8(body.to_vec())
             .map_err(|e| ApiError::bad_input(format!("the scene is not UTF-8 text: {e}")))
     }
+}
+
+/// A body that could not be read: too large (413) or cut (400).
+fn body_error(error: &BytesRejection, limit: usize) -> ApiError {
+    let status = error.status();
+    let kind = if status == StatusCode::PAYLOAD_TOO_LARGE {
+        "too_large"
+    } else {
+        "bad_input"
+    };
+    ApiError::plain(
+        status,
+        kind,
+        format!("the request's body: {error} (at most {limit} bytes)"),
+    )
 }
 
 /// The scene of `text`, resolved; its errors with their field, value and place.

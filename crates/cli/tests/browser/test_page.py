@@ -148,3 +148,18 @@ def test_a_second_scene_is_compared_with_the_first(server, browser):
     assert heads(browser) == ["", "A", "B"]
     browser.find_element(By.CSS_SELECTOR, '.tab[data-slot="0"]').click()
     wait(browser).until(lambda b: shown_rate(b) == pytest.approx(default, rel=1e-9))
+
+
+def test_a_run_uploaded_is_validated(server, browser):
+    browser.get(server)
+    wait(browser).until(lambda b: b.find_elements(By.ID, "initial-flow-rate"))
+    scene = (ROOT / "examples/scenes/dem_16mm_orifice_zone.toml").read_text()
+    browser.execute_script("document.getElementById('scene').value = arguments[0];", scene)
+    run = ROOT / "tests/data/dem/liggghts_mu0.5_Do6mm.txt"
+    browser.find_element(By.ID, "run").send_keys(str(run))
+    row = wait(browser).until(lambda b: b.find_element(By.ID, "validated-plateau"))
+    expected = json.loads(cli("validate", str(ROOT / "examples/scenes/dem_16mm_orifice_zone.toml"),
+                              "--dem", str(run), "--format", "json"))[0]["plateau_flow_rate"]
+    cells = [c.text for c in row.find_elements(By.TAG_NAME, "td")]
+    assert float(cells[1]) == pytest.approx(expected["data"], rel=1e-4)
+    assert float(cells[2]) == pytest.approx(expected["model"], rel=1e-4)
