@@ -102,8 +102,22 @@ class Run:
 
     def grains(self):
         """The grains in the silo when the orifice opens, and when the run ends."""
-        rows = [l.split() for l in self.path.read_text().splitlines() if l and l[0] != "#"]
+        rows = self.series()
         return int(rows[0][1]), int(rows[-1][1])
+
+    def series(self):
+        """The series' rows (t from the opening, grains inside)."""
+        rows = [l.split() for l in self.path.read_text().splitlines() if l and l[0] != "#"]
+        t0 = float(rows[0][0])
+        return [(float(r[0]) - t0, float(r[1])) for r in rows]
+
+    def descent(self, time):
+        """How far the column has come down (m) `time` (s) after the opening: the grains out
+        over rho_b A_s (rho_b = 1450 kg/m^3, the scenes')."""
+        rows = self.series()
+        inside = next((n for t, n in rows if t >= time), rows[-1][1])
+        grain = 2500.0 * math.pi / 6 * 1e-9
+        return (rows[0][1] - inside) * grain / (1450.0 * math.pi * self.radius ** 2)
 
     def predicted(self, channel_angle, work):
         """The regime and the stagnant zone (grains) the model names at `channel_angle`."""
@@ -116,16 +130,18 @@ class Run:
 
 
 def dem_regime(run):
-    """The DEM's regime at the first frame after the opening (0.2-0.3 s, the column come down by
-    2-5 diameters): funnel flow where the grains that have not moved a diameter form a zone more
-    than one layer thick on the walls (the 90th percentile of their centres' distance from the
-    walls above 1.5 d: a layer touching a wall has its centres at d/2, a second at about 1.3 d),
-    mass flow otherwise; with that frame (None without a dump)."""
+    """The DEM's regime at the first frame after the opening where the column has come down at
+    least 2 d (so that a grain moving with it has moved twice the threshold): funnel flow where
+    the grains that have not moved a diameter form a zone more than one layer thick on the walls
+    (the 90th percentile of their centres' distance from the walls above 1.5 d: a layer touching
+    a wall has its centres at d/2, a second at about 1.3 d), mass flow otherwise; with that frame
+    and the descent (None without a dump). A run that empties first is read at its last frame."""
     frames = [f for f in run.stagnant() if f[0] > 0]
     if not frames:
-        return None, None
-    frame = frames[0]
-    return ("funnel_flow" if frame[3] > 1.5e-3 else "mass_flow"), frame
+        return None, None, None
+    frame = next((f for f in frames if run.descent(f[0]) >= 2e-3), frames[-1])
+    regime = "funnel_flow" if frame[3] > 1.5e-3 else "mass_flow"
+    return regime, frame, run.descent(frame[0])
 
 
 def rms(values):
@@ -187,9 +203,10 @@ def main():
         for r in found:
             regime, zone = r.predicted(best, work)
             shown_zone = "not sized" if zone is None else f"{zone:.0f}"
-            dem, frame = dem_regime(r)
+            dem, frame, descent = dem_regime(r)
             still = ("no dump" if frame is None
-                     else f"{frame[2]} at {frame[0]:.2f} s, {1e3 * frame[3]:.2f} mm")
+                     else f"{frame[2]} at {frame[0]:.2f} s (column down {1e3 * descent:.1f} mm), "
+                          f"{1e3 * frame[3]:.2f} mm")
             total, left = r.grains()
             print(f"| {r.name} | {regime}, {shown_zone} | {still} | {dem or '-'} "
                   f"| {left} of {total} |")
