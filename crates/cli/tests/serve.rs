@@ -211,6 +211,19 @@ fn the_page_stands_alone_and_its_form_has_the_scenes_fields() {
     ] {
         assert!(!page.contains(outside), "{outside}");
     }
+    // The names a scene's named fields take: what the scene's own messages list.
+    let (status, choices) = server.get("/api/choices");
+    assert_eq!(status, 200);
+    let choices: serde_json::Value = serde_json::from_str(&choices).unwrap();
+    let bad_law = b"[pressure]\ntype = \"nope\"\n";
+    let (_, refused) = server.post("/api/solve", "text/plain", bad_law);
+    for name in choices["pressure.type"].as_array().unwrap() {
+        assert!(
+            refused.contains(name.as_str().unwrap()),
+            "{name} not in {refused}"
+        );
+    }
+    assert_eq!(choices["material.preset"][0], "glass_beads");
     let (status, default) = server.get("/api/default");
     assert_eq!(status, 200);
     let example = siloflow().arg("example").output().unwrap().stdout;

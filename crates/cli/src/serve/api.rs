@@ -10,8 +10,9 @@
 //! - `/api/validate`: `{"scene": TOML, "dem": a LIGGGHTS run's text, "name": optional}`, and
 //!   `siloflow validate --dem RUN --format json`'s array back.
 //!
-//! `GET /` is the page (`page.html`, embedded: it needs no other resource) and `GET /api/default`
-//! the default scene's TOML.
+//! `GET /` is the page (`page.html`, embedded: it needs no other resource), `GET /api/default`
+//! the default scene's TOML and `GET /api/choices` the names each named field takes (the laws and
+//! shapes registered, the material presets).
 //!
 //! Errors are JSON (`reply::ErrorBody`). The work of a request runs on a bounded pool of
 //! [`SOLVERS`] threads, each reply within [`REPLY_TIME`].
@@ -65,6 +66,7 @@ pub fn router() -> Router {
     Router::new()
         .route("/", get(Html(include_str!("page.html"))))
         .route("/api/default", get(DEFAULT_SCENE))
+        .route("/api/choices", get(choices))
         .route("/api/fields", post(fields))
         .route("/api/solve", post(solve))
         .route("/api/discharge", post(discharge))
@@ -86,6 +88,23 @@ async fn not_found() -> ApiError {
          a scene and a run to /api/validate; GET / for the page"
             .into(),
     )
+}
+
+/// The names each named field of a scene takes, by dotted field: the registered laws and shapes,
+/// the silo's sections, the material presets and wall surfaces.
+async fn choices() -> Result<Json, ApiError> {
+    use siloflow::input::registered_names;
+    use strum::VariantNames;
+    let listed = serde_json::json!({
+        "silo.type": ["cylinder", "rectangular"],
+        "orifice.type": registered_names::<dyn siloflow::core::Orifice>("type"),
+        "pressure.type": registered_names::<dyn siloflow::pressure::PressureLaw>("type"),
+        "dissipation.type": registered_names::<dyn siloflow::dissipation::DissipationLaw>("type"),
+        "load.type": registered_names::<dyn siloflow::core::Load>("type"),
+        "material.preset": siloflow::core::material_preset::MaterialPreset::VARIANTS,
+        "material.wall_surface": siloflow::core::material_preset::WallSurface::VARIANTS,
+    });
+    to_json(&listed)
 }
 
 /// One numeric field of a scene, for the page's form.

@@ -163,3 +163,26 @@ def test_a_run_uploaded_is_validated(server, browser):
     cells = [c.text for c in row.find_elements(By.TAG_NAME, "td")]
     assert float(cells[1]) == pytest.approx(expected["data"], rel=1e-4)
     assert float(cells[2]) == pytest.approx(expected["model"], rel=1e-4)
+
+
+def test_a_law_chosen_in_the_form_is_written_to_the_scene(server, browser, tmp_path):
+    from selenium.webdriver.support.select import Select
+    browser.get(server)
+    wait(browser).until(lambda b: b.find_elements(By.ID, "initial-flow-rate"))
+    law = wait(browser).until(
+        lambda b: b.find_element(By.CSS_SELECTOR, 'select[data-field="pressure.type"]'))
+    assert law.get_attribute("value") == "walters"
+    Select(law).select_by_value("walker")
+    # The TOML says walker, and the rate shown is the command line's for it.
+    scene = browser.find_element(By.ID, "scene")
+    assert 'type = "walker"' in scene.get_property("value")
+    path = tmp_path / "walker.toml"
+
+    def redrawn(b):
+        path.write_text(b.find_element(By.ID, "scene").get_property("value"))
+        expected = json.loads(cli("run", str(path), "--format", "json"))["initial_flow_rate"]
+        return shown_rate(b) == pytest.approx(expected, rel=1e-4)
+
+    wait(browser).until(redrawn)
+    default = json.loads(cli("run", "--format", "json"))["initial_flow_rate"]
+    assert shown_rate(browser) != pytest.approx(default, rel=1e-4)
