@@ -376,21 +376,22 @@ pub fn page_of(args: &PageArgs) -> Result<(Page, Option<String>), Failure> {
     Ok((page, title))
 }
 
-/// Draw `figure` for `drawn` scenes, with optional measured `data`, to `out`, which may be none
-/// of `inputs`.
-pub fn plot(
+/// A figure ready to draw: its title, axis labels and series.
+struct Figured {
+    title: String,
+    x_label: &'static str,
+    y_label: &'static str,
+    series: Vec<Series>,
+}
+
+/// `figure` for `drawn` scenes, with optional measured `data`; `given_title` replaces the
+/// figure's own (an empty one leaves none).
+fn figured(
     figure: Figure,
     drawn: &[Drawn],
     data: Option<&Path>,
-    out: &Path,
-    inputs: &[&Path],
-    look: &Look<'_>,
-) -> Result<(), Failure> {
-    let Look {
-        page,
-        title: given_title,
-        scales: [x_scale, y_scale],
-    } = *look;
+    given_title: Option<&str>,
+) -> Result<Figured, Failure> {
     let beverloo = drawn[0].model.beverloo_flow_rate();
     let ratio =
         figure == Figure::FlowVsMass && drawn.iter().all(|d| d.model.beverloo_flow_rate() > 0.0);
@@ -403,21 +404,58 @@ pub fn plot(
         let scale = if ratio { beverloo } else { 1.0 };
         all.extend(data_series(path, x_column, y_columns, scale)?);
     }
-    // The title names the scene drawn (its file's stem), or says how many are compared; the
-    // caller's title replaces it, an empty one leaves none.
+    // The title names the scene drawn (its file's stem), or says how many are compared.
     let title = match (given_title, drawn) {
         (Some(given), _) => given.to_owned(),
         (None, [one]) => format!("{title}: {}", one.label),
         (None, many) => format!("{title}: {} scenes", many.len()),
     };
-    let axes = Axes {
-        title: &title,
+    Ok(Figured {
+        title,
         x_label,
         y_label,
-        x_scale,
-        y_scale,
-    };
-    plot::write_on(out, inputs, &axes, &all, page)
+        series: all,
+    })
+}
+
+impl Figured {
+    fn axes(&self, [x_scale, y_scale]: [Scale; 2]) -> Axes<'_> {
+        Axes {
+            title: &self.title,
+            x_label: self.x_label,
+            y_label: self.y_label,
+            x_scale,
+            y_scale,
+        }
+    }
+}
+
+/// Draw `figure` for `drawn` scenes, with optional measured `data`, to `out`, which may be none
+/// of `inputs`.
+pub fn plot(
+    figure: Figure,
+    drawn: &[Drawn],
+    data: Option<&Path>,
+    out: &Path,
+    inputs: &[&Path],
+    look: &Look<'_>,
+) -> Result<(), Failure> {
+    let figured = figured(figure, drawn, data, look.title)?;
+    plot::write_on(
+        out,
+        inputs,
+        &figured.axes(look.scales),
+        &figured.series,
+        look.page,
+    )
+}
+
+/// `figure` for `drawn` scenes as `siloflow plot` draws it by default (900 x 600 px, the axes'
+/// scales chosen by the data), as SVG text.
+pub fn svg(figure: Figure, drawn: &[Drawn]) -> Result<String, Failure> {
+    let figured = figured(figure, drawn, None, None)?;
+    let page = Page::of_pixels((900, 600), crate::page::Style::default());
+    plot::render(&figured.axes([Scale::Auto; 2]), &figured.series, &page)
 }
 
 #[cfg(test)]

@@ -194,6 +194,55 @@ fn a_run_sent_is_validated_as_the_command_validates_its_file() {
     assert_eq!(status, 413);
 }
 
+/// `/api/figure` is `siloflow plot --figure`'s SVG, byte for byte, for one scene and for two
+/// compared with their labels; an unknown figure or too many labels is a JSON error.
+#[test]
+fn a_figure_is_the_command_lines_svg() {
+    let server = Server::start();
+    let dir = std::env::temp_dir().join(format!("siloflow-serve-figure-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (a, b) = (
+        root().join("examples/scenes/dem_16mm.toml"),
+        root().join("examples/scenes/dem_16mm_reach.toml"),
+    );
+    let text = |p: &Path| std::fs::read_to_string(p).unwrap();
+    for figure in ["flow-vs-mass", "mass-vs-time", "pressure-profile"] {
+        let out = dir.join(format!("{figure}.svg"));
+        let status = siloflow()
+            .args([
+                "plot",
+                a.to_str().unwrap(),
+                "--compare",
+                b.to_str().unwrap(),
+            ])
+            .args(["--label", "A", "--label", "B", "--figure", figure, "--out"])
+            .arg(&out)
+            .output()
+            .unwrap()
+            .status;
+        assert!(status.success());
+        let body = serde_json::json!({"scenes": [text(&a), text(&b)], "labels": ["A", "B"]});
+        let (status, svg) = server.post(
+            &format!("/api/figure?name={figure}"),
+            "application/json",
+            body.to_string().as_bytes(),
+        );
+        assert_eq!(status, 200, "{svg}");
+        assert_eq!(svg, std::fs::read_to_string(&out).unwrap(), "{figure}");
+    }
+    let (status, reply) = server.post("/api/figure?name=nope", "text/plain", text(&a).as_bytes());
+    assert_eq!(status, 400);
+    assert!(reply.contains("flow-vs-mass"), "{reply}");
+    let body = serde_json::json!({"scenes": [text(&a)], "labels": ["A", "B"]});
+    let (status, _) = server.post(
+        "/api/figure?name=budget",
+        "application/json",
+        body.to_string().as_bytes(),
+    );
+    assert_eq!(status, 400);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// The page is one document with no resource from elsewhere; it starts from the default scene
 /// (`siloflow example`) and builds its form from `/api/fields`.
 #[test]

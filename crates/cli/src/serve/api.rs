@@ -8,7 +8,9 @@
 //! - `/api/fields`: the scene's numeric fields (dotted), each with its SI unit and value, for the
 //!   page's form;
 //! - `/api/validate`: `{"scene": TOML, "dem": a LIGGGHTS run's text, "name": optional}`, and
-//!   `siloflow validate --dem RUN --format json`'s array back.
+//!   `siloflow validate --dem RUN --format json`'s array back;
+//! - `/api/figure?name=FIGURE`: `{"scenes": [TOML, ...], "labels": [...]}` (or one scene's TOML),
+//!   and `siloflow plot --figure FIGURE`'s SVG back.
 //!
 //! `GET /` is the page (`page.html`, embedded: it needs no other resource), `GET /api/default`
 //! the default scene's TOML and `GET /api/choices` the names each named field takes (the laws and
@@ -33,8 +35,9 @@ use siloflow::core::{DEFAULT_SCENE, Discharge, EndPoint, Model, Scene, evenly_sp
 use tokio::sync::Semaphore;
 
 use super::SOLVERS;
-use super::reply::{ApiError, Json};
-use crate::args::TableFormat;
+use super::reply::{ApiError, Json, Svg};
+use crate::args::{Figure, TableFormat};
+use crate::figures;
 use crate::input::{self, MAX_SCENE_BYTES};
 use crate::reports::{self, RunReport};
 use siloflow::fit::validate::{MeasuredRun, validated};
@@ -71,6 +74,7 @@ pub fn router() -> Router {
         .route("/api/solve", post(solve))
         .route("/api/discharge", post(discharge))
         .route("/api/curve", post(curve))
+        .route("/api/figure", post(figure))
         .route(
             "/api/validate",
             post(validate).layer(DefaultBodyLimit::max(MAX_RUN_BODY_BYTES)),
@@ -172,6 +176,88 @@ async fn validate(
             })
     })
     .await
+}
+
+/// `?name=FIGURE`, a figure of `siloflow plot --figure`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FigureName {
+    name: String,
+}
+
+/// `/api/figure`'s JSON body: the scenes drawn together and their legend labels.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Drawing {
+    scenes: Vec<String>,
+    #[serde(default)]
+    labels: Vec<String>,
+}
+
+/// The most scenes one figure draws.
+const MAX_FIGURE_SCENES: usize = 8;
+
+async fn figure(
+    State(pool): State<Pool>,
+    headers: HeaderMap,
+    name: Result<Query<FigureName>, QueryRejection>,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Svg, ApiError> {
+    use clap::ValueEnum;
+    let Query(FigureName { name }) =
+        name.map_err(|e| ApiError::bad_input(format!("the query: {e} (it takes name=FIGURE)")))?;
+    let figure = Figure::from_str(&name, false).map_err(|_| {
+        let names: Vec<String> = Figure::value_variants()
+            .iter()
+            .filter_map(|f| f.to_possible_value().map(|v| v.get_name().to_owned()))
+            .collect();
+        ApiError::bad_input(format!(
+            "name = {name}: no such figure; the figures are {}",
+            names.join(", ")
+        ))
+    })?;
+    let json = is_json(&headers);
+    let body = body.map_err(|e| body_error(&e, MAX_BODY_BYTES))?;
+    let drawing = if json {
+        serde_json::from_slice::<Drawing>(&body).map_err(|e| {
+            ApiError::bad_input(format!(
+                "the request's JSON: {e} (it takes {{\"scenes\": [TOML, ...], \"labels\": [...]}})"
+            ))
+        })?
+    } else {
+        let text = String::from_utf8(body.to_vec())
+            .map_err(|e| ApiError::bad_input(format!("the scene is not UTF-8 text: {e}")))?;
+        Drawing {
+            scenes: vec![text],
+            labels: Vec::new(),
+        }
+    };
+    if drawing.scenes.is_empty() || drawing.scenes.len() > MAX_FIGURE_SCENES {
+        return Err(ApiError::bad_input(format!(
+            "{} scenes: a figure draws 1 to {MAX_FIGURE_SCENES}",
+            drawing.scenes.len()
+        )));
+    }
+    figures::check_labels(&drawing.labels, drawing.scenes.len())?;
+    let drawn = pooled(pool, move || {
+        let mut drawn = Vec::new();
+        for (i, text) in drawing.scenes.iter().enumerate() {
+            let (scene, model) = load(text)?;
+            let label = drawing
+                .labels
+                .get(i)
+                .cloned()
+                .unwrap_or_else(|| format!("scene {}", i + 1));
+            drawn.push(figures::Drawn {
+                label,
+                model,
+                scene,
+            });
+        }
+        Ok(Json(figures::svg(figure, &drawn)?.into_bytes()))
+    })
+    .await?;
+    Ok(Svg(drawn.0))
 }
 
 /// `?points=N`, the rows of a table reply.
@@ -285,11 +371,7 @@ fn scene_text(
     body: Result<Bytes, BytesRejection>,
 ) -> Result<String, ApiError> {
     let body = body.map_err(|e| body_error(&e, MAX_BODY_BYTES))?;
-    let json = headers
-        .get(header::CONTENT_TYPE)
-        .and_then(|v| v.to_str().ok())
-        .is_some_and(|v| v.starts_with("application/json"));
-    if json {
+    if is_json(headers) {
         let tables: serde_json::Value = serde_json::from_slice(&body)
             .map_err(|e| ApiError::bad_input(format!("the scene's JSON: {e}")))?;
         toml::to_string(&tables).map_err(|e| {
@@ -299,6 +381,14 @@ fn scene_text(
         String::from_utf8(body.to_vec())
             .map_err(|e| ApiError::bad_input(format!("the scene is not UTF-8 text: {e}")))
     }
+}
+
+/// Whether the body says it is JSON.
+fn is_json(headers: &HeaderMap) -> bool {
+    headers
+        .get(header::CONTENT_TYPE)
+        .and_then(|v| v.to_str().ok())
+        .is_some_and(|v| v.starts_with("application/json"))
 }
 
 /// A body that could not be read: too large (413) or cut (400).

@@ -18,6 +18,15 @@ impl IntoResponse for Json {
     }
 }
 
+/// An SVG body with status 200.
+pub struct Svg(pub Vec<u8>);
+
+impl IntoResponse for Svg {
+    fn into_response(self) -> Response {
+        ([(header::CONTENT_TYPE, "image/svg+xml")], self.0).into_response()
+    }
+}
+
 /// What went wrong, as the body `{"error": {...}}` says it.
 #[derive(Debug, Serialize)]
 pub struct ErrorBody {

@@ -1,7 +1,7 @@
 """The page of `siloflow serve` in a real browser (Debian's chromium, headless, by its
 chromedriver): it loads the default scene, redraws the flow rate to the command line's number when
 the orifice's diameter is edited, shows a bad value's message at its field, and downloads a TOML
-that the command line reads back. Run by tools/test-all after the Rust tests, which built the
+that the command line reads back and the command line's figure. Run by tools/test-all after the Rust tests, which built the
 binary; SILOFLOW_SCREENSHOT=PATH saves the page as it stands after the edit (docs/serve-page.png
 is one)."""
 import json
@@ -110,6 +110,14 @@ def test_the_page_redraws_to_the_command_lines_number(server, browser, tmp_path)
     wait(browser).until(lambda b: downloaded.exists())
     back = json.loads(cli("run", str(downloaded), "--format", "json"))["initial_flow_rate"]
     assert back == pytest.approx(shown_rate(browser), rel=1e-4)
+
+    # The figure downloaded is the command line's, byte for byte.
+    browser.find_element(By.ID, "download-svg").click()
+    figure = tmp_path / "flow-vs-mass.svg"
+    wait(browser).until(lambda b: figure.exists() and figure.stat().st_size > 0)
+    cli("plot", str(downloaded), "--figure", "flow-vs-mass", "--label", "A",
+        "--out", str(tmp_path / "cli.svg"))
+    assert figure.read_bytes() == (tmp_path / "cli.svg").read_bytes()
 
 
 def test_a_bad_value_is_shown_at_its_field(server, browser):
