@@ -194,3 +194,10 @@ def test_a_law_chosen_in_the_form_is_written_to_the_scene(server, browser, tmp_p
     wait(browser).until(redrawn)
     default = json.loads(cli("run", "--format", "json"))["initial_flow_rate"]
     assert shown_rate(browser) != pytest.approx(default, rel=1e-4)
+
+
+def test_the_stresses_and_the_budget_are_drawn(server, browser):
+    browser.get(server)
+    wait(browser).until(lambda b: b.find_elements(By.CSS_SELECTOR, "#pressures svg"))
+    wait(browser).until(lambda b: b.find_elements(By.CSS_SELECTOR, "#budget svg"))
+    assert "stresses" in browser.find_element(By.CSS_SELECTOR, "#pressures svg text").text
