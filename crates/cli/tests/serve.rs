@@ -385,15 +385,16 @@ fn what_is_not_a_scene_gets_a_json_error() {
     );
 }
 
-/// Random bodies (mutations of a scene: bytes cut, repeated, flipped) are each a reply with a
-/// status of 200, 400 or 413 and a JSON body; the server answers a valid scene afterwards.
+/// Random bodies (mutations of a scene: bytes cut, repeated, flipped; as text or said to be JSON)
+/// to every route are each a reply with a status of 200, 400 or 413 and a JSON body (an SVG for a
+/// figure drawn); the server answers a valid scene afterwards.
 #[test]
 fn random_bodies_never_break_the_server() {
     use rand::{Rng, SeedableRng};
     let server = Server::start();
     let scene = std::fs::read(root().join("examples/scenes/dem_16mm.toml")).unwrap();
     let mut rng = rand::rngs::StdRng::seed_from_u64(34);
-    for _ in 0..300 {
+    for _ in 0..600 {
         let mut body = scene.clone();
         for _ in 0..rng.random_range(1..8) {
             let at = rng.random_range(0..body.len());
@@ -410,11 +411,35 @@ fn random_bodies_never_break_the_server() {
             "/api/solve",
             "/api/discharge?points=3",
             "/api/curve?points=3",
-        ][rng.random_range(0..3)];
-        let (status, reply) = server.post(path, "text/plain", &body);
-        assert!([200, 400, 413].contains(&status), "{status}: {reply}");
-        let _: serde_json::Value =
-            serde_json::from_str(&reply).unwrap_or_else(|_| panic!("{status}: {reply:?}"));
+            "/api/fields",
+            "/api/figure?name=budget",
+            "/api/validate",
+        ][rng.random_range(0..6)];
+        // Now and then the same bytes said to be JSON, or a scene's JSON with a byte flipped.
+        let (content_type, body) = match rng.random_range(0..3) {
+            0 => ("text/plain", body),
+            1 => ("application/json", body),
+            _ => {
+                let mut json = serde_json::json!({
+                    "scene": String::from_utf8_lossy(&body),
+                    "dem": "0 10 0 0 0 0\n1 5 0 0 0 0\n2 0 0 0 0 0\n",
+                })
+                .to_string()
+                .into_bytes();
+                let at = rng.random_range(0..json.len());
+                json[at] = rng.random();
+                ("application/json", json)
+            }
+        };
+        let (status, reply) = server.post(path, content_type, &body);
+        assert!(
+            [200, 400, 413].contains(&status),
+            "{path} {status}: {reply}"
+        );
+        if !reply.starts_with("<svg") {
+            let _: serde_json::Value =
+                serde_json::from_str(&reply).unwrap_or_else(|_| panic!("{status}: {reply:?}"));
+        }
     }
     let (status, _) = server.post("/api/solve", "text/plain", &scene);
     assert_eq!(status, 200);
