@@ -277,6 +277,9 @@ fn the_page_stands_alone_and_its_form_has_the_scenes_fields() {
     assert_eq!(status, 200);
     let example = siloflow().arg("example").output().unwrap().stdout;
     assert_eq!(default.as_bytes(), example.as_slice());
+    let text = std::fs::read_to_string(root().join("examples/scenes/dem_16mm.toml")).unwrap();
+    let bad = text.replacen("diameter = 0.006", "diameter = -1.0", 1);
+    assert_ne!(bad, text);
     let (status, fields) =
         server.scene("/api/fields", &root().join("examples/scenes/dem_16mm.toml"));
     assert_eq!(status, 200);
@@ -288,10 +291,12 @@ fn the_page_stands_alone_and_its_form_has_the_scenes_fields() {
         .unwrap();
     assert_eq!(diameter["unit"], "m");
     assert_eq!(diameter["value"], 0.006);
+    // Its range is the one the command line states when the value is out of it.
+    let allowed = diameter["allowed"].as_str().unwrap();
+    let (status, refused) = server.post("/api/solve", "text/plain", bad.as_bytes());
+    assert_eq!(status, 400);
+    assert!(refused.contains(allowed), "{allowed} not in {refused}");
     // A value out of range is still listed (the solve refuses it, at its field).
-    let text = std::fs::read_to_string(root().join("examples/scenes/dem_16mm.toml")).unwrap();
-    let bad = text.replacen("diameter = 0.006", "diameter = -1.0", 1);
-    assert_ne!(bad, text);
     let (status, fields) = server.post("/api/fields", "text/plain", bad.as_bytes());
     assert_eq!(status, 200, "{fields}");
     assert!(fields.contains("\"value\":-1.0"), "{fields}");

@@ -120,6 +120,19 @@ struct Field {
     unit: Option<&'static str>,
     /// Its value; `None` for an optional field not given.
     value: Option<f64>,
+    /// Its allowed range, as the scene's check states it (in this scene: a range may depend on
+    /// other fields); `None` where no check names it alone.
+    allowed: Option<String>,
+}
+
+/// The range the scene's own checks give `field`: the message of the check that refuses it a
+/// value no range holds (NaN).
+fn allowed_range(scene: &Scene, field: &str) -> Option<String> {
+    let probed = scene.with_fields(&[field], &[f64::NAN]).ok()?;
+    match probed.resolve() {
+        Err(error) if error.field == field => Some(error.allowed),
+        _ => None,
+    }
 }
 
 async fn fields(headers: HeaderMap, body: Result<Bytes, BytesRejection>) -> Result<Json, ApiError> {
@@ -132,6 +145,7 @@ async fn fields(headers: HeaderMap, body: Result<Bytes, BytesRejection>) -> Resu
         .map(|field| Field {
             unit: field_unit(&field),
             value: scene.field_value(&field).ok().flatten(),
+            allowed: allowed_range(&scene, &field),
             field,
         })
         .collect();

@@ -123,11 +123,14 @@ def test_the_page_redraws_to_the_command_lines_number(server, browser, tmp_path)
 def test_a_bad_value_is_shown_at_its_field(server, browser):
     browser.get(server)
     diameter = field(browser, "orifice.diameter")
+    allowed = diameter.get_attribute("title")
+    assert allowed.startswith("allowed: ")
     diameter.clear()
     diameter.send_keys("-1")
     note = wait(browser).until(
         lambda b: b.find_element(By.CSS_SELECTOR, ".field-error"))
     assert "orifice.diameter" in note.text
+    assert allowed.removeprefix("allowed: ") in note.text
     assert note.find_element(By.XPATH, "..").find_element(By.TAG_NAME, "input") \
         .get_attribute("data-field") == "orifice.diameter"
 
