@@ -138,8 +138,9 @@ fn each_route_replies_what_the_command_prints() {
     assert_eq!(from_json, from_toml);
 }
 
-/// `/api/validate` is `siloflow validate --dem RUN --format json` for a run sent as text; what
-/// is not a scene and a run is a JSON error.
+/// `/api/validate` is `siloflow validate --dem RUN` (or `--data TABLE`) `--format json` for a
+/// run sent as text, the scene as TOML or as JSON tables; what is not a scene and one run is a
+/// JSON error.
 #[test]
 fn a_run_sent_is_validated_as_the_command_validates_its_file() {
     let server = Server::start();
@@ -178,9 +179,50 @@ fn a_run_sent_is_validated_as_the_command_validates_its_file() {
             expected
         );
     }
+    // A time,mass table (the default scene's own M(t), as `discharge` writes it), and the scene
+    // as JSON tables.
+    let dir = std::env::temp_dir().join(format!("siloflow-serve-data-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let table = dir.join("run.csv");
+    let rows = siloflow()
+        .args(["discharge", "--points", "60", "--format", "csv"])
+        .output()
+        .unwrap()
+        .stdout;
+    std::fs::write(&table, &rows).unwrap();
+    let default = siloflow().arg("example").output().unwrap().stdout;
+    let tables: toml::Value = toml::from_str(std::str::from_utf8(&default).unwrap()).unwrap();
+    let body = serde_json::json!({
+        "scene": tables,
+        "data": String::from_utf8(rows).unwrap(),
+        "name": "run.csv",
+    });
+    let (status, reply) = server.post(
+        "/api/validate",
+        "application/json",
+        body.to_string().as_bytes(),
+    );
+    assert_eq!(status, 200, "{reply}");
+    let scene_file = dir.join("default.toml");
+    std::fs::write(&scene_file, &default).unwrap();
+    let expected = command_json(&[
+        "validate",
+        scene_file.to_str().unwrap(),
+        "--data",
+        table.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    assert_eq!(
+        serde_json::from_str::<serde_json::Value>(&reply).unwrap(),
+        expected
+    );
+    let _ = std::fs::remove_dir_all(&dir);
     let scene = std::fs::read_to_string(root().join("examples/scenes/dem_16mm.toml")).unwrap();
     for body in [
         serde_json::json!({"scene": scene, "dem": "not a run"}).to_string(),
+        serde_json::json!({"scene": scene, "dem": "0 1 0 0 0 0", "data": "time,mass"}).to_string(),
+        serde_json::json!({"scene": scene, "data": "time,mass\n0,1\n"}).to_string(),
         serde_json::json!({"scene": "x =", "dem": ""}).to_string(),
         serde_json::json!({"scene": scene}).to_string(),
         "{".to_owned(),

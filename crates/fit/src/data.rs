@@ -32,9 +32,20 @@ fn bad(message: String) -> FitError {
 impl Table {
     /// Read `path`: a header row, then rows of finite numbers (SI units).
     pub fn read(path: &Path) -> Result<Self, FitError> {
-        let source = path.display().to_string();
         let text = siloflow_input::text_file::read_text(path, MAX_DATA_BYTES, "a data table")
             .map_err(|e| bad(e.to_string()))?;
+        Self::parse(path, &text)
+    }
+
+    /// [`Self::read`] on a table's text `text`, named `path` in messages.
+    pub fn parse(path: &Path, text: &str) -> Result<Self, FitError> {
+        let source = path.display().to_string();
+        if text.len() as u64 > MAX_DATA_BYTES {
+            return Err(bad(format!(
+                "{source}: {} bytes, more than a data table's {MAX_DATA_BYTES}",
+                text.len()
+            )));
+        }
         let mut reader = csv::Reader::from_reader(text.as_bytes());
         let columns: Vec<String> = reader
             .headers()

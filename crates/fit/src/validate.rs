@@ -142,7 +142,15 @@ impl MeasuredRun {
     /// A `time,mass` (or `time,discharged_mass`) CSV file, its times from its first row and
     /// its scene `scene` starting from its first mass.
     pub fn table(path: &Path, scene: &Scene) -> Result<Self, FitError> {
-        let table = Table::read(path)?;
+        Self::of_table(path, Table::read(path)?, scene)
+    }
+
+    /// A `time,mass` table's text `text` (see [`Self::table`]), named `path` in messages.
+    pub fn table_text(path: &Path, text: &str, scene: &Scene) -> Result<Self, FitError> {
+        Self::of_table(path, Table::parse(path, text)?, scene)
+    }
+
+    fn of_table(path: &Path, table: Table, scene: &Scene) -> Result<Self, FitError> {
         let scene_mass = scene
             .resolve()
             .map_err(|e| FitError::Model(e.to_string()))?

@@ -7,8 +7,8 @@
 //! - `/api/curve?points=N`: `siloflow curve --points N`'s rows, M from M0 to the end;
 //! - `/api/fields`: the scene's numeric fields (dotted), each with its SI unit and value, for the
 //!   page's form;
-//! - `/api/validate`: `{"scene": TOML, "dem": a LIGGGHTS run's text, "name": optional}`, and
-//!   `siloflow validate --dem RUN --format json`'s array back;
+//! - `/api/validate`: `{"scene": TOML or tables, "dem": a LIGGGHTS run's text (or "data": a
+//!   time,mass CSV), "name": optional}`, and `siloflow validate --format json`'s array back;
 //! - `/api/figure?name=FIGURE`: `{"scenes": [TOML, ...], "labels": [...]}` (or one scene's TOML),
 //!   and `siloflow plot --figure FIGURE`'s SVG back.
 //!
@@ -154,14 +154,16 @@ async fn fields(headers: HeaderMap, body: Result<Bytes, BytesRejection>) -> Resu
         .map_err(|e| crate::failure::Failure::Internal(format!("cannot write JSON: {e}")).into())
 }
 
-/// `/api/validate`'s body.
+/// `/api/validate`'s body: a scene and one measured run.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Validation {
-    /// The scene's TOML.
-    scene: String,
-    /// The LIGGGHTS run's series, as `siloflow validate --dem` reads it from a file.
-    dem: String,
+    /// The scene: its TOML, or its tables as JSON.
+    scene: serde_json::Value,
+    /// A LIGGGHTS run's series, as `siloflow validate --dem` reads it from a file.
+    dem: Option<String>,
+    /// A `time,mass` CSV table, as `siloflow validate --data` reads it.
+    data: Option<String>,
     /// The run's name in the reply (its file's name); `run` by default.
     name: Option<String>,
 }
@@ -173,15 +175,32 @@ async fn validate(
     let body = body.map_err(|e| body_error(&e, MAX_RUN_BODY_BYTES))?;
     let asked: Validation = serde_json::from_slice(&body).map_err(|e| {
         ApiError::bad_input(format!(
-            "the request's JSON: {e} (it takes {{\"scene\": TOML, \"dem\": a run's text, \
-             \"name\": optional}})"
+            "the request's JSON: {e} (it takes {{\"scene\": TOML or tables, \"dem\": a \
+             LIGGGHTS run's text or \"data\": a time,mass CSV, \"name\": optional}})"
         ))
     })?;
+    let scene_text = match asked.scene {
+        serde_json::Value::String(text) => text,
+        tables => toml::to_string(&tables).map_err(|e| {
+            ApiError::bad_input(format!("the scene's JSON is not a scene's tables: {e}"))
+        })?,
+    };
     pooled(pool, move || {
-        let (scene, _) = load(&asked.scene)?;
+        let (scene, _) = load(&scene_text)?;
         let name = asked.name.unwrap_or_else(|| "run".to_owned());
-        let run = MeasuredRun::dem_text(std::path::Path::new(&name), &asked.dem, &scene)
-            .map_err(|e| ApiError::bad_input(e.to_string()))?;
+        let path = std::path::Path::new(&name);
+        let run = match (&asked.dem, &asked.data) {
+            (Some(dem), None) => MeasuredRun::dem_text(path, dem, &scene),
+            (None, Some(data)) => MeasuredRun::table_text(path, data, &scene),
+            _ => {
+                return Err(ApiError::bad_input(
+                    "give one run: \"dem\" (a LIGGGHTS run's text) or \"data\" (a time,mass \
+                     CSV)"
+                        .into(),
+                ));
+            }
+        }
+        .map_err(|e| ApiError::bad_input(e.to_string()))?;
         let checked = validated(&run).map_err(|e| ApiError::bad_input(e.to_string()))?;
         serde_json::to_vec_pretty(&[checked])
             .map(Json)
