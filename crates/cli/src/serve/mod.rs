@@ -4,7 +4,11 @@
 //! reaches the file system.
 
 mod api;
+mod figure;
+mod form;
 mod reply;
+mod results;
+mod validation;
 
 use std::io::Write as _;
 
