@@ -229,18 +229,52 @@ fn the_regime_is_the_channels_or_jenikes() {
 /// The stagnant zone of a funnel flow lies between the channel, rising at cot(theta_n) from the
 /// orifice's edge, and the walls: in a cone ending at the orifice and below the fill, the flat
 /// base's heap of §15 with the slope cot(theta_n) - cot(theta), rho_b pi t L^2 (2R + a)/3
-/// (L = R - a). None in mass flow; none sized where Jenike's boundary alone makes a funnel.
+/// (L = R - a), and its depth from the walls L k/(1 + k), k = t/sqrt(1 + cot^2 theta)
+/// (crates/core/src/stagnant_zone.rs). A zone no deeper than 1.5 d is a layer that slides: the
+/// 75 degree cone is a funnel flow below the 24 mm silo (depth 1.9 d) and a mass flow below the
+/// 16 mm one (1.1 d), and every silo wide enough keeps its funnel flow. None in mass flow; none
+/// sized where Jenike's boundary alone makes a funnel.
 #[test]
 fn a_funnel_flows_stagnant_zone_is_outside_its_channel() {
-    let zone = |hopper: &str| {
-        let discharge = solve(&scene(hopper, CLOSURE));
-        siloflow::core::Summary::new(&discharge).stagnant_zone_mass
+    let solved = |hopper: &str, diameter: f64| {
+        let mut scene = scene(hopper, CLOSURE);
+        scene.silo.diameter = Some(diameter);
+        // Above the zone's top, t_n L, in every silo here.
+        scene.silo.fill_height = Some(2.0 * diameter.max(0.049));
+        let discharge = solve(&scene);
+        let summary = siloflow::core::Summary::new(&discharge);
+        (summary.flow_regime, summary.stagnant_zone_mass)
     };
-    let (r, a) = (0.008, 0.003);
-    let slope = 1.0 / 61.04f64.to_radians().tan() - 1.0 / 75f64.to_radians().tan();
-    let expected = RHO_B * PI * slope * (r - a) * (r - a) * (2.0 * r + a) / 3.0;
-    let found = zone("half_angle = 75.0\nchannel_angle = 61.04").unwrap();
-    assert!(rel(found, expected) < 1e-12, "{found} vs {expected}");
+    let zone = |hopper: &str| solved(hopper, 0.016).1;
+    let shallow = "half_angle = 75.0\nchannel_angle = 61.04";
+    let t = 1.0 / 61.04f64.to_radians().tan() - 1.0 / 75f64.to_radians().tan();
+    let k = t / (1.0 / 75f64.to_radians().tan()).hypot(1.0);
+    for (diameter, regime) in [
+        (0.016, "mass_flow"),
+        (0.024, "funnel_flow"),
+        (0.1, "funnel_flow"),
+        (1.0, "funnel_flow"),
+    ] {
+        let (r, a) = (diameter / 2.0, 0.003);
+        let depth = (r - a) * k / (1.0 + k);
+        assert_eq!(
+            depth > 1.5e-3,
+            regime == "funnel_flow",
+            "{diameter}: {depth}"
+        );
+        let (found_regime, found_zone) = solved(shallow, diameter);
+        assert_eq!(found_regime, regime, "{diameter}");
+        let expected = if regime == "funnel_flow" {
+            RHO_B * PI * t * (r - a) * (r - a) * (2.0 * r + a) / 3.0
+        } else {
+            0.0
+        };
+        let found = found_zone.unwrap();
+        assert!(
+            (found - expected).abs() <= 1e-12 * expected,
+            "{diameter}: {found} vs {expected}"
+        );
+    }
     assert_eq!(zone("half_angle = 45.0\nchannel_angle = 61.04"), Some(0.0));
     assert_eq!(
         zone("half_angle = 45.0\neffective_friction_angle = 40.0\nchannel_angle = 61.04"),

@@ -92,8 +92,19 @@ pub fn split_in_hopper(
     slope: f64,
     fill: f64,
 ) -> Option<HeapSplit> {
-    let half_hole = match (hopper.shape, outline) {
-        (HopperShape::Cone, Outline::Circle { diameter }) => 0.5 * diameter,
+    let half_hole = half_hole(hopper, outline)?;
+    let weight = |rho: f64| match hopper.shape {
+        HopperShape::Cone => 2.0 * PI * rho,
+        HopperShape::Wedge { .. } => 2.0 * hopper.depth,
+    };
+    Some(HopperProfile::new(hopper, half_hole, slope, fill).split(weight))
+}
+
+/// The hole's half-extent across the hopper's converging direction (m): a circle's radius in a
+/// cone, half a slot's width across a box's depth in a wedge; `None` for other pairs (§15).
+pub fn half_hole(hopper: &Hopper, outline: Outline) -> Option<f64> {
+    match (hopper.shape, outline) {
+        (HopperShape::Cone, Outline::Circle { diameter }) => Some(0.5 * diameter),
         (
             HopperShape::Wedge { .. },
             Outline::Slot {
@@ -101,14 +112,9 @@ pub fn split_in_hopper(
                 spans_depth: true,
                 ..
             },
-        ) => 0.5 * width,
-        _ => return None,
-    };
-    let weight = |rho: f64| match hopper.shape {
-        HopperShape::Cone => 2.0 * PI * rho,
-        HopperShape::Wedge { .. } => 2.0 * hopper.depth,
-    };
-    Some(HopperProfile::new(hopper, half_hole, slope, fill).split(weight))
+        ) => Some(0.5 * width),
+        _ => None,
+    }
 }
 
 /// The heights over the base of a hopper that bound its heap (§24), as functions of the distance

@@ -50,6 +50,7 @@ pub mod scene;
 mod scene_schema;
 mod scene_text;
 pub mod solver_options;
+pub mod stagnant_zone;
 pub mod summary;
 pub mod sweep;
 pub mod units;

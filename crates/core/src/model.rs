@@ -9,7 +9,7 @@ use crate::calibration::Domain;
 use crate::friction_head::FrictionHead;
 use crate::geometry::{ConvergingZone, Section};
 use crate::hole::NominalHole;
-use crate::hopper_flow::HopperFlow;
+use crate::hopper_flow::{HopperFlow, Regime};
 use crate::hopper_stress::HopperStresses;
 use crate::inertia::Inertia;
 use crate::orifice::EffectiveOrifice;
@@ -201,27 +201,39 @@ impl Model {
         Ok((sigma_v, law.wall_stress(sigma_v)))
     }
 
-    /// A hopper's stagnant zone when the orifice opens (kg, docs/model.md §24): rho_b times the
-    /// volume under the channel's surface, rising at cot(theta_n) from the orifice's edge, and
-    /// above the walls (the heap split of §15 with the channel's slope): 0 in mass flow through
-    /// a hopper that ends at the orifice, a truncated one's flat ring aside; `None`
-    /// without a hopper, for a hole whose heap has no shape here, or where Jenike's boundary
-    /// alone makes the flow a funnel (walls steeper than the channel: a zone not sized).
+    /// A hopper's stagnant zone when the orifice opens (docs/model.md §24): the grains under the
+    /// channel's surface, rising at cot(theta_n) from the orifice's edge, and above the walls;
+    /// `None` without a hopper or for a hole whose heap has no shape here (§15).
+    pub fn stagnant_zone(&self) -> Option<crate::stagnant_zone::Zone> {
+        let hopper = self.hopper?;
+        crate::stagnant_zone::zone(&hopper, self.hole.outline, self.fill_height)
+    }
+
+    /// A hopper's regime (§24): its boundary's, a funnel flow whose zone is no deeper than a
+    /// grain layer aside (a mass flow); `None` without a hopper.
+    pub fn flow_regime(&self) -> Option<crate::hopper_flow::Regime> {
+        let hopper = self.hopper?;
+        Some(crate::stagnant_zone::regime(
+            &hopper,
+            self.stagnant_zone(),
+            self.grain_diameter,
+        ))
+    }
+
+    /// The stagnant zone's mass (kg, §24): rho_b times its volume in a funnel flow by the
+    /// channel, 0 in mass flow (a truncated hopper's flat ring aside); `None` without a hopper,
+    /// for a hole whose heap has no shape here, or where Jenike's boundary alone makes the flow a
+    /// funnel (walls steeper than the channel: a zone not sized).
     pub fn stagnant_zone_mass(&self) -> Option<f64> {
         let hopper = self.hopper?;
-        let funnel_by_jenike = hopper.regime() == crate::hopper_flow::Regime::FunnelFlow
-            && hopper.geometry.half_angle <= hopper.channel_angle;
-        if funnel_by_jenike {
-            return None;
+        let zone = self.stagnant_zone()?;
+        let by_channel = hopper.geometry.half_angle > hopper.channel_angle;
+        match self.flow_regime()? {
+            Regime::FunnelFlow if !by_channel => None,
+            Regime::FunnelFlow => Some(self.bulk_density * zone.volume),
+            Regime::MassFlow if by_channel => Some(0.0),
+            Regime::MassFlow => Some(self.bulk_density * zone.volume),
         }
-        let channel_slope = hopper.channel_angle.to_radians().tan().recip();
-        crate::heap::split_in_hopper(
-            &hopper.geometry,
-            self.hole.outline,
-            channel_slope,
-            self.fill_height,
-        )
-        .map(|zone| self.bulk_density * zone.stagnant)
     }
 
     /// Refuses, naming `hopper.half_angle`, what gives the vertical walls' stresses or energy

@@ -270,10 +270,7 @@ impl Summary {
             load_energy_share: loaded.then(|| load_energy_share(model, residual)),
             peak_flow_rate: discharge.peak_flow_rate(),
             startup_time: discharge.startup_time(),
-            flow_regime: match &model.hopper {
-                None => "flat_base",
-                Some(hopper) => hopper.regime().name(),
-            },
+            flow_regime: model.flow_regime().map_or("flat_base", |r| r.name()),
             hopper_critical_angle: model.hopper.map(|h| h.mass_flow_limit()),
             stagnant_zone_mass: model.stagnant_zone_mass(),
             method: discharge.method(),
