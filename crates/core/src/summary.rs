@@ -113,8 +113,8 @@ pub struct Summary {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub hopper_critical_angle: Option<f64>,
     /// A hopper's stagnant zone when the orifice opens (kg): the grains between the channel
-    /// rising at theta_n from the orifice's edge and the walls, 0 in mass flow (a truncated
-    /// hopper's flat ring aside); absent where its
+    /// rising at theta_n from the orifice's edge and the walls, 0 in mass flow (a zone no deeper
+    /// than 1.5 d included; a truncated hopper's flat ring aside); absent where its
     /// shape has no heap (§15) or Jenike's boundary alone makes the flow a funnel (§24).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stagnant_zone_mass: Option<f64>,
