@@ -29,6 +29,9 @@ import tempfile
 from forced import chosen_for, field
 from leave_one_run_out import ROOT, committed, errors, siloflow
 
+# The mass of one grain (kg): the runs' 1 mm spheres of 2500 kg/m^3.
+GRAIN_MASS = 2500.0 * math.pi / 6 * 1e-9
+
 EXPONENT = next((float(a.split("=")[1]) for a in sys.argv if a.startswith("--exponent=")), None)
 
 
@@ -116,17 +119,15 @@ class Run:
         over rho_b A_s (rho_b = 1450 kg/m^3, the scenes')."""
         rows = self.series()
         inside = next((n for t, n in rows if t >= time), rows[-1][1])
-        grain = 2500.0 * math.pi / 6 * 1e-9
-        return (rows[0][1] - inside) * grain / (1450.0 * math.pi * self.radius ** 2)
+        return (rows[0][1] - inside) * GRAIN_MASS / (1450.0 * math.pi * self.radius ** 2)
 
     def predicted(self, channel_angle, work):
         """The regime and the stagnant zone (grains) the model names at `channel_angle`."""
         scene = pathlib.Path(work) / f"{self.name}.toml"
         scene.write_text(closure_scene(self.scene, channel_angle, EXPONENT))
         summary = json.loads(siloflow("run", scene, "--format", "json"))
-        grain = 2500.0 * math.pi / 6 * 1e-9
         zone = summary.get("stagnant_zone_mass")
-        return summary["flow_regime"], None if zone is None else zone / grain
+        return summary["flow_regime"], None if zone is None else zone / GRAIN_MASS
 
 
 def dem_regime(run):

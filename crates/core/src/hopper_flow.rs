@@ -125,6 +125,12 @@ impl HopperFlow {
             .map_or(self.channel_angle, |jenike| jenike.min(self.channel_angle))
     }
 
+    /// Whether the walls are shallower than the channel (theta > theta_n): a stagnant zone
+    /// stands inside the hopper (§24).
+    pub fn beyond_channel(&self) -> bool {
+        self.geometry.half_angle > self.channel_angle
+    }
+
     /// Mass flow for theta <= theta_b, funnel flow beyond (§24).
     pub fn regime(&self) -> Regime {
         if self.geometry.half_angle <= self.mass_flow_limit() {

@@ -211,7 +211,7 @@ impl Model {
 
     /// A hopper's regime (§24): its boundary's, a funnel flow whose zone is no deeper than a
     /// grain layer aside (a mass flow); `None` without a hopper.
-    pub fn flow_regime(&self) -> Option<crate::hopper_flow::Regime> {
+    pub fn flow_regime(&self) -> Option<Regime> {
         let hopper = self.hopper?;
         Some(crate::stagnant_zone::regime(
             &hopper,
@@ -227,12 +227,11 @@ impl Model {
     pub fn stagnant_zone_mass(&self) -> Option<f64> {
         let hopper = self.hopper?;
         let zone = self.stagnant_zone()?;
-        let by_channel = hopper.geometry.half_angle > hopper.channel_angle;
-        match self.flow_regime()? {
-            Regime::FunnelFlow if !by_channel => None,
-            Regime::FunnelFlow => Some(self.bulk_density * zone.volume),
-            Regime::MassFlow if by_channel => Some(0.0),
-            Regime::MassFlow => Some(self.bulk_density * zone.volume),
+        let regime = crate::stagnant_zone::regime(&hopper, Some(zone), self.grain_diameter);
+        match (regime, hopper.beyond_channel()) {
+            (Regime::FunnelFlow, false) => None,
+            (Regime::MassFlow, true) => Some(0.0),
+            _ => Some(self.bulk_density * zone.volume),
         }
     }
 

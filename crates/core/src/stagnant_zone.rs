@@ -39,9 +39,10 @@ pub fn zone(flow: &HopperFlow, outline: Outline, fill: f64) -> Option<Zone> {
 /// mass flow: its grains slide with the flow. Jenike's funnel flows and zones of no known shape
 /// keep the boundary's regime.
 pub fn regime(flow: &HopperFlow, zone: Option<Zone>, grain: f64) -> Regime {
-    let by_channel = flow.geometry.half_angle > flow.channel_angle;
     match (flow.regime(), zone) {
-        (Regime::FunnelFlow, Some(zone)) if by_channel && zone.depth <= STANDING_DEPTH * grain => {
+        (Regime::FunnelFlow, Some(zone))
+            if flow.beyond_channel() && zone.depth <= STANDING_DEPTH * grain =>
+        {
             Regime::MassFlow
         }
         (regime, _) => regime,
@@ -58,19 +59,24 @@ pub fn regime(flow: &HopperFlow, zone: Option<Zone>, grain: f64) -> Regime {
 fn depth(hopper: &Hopper, half_hole: f64, slope: f64, fill: f64) -> f64 {
     let (a, r_o, r) = (half_hole, 0.5 * hopper.outlet, 0.5 * hopper.span);
     let c = hopper.tan_half_angle.recip();
-    let walls = [((a, 0.0), (r_o, 0.0)), ((r_o, 0.0), (r, hopper.height()))];
+    // The vertical wall runs from the transition up past anything the channel reaches.
+    let transition = hopper.height();
+    let above = transition + slope * (r - a) + fill;
+    let walls = [
+        ((a, 0.0), (r_o, 0.0)),
+        ((r_o, 0.0), (r, transition)),
+        ((r, transition), (r, above)),
+    ];
     let reach = (r - a).min(if slope > 0.0 { fill / slope } else { 0.0 });
     if !(reach > 0.0) || slope <= c {
         return 0.0;
     }
     let clearance = |s: f64| {
         let point = (a + s, slope * s);
-        let sloped = walls
+        walls
             .iter()
             .map(|&(p, q)| segment_distance(point, p, q))
-            .fold(f64::INFINITY, f64::min);
-        // The vertical wall, where the point stands above the transition's height or beside it.
-        sloped.min(r - point.0)
+            .fold(f64::INFINITY, f64::min)
     };
     let golden = 0.5 * (5f64.sqrt() - 1.0);
     let (mut lo, mut hi) = (0.0, reach);
@@ -139,6 +145,52 @@ mod tests {
         // A flat ring around the hole deepens it: the wall starts further out.
         let ring = depth(&cone(75.0, 0.010, 0.024), 0.003, t, 10.0);
         assert!(ring > depth(&cone(75.0, 0.006, 0.024), 0.003, t, 10.0));
+    }
+
+    /// A second method: the largest distance from the walls over a grid of the zone's points
+    /// (above the ring and the hopper's wall, right of nothing, below the channel and the fill,
+    /// left of the vertical wall), each distance the nearest of many points along the walls.
+    /// Truncated cones put the deepest point below the transition's height, where the vertical
+    /// wall is only its foot.
+    #[test]
+    fn the_depth_against_a_grid_of_the_zone() {
+        let t = 1.0 / 61.22f64.to_radians().tan();
+        for (hopper, hole) in [
+            (cone(75.0, 0.006, 0.024), 0.006),
+            (cone(75.0, 0.016, 0.024), 0.006),
+            (cone(80.0, 0.020, 0.024), 0.004),
+        ] {
+            let (a, r_o, r) = (0.5 * hole, 0.5 * hopper.outlet, 0.5 * hopper.span);
+            let c = hopper.tan_half_angle.recip();
+            let h = hopper.height();
+            let wall = |x: f64| if x < r_o { 0.0 } else { c * (x - r_o) };
+            let n = 2000;
+            let mut wall_points = Vec::new();
+            for i in 0..=n {
+                let x = a + (r - a) * f64::from(i) / f64::from(n);
+                wall_points.push((x, wall(x)));
+                wall_points.push((r, h + 0.02 * f64::from(i) / f64::from(n)));
+            }
+            let mut deepest = 0.0f64;
+            let m = 200;
+            for i in 0..=m {
+                for j in 0..=m {
+                    let x = a + (r - a) * f64::from(i) / f64::from(m);
+                    let z = 0.02 * f64::from(j) / f64::from(m);
+                    if z < wall(x) || z > t * (x - a) {
+                        continue;
+                    }
+                    let near = wall_points
+                        .iter()
+                        .map(|&(px, pz)| (px - x).hypot(pz - z))
+                        .fold(f64::INFINITY, f64::min);
+                    deepest = deepest.max(near);
+                }
+            }
+            let found = depth(&hopper, a, t, 10.0);
+            // The grid's spacing: 1e-4 m across, 1e-4 m up.
+            assert!((found - deepest).abs() < 2e-4, "{found} vs {deepest}");
+        }
     }
 
     #[test]
